@@ -1,0 +1,243 @@
+"""One simulation: the building on the shaking table under one record, with one controller or none.
+
+The loop is the only place that touches MuJoCo's control callback. Timing conventions:
+- physics steps t_k = k h; the table drive's control over step k is the slope of the ground acceleration, so the
+  table's acceleration is the record interpolated linearly inside every integrator stage (see mjcf.py);
+- a controller is updated once per control period, at the first callback of the step that opens the period (the
+  loop raises a flag; RK4's three further stage calls see it lowered), from the position and velocity sensors of
+  the state at the start of that step, and its force is held until the next update;
+- sensors recorded for t_k belong to the state at t_k: `mj_step` evaluates them (accelerations included, with the
+  force held over step k) in the `mj_forward` at its start, so step k's readings are the state at t_k; one last
+  `mj_forward` gives t_N. MuJoCo's qacc after an RK4 step comes from its last stage and is never read.
+Runs without a controller (uncontrolled, passive) are open-loop and go through `mujoco.rollout` (no Python per step).
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from . import UserError
+from .mjcf import mjcf_xml
+from .records import Record
+from .spec import BuildingSpec, Plant
+
+INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtIntegrator.mjINT_RK4,
+               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Time stepping: physics step h, control period (a whole number of steps), integrator, optional duration."""
+    physics_dt: float = 1e-3
+    control_dt: float = 1e-3
+    integrator: str = "RK4"
+    duration: float | None = None  # default: the record and its ramp to zero
+
+    def __post_init__(self):
+        if self.integrator not in INTEGRATORS:
+            raise UserError(f"unknown integrator {self.integrator!r}; choose one of {', '.join(INTEGRATORS)}")
+        for key in ("physics_dt", "control_dt"):
+            v = getattr(self, key)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= 1.0):
+                raise UserError(f"--{key.replace('_', '-')} {v}: must be a positive time step in s (at most 1 s)")
+        ratio = self.control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise UserError(f"--physics-dt {self.physics_dt} must divide --control-dt {self.control_dt} "
+                            f"(a whole number of physics steps per control period)")
+        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
+            raise UserError(f"--duration {self.duration}: must be a positive number of seconds")
+
+    @property
+    def steps_per_control(self) -> int:
+        return int(round(self.control_dt / self.physics_dt))
+
+    def n_steps(self, record: Record) -> int:
+        duration = self.duration if self.duration is not None else record.npts * record.dt
+        return max(1, int(math.ceil(duration / self.physics_dt - 1e-9)))
+
+
+class BuildingModel:
+    """A compiled MuJoCo model of one plant (with or without its TMD) and the addresses of its sensors."""
+
+    def __init__(self, spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings):
+        self.spec, self.plant, self.with_tmd = spec, plant, with_tmd
+        self.model = mujoco.MjModel.from_xml_string(
+            mjcf_xml(spec, plant, with_tmd, settings.physics_dt, settings.integrator))
+        self.data = mujoco.MjData(self.model)
+        n = spec.n_floors
+        self.channels: dict[str, int] = {}
+        for i in range(self.model.nsensor):
+            s = self.model.sensor(i)
+            self.channels[s.name] = int(s.adr[0])  # accelerometers: the x component, the slide's direction
+        names = [f"floor_{i + 1}" for i in range(n)] + (["tmd"] if with_tmd else [])
+        suffix = [str(i + 1) for i in range(n)] + (["tmd"] if with_tmd else [])
+        self.dof_names = names
+        self.disp_idx = np.array([self.channels[f"disp_{s}"] for s in suffix])
+        self.vel_idx = np.array([self.channels[f"vel_{s}"] for s in suffix])
+        self.acc_idx = np.array([self.channels[f"acc_{s}"] for s in suffix])
+        self.drive = self.model.actuator("table_drive").id
+        self.damper = self.model.actuator("damper").id if with_tmd else None
+
+    def sensor_index(self, names: tuple[str, ...]) -> np.ndarray:
+        try:
+            return np.array([self.channels[n] for n in names], dtype=int)
+        except KeyError as exc:
+            raise UserError(f"unknown sensor {exc.args[0]!r}; the model has {', '.join(self.channels)}") from None
+
+
+@lru_cache(maxsize=32)
+def building_model(spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings) -> BuildingModel:
+    return BuildingModel(spec, plant, with_tmd, settings)
+
+
+@dataclass
+class Histories:
+    """Time histories at t_k, k = 0..N; DOFs are floor 1..n (and the TMD last when present)."""
+    t: np.ndarray
+    ground_acc: np.ndarray   # the record as the table is driven (m/s^2)
+    table_pos: np.ndarray
+    table_vel: np.ndarray
+    table_acc: np.ndarray    # the table's accelerometer
+    disp: np.ndarray         # (N+1, ndof) relative to the ground
+    vel: np.ndarray
+    abs_acc: np.ndarray      # accelerometers, world x
+    force: np.ndarray        # damper actuator force, held over [t_k, t_k+1)
+    stroke: np.ndarray | None
+    stroke_rate: np.ndarray | None
+    signals: dict[str, np.ndarray] = field(default_factory=dict)  # controller internals, at control updates
+    signal_t: np.ndarray | None = None
+    fallback: dict | None = None
+
+
+class _ControlCallback:
+    """mjcb_control: on the flagged call, reads the controller's sensors, asks for a force, clips it, sets ctrl."""
+
+    def __init__(self, controller, obs_idx: np.ndarray, actuator: int, u_max: float, control_dt: float):
+        self.controller, self.obs_idx, self.actuator, self.u_max = controller, obs_idx, actuator, u_max
+        self.control_dt = control_dt
+        self.pending = False
+        self.error: BaseException | None = None
+        self.fallback: dict | None = None
+        self.n_updates = 0
+        self.log_signals = hasattr(controller, "signals")
+        self.signal_rows: list[dict] = []
+
+    def __call__(self, m, d):
+        if not self.pending:
+            return
+        self.pending = False
+        if self.fallback is not None:
+            return  # passive for the rest of the record: the force stays at zero
+        try:
+            u = float(self.controller.update(d.sensordata[self.obs_idx]))
+            if self.log_signals:
+                self.signal_rows.append(self.controller.signals())
+        except BaseException as exc:  # surfaces after mj_step returns; MuJoCo must not see a Python exception
+            self.error = exc
+            d.ctrl[self.actuator] = 0.0
+            return
+        if not math.isfinite(u):
+            self.fallback = {"time_s": self.n_updates * self.control_dt,
+                             "reason": f"controller returned a non-finite force ({u}); passive TMD from here on"}
+            u = 0.0
+        d.ctrl[self.actuator] = min(max(u, -self.u_max), self.u_max)
+        self.n_updates += 1
+
+
+@contextlib.contextmanager
+def control_callback(cb):
+    """Install cb as MuJoCo's (process-global) control callback for the block; restore the previous one after."""
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(cb)
+    try:
+        yield cb
+    finally:
+        mujoco.set_mjcb_control(previous)
+
+
+def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controller=None) -> Histories:
+    m, d = bm.model, bm.data
+    N = settings.n_steps(record)
+    h = settings.physics_dt
+    ag = record.ground_acceleration(h, N)
+    slope = np.diff(ag) / h
+    mujoco.mj_resetData(m, d)
+    d.act[m.actuator_actadr[bm.drive]] = ag[0]
+    sens = np.empty((N + 1, m.nsensordata))
+
+    if controller is None:
+        with control_callback(None):  # rollout calls any callback that is set
+            state0 = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+            mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            ctrl = np.zeros((N, m.nu))
+            ctrl[:, bm.drive] = slope
+            state, sensordata = rollout.rollout(m, d, state0, ctrl)
+            sens[:N] = sensordata[0]
+            mujoco.mj_setState(m, d, state[0, -1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            d.ctrl[:] = ctrl[-1]
+            mujoco.mj_forward(m, d)
+            sens[N] = d.sensordata
+        cb = None
+    else:
+        if not bm.with_tmd:
+            raise UserError("a controller needs the model with its TMD and actuator")
+        ctx = controller_context(bm.spec, settings)
+        controller.reset(ctx)
+        obs_idx = bm.sensor_index(tuple(controller.sensors))
+        cb = _ControlCallback(controller, obs_idx, bm.damper, bm.spec.force_limit_N, settings.control_dt)
+        spc = settings.steps_per_control
+        ctrl = d.ctrl
+        drive = bm.drive
+        step = mujoco.mj_step
+        with control_callback(cb):
+            for k in range(N):
+                if k % spc == 0:
+                    cb.pending = True
+                ctrl[drive] = slope[k]
+                step(m, d)
+                if cb.error is not None:
+                    raise ControllerError(controller, k * h, cb.error) from cb.error
+                sens[k] = d.sensordata
+            cb.pending = False
+            mujoco.mj_forward(m, d)
+            sens[N] = d.sensordata
+    _check_stable(m, d, sens, record)
+
+    ch = bm.channels
+    hist = Histories(
+        t=np.arange(N + 1) * h, ground_acc=ag,
+        table_pos=sens[:, ch["table_pos"]], table_vel=sens[:, ch["table_vel"]], table_acc=sens[:, ch["table_acc"]],
+        disp=sens[:, bm.disp_idx], vel=sens[:, bm.vel_idx], abs_acc=sens[:, bm.acc_idx],
+        force=sens[:, ch["damper_force"]] if bm.with_tmd else np.zeros(N + 1),
+        stroke=sens[:, ch["stroke"]] if bm.with_tmd else None,
+        stroke_rate=sens[:, ch["stroke_rate"]] if bm.with_tmd else None)
+    if cb is not None:
+        hist.fallback = cb.fallback
+        if cb.signal_rows:
+            keys = cb.signal_rows[0].keys()
+            hist.signals = {k: np.array([row[k] for row in cb.signal_rows]) for k in keys}
+            hist.signal_t = np.arange(len(cb.signal_rows)) * settings.control_dt
+    return hist
+
+
+class ControllerError(Exception):
+    def __init__(self, controller, t: float, exc: BaseException):
+        super().__init__(f"controller {getattr(controller, 'name', controller)!r} failed at t = {t:.3f} s: "
+                         f"{type(exc).__name__}: {exc}")
+
+
+def _check_stable(m, d, sens: np.ndarray, record: Record) -> None:
+    if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.all(np.isfinite(sens)):
+        raise UserError(f"the run on {record.name} became unstable (non-finite state); use a smaller --physics-dt "
+                        f"or another --integrator")
+
+
+def controller_context(spec: BuildingSpec, settings: SimSettings):
+    from controllers.base import ControlContext
+    return ControlContext(control_dt=settings.control_dt, force_limit_N=spec.force_limit_N, nominal=spec)

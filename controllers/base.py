@@ -1,0 +1,69 @@
+"""The controller interface and the registry of controller names.
+
+A controller knows nothing of MuJoCo. The simulation loop calls `reset(context)` once before a run, then
+`update(y)` once per control period with the readings of the sensors it names in `sensors` (in that order, SI
+units, relative to the ground), and applies the returned force (N, positive pushes the TMD in +x and the roof in
+-x), clipped to +-force_limit_N. A controller may expose `signals()` -> {name: float}, its internal state after
+the last update, which is logged with the run.
+
+Sensor names: disp_1 .. disp_n, vel_1 .. vel_n (floors), disp_tmd, vel_tmd, stroke, stroke_rate, acc_1 .. acc_n,
+acc_tmd (absolute accelerations), table_pos, table_vel, table_acc.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Protocol
+
+from atmd_mujoco import UserError
+from atmd_mujoco.spec import BuildingSpec
+
+
+@dataclass(frozen=True)
+class ControlContext:
+    control_dt: float          # s, the period between updates
+    force_limit_N: float       # the actuator's saturation
+    nominal: BuildingSpec      # the designer's model (model-based designs only); never the simulated plant
+    seed: int = 0
+
+
+class Controller(Protocol):
+    name: str
+    sensors: tuple[str, ...]
+
+    def reset(self, context: ControlContext) -> None: ...
+
+    def update(self, y) -> float: ...
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A registered name: `factory` builds a fresh controller (None: open loop, no force), `with_tmd` says
+    whether the building carries its TMD."""
+    name: str
+    factory: Callable[[], Controller] | None
+    with_tmd: bool
+    description: str
+
+
+REGISTRY: dict[str, Entry] = {}
+
+
+def register(name: str, factory: Callable[[], Controller] | None, description: str, with_tmd: bool = True) -> None:
+    REGISTRY[name] = Entry(name, factory, with_tmd, description)
+
+
+register("uncontrolled", None, "the bare building, no TMD", with_tmd=False)
+register("passive", None, "the TMD with zero actuator force")
+
+
+def registered() -> dict[str, Entry]:
+    """All registered controllers (importing the modules that register themselves)."""
+    from . import feedback  # noqa: F401
+    return REGISTRY
+
+
+def lookup(name: str) -> Entry:
+    entries = registered()
+    if name not in entries:
+        raise UserError(f"unknown controller {name!r}; choose from {', '.join(entries)}")
+    return entries[name]

@@ -1,0 +1,30 @@
+"""`velocity-feedback`: the simplest closed loop, u = g_v * m_T * w_1 * (roof velocity).
+
+Not a design from the literature: a transparent reference that exercises the control callback, the hold over the
+control period and the force limit. Sensors: the roof velocity only. The gain is scaled by the nominal TMD mass and
+the nominal first frequency, so that it means the same on another building.
+"""
+from __future__ import annotations
+
+from .base import ControlContext, register
+
+
+class VelocityFeedback:
+    name = "velocity-feedback"
+
+    def __init__(self, gain: float = 1.0):
+        self.gain = gain
+        self.sensors = ("vel_1",)
+        self._k = 0.0
+
+    def reset(self, context: ControlContext) -> None:
+        spec = context.nominal
+        self.sensors = (f"vel_{spec.n_floors}",)
+        w1 = spec.tmd.stiffness_N_per_m / spec.tmd.mass_kg / spec.tmd.frequency_ratio**2
+        self._k = self.gain * spec.tmd.mass_kg * w1**0.5
+
+    def update(self, y) -> float:
+        return self._k * y[0]  # D = [.., -1, +1]: the roof feels -u, so +u opposes its velocity
+
+
+register("velocity-feedback", VelocityFeedback, "u = m_T w_1 * roof velocity (a reference closed loop)")
