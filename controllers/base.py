@@ -43,13 +43,15 @@ class Entry:
     factory: Callable[[], Controller] | None
     with_tmd: bool
     description: str
+    in_default: bool = True  # part of the default comparison
 
 
 REGISTRY: dict[str, Entry] = {}
 
 
-def register(name: str, factory: Callable[[], Controller] | None, description: str, with_tmd: bool = True) -> None:
-    REGISTRY[name] = Entry(name, factory, with_tmd, description)
+def register(name: str, factory: Callable[[], Controller] | None, description: str, with_tmd: bool = True,
+             in_default: bool = True) -> None:
+    REGISTRY[name] = Entry(name, factory, with_tmd, description, in_default)
 
 
 register("uncontrolled", None, "the bare building, no TMD", with_tmd=False)
@@ -60,6 +62,10 @@ def registered() -> dict[str, Entry]:
     """All registered controllers (importing the modules that register themselves)."""
     from . import feedback  # noqa: F401
     return REGISTRY
+
+
+def default_comparison() -> list[str]:
+    return [e.name for e in registered().values() if e.in_default]
 
 
 def lookup(name: str) -> Entry:

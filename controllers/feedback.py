@@ -27,4 +27,5 @@ class VelocityFeedback:
         return self._k * y[0]  # D = [.., -1, +1]: the roof feels -u, so +u opposes its velocity
 
 
-register("velocity-feedback", VelocityFeedback, "u = m_T w_1 * roof velocity (a reference closed loop)")
+register("velocity-feedback", VelocityFeedback, "u = m_T w_1 * roof velocity (a reference closed loop, not in the default comparison)",
+         in_default=False)

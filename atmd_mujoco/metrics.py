@@ -1,0 +1,64 @@
+"""Response metrics of one run and reductions against the uncontrolled building. Pure numpy.
+
+Definitions: drift of story i  d_i = x_i - x_{i-1} (x_0 = 0, the ground); absolute acceleration of a floor = its
+acceleration relative to the ground plus the ground's; base shear  V_b(t) = sum over all masses (floors, and the
+TMD when present) of mass x absolute acceleration; RMS = sqrt(mean over time of s^2).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .sim import Histories
+
+
+def drifts(disp_floors: np.ndarray) -> np.ndarray:
+    """(N, n) story drifts from (N, n) floor displacements."""
+    return np.diff(disp_floors, axis=1, prepend=0.0)
+
+
+def base_shear(hist: Histories, masses: np.ndarray) -> np.ndarray:
+    """V_b(t) = sum_j m_j a_abs_j(t), masses in DOF order (floors, then the TMD if present)."""
+    return hist.abs_acc @ masses
+
+
+def rms(s: np.ndarray, axis=0):
+    return np.sqrt(np.mean(np.square(s), axis=axis))
+
+
+def response_metrics(hist: Histories, masses: np.ndarray, n_floors: int, story_height_m, stroke_limit_m: float) -> dict:
+    x = hist.disp[:, :n_floors]
+    d = drifts(x)
+    a = hist.abs_acc[:, :n_floors]
+    vb = base_shear(hist, masses)
+    peak_stroke = None if hist.stroke is None else float(np.max(np.abs(hist.stroke)))
+    return {
+        "peak_displacement_m": np.max(np.abs(x), axis=0).tolist(),
+        "peak_drift_m": np.max(np.abs(d), axis=0).tolist(),
+        "peak_drift_ratio": (np.max(np.abs(d), axis=0) / np.asarray(story_height_m)).tolist(),
+        "peak_abs_acceleration_mps2": np.max(np.abs(a), axis=0).tolist(),
+        "peak_base_shear_N": float(np.max(np.abs(vb))),
+        "rms_roof_displacement_m": float(rms(x[:, -1])),
+        "peak_roof_velocity_mps": float(np.max(np.abs(hist.vel[:, n_floors - 1]))),
+        "peak_control_force_N": float(np.max(np.abs(hist.force))),
+        "peak_tmd_stroke_m": peak_stroke,
+        "stroke_exceeded": None if peak_stroke is None else bool(peak_stroke > stroke_limit_m),
+    }
+
+
+REDUCED = {"peak_displacement_m": "displacement", "peak_drift_m": "drift",
+           "peak_abs_acceleration_mps2": "abs_acceleration", "peak_base_shear_N": "base_shear",
+           "rms_roof_displacement_m": "rms_roof_displacement"}
+
+
+def reductions(run: dict, uncontrolled: dict) -> dict:
+    """Reduction (%) = 100 (1 - controlled / uncontrolled), per floor/story for the profiles, with their mean."""
+    out = {}
+    for key, label in REDUCED.items():
+        c, u = np.asarray(run[key], dtype=float), np.asarray(uncontrolled[key], dtype=float)
+        r = 100.0 * (1.0 - c / u)
+        if r.ndim:
+            out[label] = r.tolist()
+            out[f"{label}_mean"] = float(r.mean())
+        else:
+            out[label] = float(r)
+    return out

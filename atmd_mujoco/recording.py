@@ -1,0 +1,114 @@
+"""The Rerun recording of a command: every run's histories, logged in bulk (`send_columns`), and a blueprint.
+
+Entities:
+- /building/<controller>/...: the 3D view, the table and the floors and the TMD as boxes whose x position is the
+  table's plus DISPLAY_SCALE times the motion relative to it (centimetres become visible), one building per
+  controller side by side, at 50 frames per second of simulated time;
+- /ground/acceleration: the record as the table is driven, and /ground/table_acceleration, its accelerometer;
+- /series/<quantity>/<controller>: roof displacement, story-1 drift, roof absolute acceleration, control force,
+  TMD stroke; one plot per quantity holds all controllers;
+- /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates), when it has any.
+Time is the timeline `time` (simulated seconds).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .spec import BuildingSpec
+
+DISPLAY_SCALE = 20.0  # relative motion is drawn this many times larger
+FRAME_DT = 0.02       # s between 3D frames
+SERIES = {  # quantity -> (label, unit)
+    "roof_displacement": ("roof displacement", "m"),
+    "story1_drift": ("story 1 drift", "m"),
+    "roof_acceleration": ("roof absolute acceleration", "m/s^2"),
+    "control_force": ("control force", "N"),
+    "tmd_stroke": ("TMD stroke", "m"),
+}
+
+
+def series_of(hist, n_floors: int) -> dict[str, np.ndarray | None]:
+    """The logged time series of one run (the test reads them back from the .rrd)."""
+    return {
+        "roof_displacement": hist.disp[:, n_floors - 1],
+        "story1_drift": hist.disp[:, 0],
+        "roof_acceleration": hist.abs_acc[:, n_floors - 1],
+        "control_force": hist.force,
+        "tmd_stroke": hist.stroke,
+    }
+
+
+def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object]], title: str) -> Path:
+    """runs: (controller name, Histories) pairs on one record. Written to a temporary file, then renamed."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".partial")
+    rec = rr.RecordingStream("atmd_mujoco", recording_id=title)
+    rec.save(tmp, default_blueprint=_blueprint([name for name, _ in runs]))
+    n = spec.n_floors
+    heights = np.cumsum(spec.story_height_m)
+    first = runs[0][1]
+    t = first.t
+    rec.send_columns("ground/acceleration", indexes=[rr.TimeColumn("time", duration=t)],
+                     columns=rr.Scalars.columns(scalars=first.ground_acc))
+    rec.send_columns("ground/table_acceleration", indexes=[rr.TimeColumn("time", duration=t)],
+                     columns=rr.Scalars.columns(scalars=first.table_acc))
+    rec.log("ground/acceleration", rr.SeriesLines(names="ground acceleration (m/s^2)"), static=True)
+    for j, (name, hist) in enumerate(runs):
+        time_col = [rr.TimeColumn("time", duration=hist.t)]
+        for key, values in series_of(hist, n).items():
+            if values is None:
+                continue
+            label, unit = SERIES[key]
+            rec.log(f"series/{key}/{name}", rr.SeriesLines(names=f"{name} ({unit})"), static=True)
+            rec.send_columns(f"series/{key}/{name}", indexes=time_col, columns=rr.Scalars.columns(scalars=values))
+        for sig, values in (hist.signals or {}).items():
+            rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=hist.signal_t)],
+                             columns=rr.Scalars.columns(scalars=values))
+        _log_building(rec, f"building/{name}", hist, heights, y_offset=16.0 * j)
+    rec.flush()
+    rec.disconnect()
+    os.replace(tmp, path)
+    return path
+
+
+def _log_building(rec, root: str, hist, heights: np.ndarray, y_offset: float) -> None:
+    every = max(1, int(round(FRAME_DT / (hist.t[1] - hist.t[0])))) if len(hist.t) > 1 else 1
+    idx = np.arange(0, len(hist.t), every)
+    time_col = [rr.TimeColumn("time", duration=hist.t[idx])]
+    table_x = hist.table_pos[idx]
+    zeros = np.zeros(len(idx))
+    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[8.0, 7.0, 0.25]], centers=[[0, y_offset, -0.25]],
+                                        colors=[[80, 90, 115]], labels=[root.split("/")[-1]]), static=True)
+    rec.send_columns(f"{root}/table", indexes=time_col,
+                     columns=rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])))
+    n_dof = hist.disp.shape[1]
+    n_floors = len(heights)
+    for i in range(n_dof):
+        is_tmd = i >= n_floors
+        z = heights[-1] + 0.65 if is_tmd else heights[i]
+        name = "tmd" if is_tmd else f"floor_{i + 1}"
+        box = rr.Boxes3D(half_sizes=[[1.5, 1.5, 0.5] if is_tmd else [6.0, 6.0, 0.15]], centers=[[0, y_offset, z]],
+                         colors=[[215, 75, 50] if is_tmd else [180, 180, 190]])
+        rec.log(f"{root}/{name}", box, static=True)
+        x = table_x + DISPLAY_SCALE * hist.disp[idx, i]
+        rec.send_columns(f"{root}/{name}", indexes=time_col,
+                         columns=rr.Transform3D.columns(translation=np.column_stack([x, zeros, zeros])))
+
+
+def _blueprint(names: list[str]) -> rrb.Blueprint:
+    plots = [rrb.TimeSeriesView(origin=f"/series/{key}", name=f"{label} ({unit})")
+             for key, (label, unit) in SERIES.items()]
+    plots.insert(0, rrb.TimeSeriesView(origin="/ground", name="ground acceleration (m/s^2)"))
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="/building", name=f"building (motion x{DISPLAY_SCALE:g})"),
+            rrb.Vertical(*plots),
+            column_shares=[2, 3],
+        ),
+        collapse_panels=True,
+    )

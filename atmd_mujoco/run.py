@@ -1,0 +1,197 @@
+"""`python -m atmd_mujoco.run`: run controllers on one earthquake record, compare them, record everything.
+
+Writes a run folder (default logs/run-<time>-<quake>/) with summary.json, histories.npz and recording.rrd, and
+prints a comparison table: per-story peak displacement and its reduction against the uncontrolled building.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from . import UserError
+from .case import run_case
+from .io import atomic_write_text, atomic_savez
+from .metrics import reductions
+from .records import NAMED_RECORDS, RECORDS_ENV, load_record
+from .sim import INTEGRATORS, ControllerError, SimSettings
+from .spec import NAMED_PLANTS, load_spec, make_plant
+
+
+def _float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return v
+
+
+def add_common_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by `run` and the study: building, plant, records, stepping, output."""
+    p.add_argument("--building", help="building spec YAML (default: the shipped 11-story building)")
+    p.add_argument("--plant", default="nominal", help=f"named plant: {', '.join(NAMED_PLANTS)} (default nominal)")
+    p.add_argument("--dM", type=_float, help="relative mass change of the building, e.g. 0.15")
+    p.add_argument("--dK", type=_float, help="relative stiffness change of the building")
+    p.add_argument("--dC", type=_float, help="relative damping change of the building")
+    p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt "
+                                         f"(default ${RECORDS_ENV}, ./records or ../shared/records)")
+    p.add_argument("--duration", type=_float, help="simulated time in s (default: the record; longer = free vibration)")
+    p.add_argument("--physics-dt", type=_float, default=1e-3, help="physics step in s (default 0.001)")
+    p.add_argument("--control-dt", type=_float, default=1e-3, help="control period in s (default 0.001)")
+    p.add_argument("--integrator", default="RK4", choices=list(INTEGRATORS), help="MuJoCo integrator (default RK4)")
+    p.add_argument("--seed", type=int, default=0, help="seed for anything random (default 0)")
+    p.add_argument("--out", help="output folder (default a new folder under logs/)")
+    p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
+    p.add_argument("--json", action="store_true", help="print summary.json to standard output (the rest to stderr)")
+
+
+def parser() -> argparse.ArgumentParser:
+    from controllers.base import registered
+    ctl_help = "; ".join(f"{e.name}: {e.description}" for e in registered().values())
+    p = argparse.ArgumentParser(prog="python -m atmd_mujoco.run", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--quake", default="northridge",
+                   help=f"record name ({', '.join(NAMED_RECORDS)}) or a record file (default northridge)")
+    p.add_argument("--controller", action="append",
+                   help=f"controller to run (repeatable; default all registered). {ctl_help}")
+    p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
+    p.add_argument("--units", help="units of a record file: g, m/s2 or cm/s2")
+    p.add_argument("--scale", type=_float, help="scale the record by this factor")
+    p.add_argument("--pga", type=_float, help="scale the record to this peak ground acceleration, in g")
+    add_common_options(p)
+    return p
+
+
+def default_out_dir(kind: str, label: str) -> Path:
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = Path("logs") / f"{kind}-{stamp}-{label}"
+    out, i = base, 1
+    while out.exists():
+        out, i = Path(f"{base}-{i}"), i + 1
+    return out
+
+
+def comparison_table(runs: list[dict]) -> str:
+    """Per-story peak displacement (cm) and reduction (%) for every controller, then force, stroke and checks."""
+    names = [r["controller"] for r in runs]
+    width = max(12, *(len(n) + 2 for n in names))
+    head = f"{'floor':>6} " + "".join(f"{n:>{width}}{'red.%':>7}" for n in names)
+    lines = [head, "-" * len(head)]
+    n = len(runs[0]["peak_displacement_m"])
+    for i in range(n):
+        row = f"{i + 1:>6} "
+        for r in runs:
+            red = r["reduction"]["displacement"][i]
+            row += f"{100 * r['peak_displacement_m'][i]:>{width}.2f}{red:>7.1f}"
+        lines.append(row)
+    lines.append("-" * len(head))
+
+    def footer(label, fn, fmt):
+        return f"{label:>6} " + "".join(f"{fn(r):>{width}{fmt}}{'':>7}" for r in runs)
+    lines.append(f"{'mean':>6} " + "".join(f"{'':>{width}}{r['reduction']['displacement_mean']:>7.1f}" for r in runs))
+    lines.append(footer("drift", lambda r: 100 * max(r["peak_drift_m"]), ".2f") + "   max story drift, cm")
+    lines.append(footer("V_b", lambda r: r["peak_base_shear_N"] / 1e6, ".2f") + "   peak base shear, MN")
+    lines.append(footer("force", lambda r: r["peak_control_force_N"] / 1e3, ".0f") + "   peak force, kN")
+    lines.append(footer("stroke", lambda r: "-" if r["peak_tmd_stroke_m"] is None else
+                        f"{r['peak_tmd_stroke_m']:.3f}" + ("!" if r["stroke_exceeded"] else ""), "") +
+                 "   peak stroke, m (! beyond s_max)")
+    lines.append(footer("xval", lambda r: f"{r['crossval_max_rel_error']:.1e}", "") +
+                 "   MuJoCo vs analytic, max rel. error")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> dict:
+    from controllers.base import default_comparison, lookup
+    out_stream = sys.stderr if args.json else sys.stdout
+    spec = load_spec(args.building)
+    plant = make_plant(args.plant, args.dM, args.dK, args.dC)
+    settings = SimSettings(args.physics_dt, args.control_dt, args.integrator, args.duration)
+    record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
+    record = record.scaled(args.scale, args.pga)
+    names = args.controller or default_comparison()
+    for name in names:
+        lookup(name)
+    if "uncontrolled" not in names:
+        names = ["uncontrolled"] + names  # the reference of every reduction
+    out = Path(args.out) if args.out else default_out_dir("run", record.name)
+    out.mkdir(parents=True, exist_ok=True)
+
+    from tqdm import tqdm
+    t0 = time.perf_counter()
+    results = []
+    with tqdm(names, desc=f"{record.name} ({plant.name})", unit="run", file=sys.stderr,
+              disable=not sys.stderr.isatty()) as bar:
+        for name in bar:
+            bar.set_postfix_str(name)
+            results.append(run_case(spec, record, name, plant, settings, args.seed))
+    unc = results[0].summary
+    runs = []
+    for res in results:
+        res.summary["reduction"] = reductions(res.summary, unc)
+        runs.append(res.summary)
+    summary = {"runs": runs, "building": spec.name, "out_dir": str(out)}
+    arrays = {}
+    for res in results:
+        name = res.summary["controller"]
+        h = res.hist
+        for key in ("disp", "vel", "abs_acc", "force"):
+            arrays[f"{name}/{key}"] = getattr(h, key)
+        if h.stroke is not None:
+            arrays[f"{name}/stroke"] = h.stroke
+    arrays["t"] = results[0].hist.t
+    arrays["ground_acc"] = results[0].hist.ground_acc
+    atomic_savez(out / "histories.npz", arrays)
+    if not args.no_rerun:
+        from .recording import write_recording
+        write_recording(out / "recording.rrd", spec, [(r.summary["controller"], r.hist) for r in results],
+                        title=f"{record.name}-{plant.name}")
+    wall = time.perf_counter() - t0
+    summary["wall_s"] = wall
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
+
+    p = lambda *a: print(*a, file=out_stream)  # noqa: E731
+    rp = record.provenance()
+    p(f"{record.name}: {rp['station']}, {rp['component']}; dt {rp['dt']} s, {rp['npts']} points, "
+      f"PGA {rp['pga_g']:.3f} g; plant {plant.name} {plant.params()}; {settings.integrator} at "
+      f"{settings.physics_dt * 1e3:g} ms, control every {settings.control_dt * 1e3:g} ms")
+    p("Peak floor displacement relative to the ground (cm) and its reduction (%) against the uncontrolled building:")
+    p(comparison_table(runs))
+    for r in runs:
+        if r["fallback"]:
+            p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
+              f"{r['fallback']['reason']}")
+    p(f"\nwrote {out}/summary.json, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
+      f" in {wall:.1f} s")
+    if not args.no_rerun:
+        p(f"open the recording with:  rerun {out}/recording.rrd")
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = parser().parse_args(argv)
+        run(args)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ControllerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("interrupted: nothing of this run was written as complete", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

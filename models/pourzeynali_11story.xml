@@ -1,0 +1,197 @@
+<mujoco model="pourzeynali_11story">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="0.001" gravity="0 0 -9.8100000000000005" integrator="RK4">
+    <flag contact="disable"/>
+  </option>
+  <visual>
+    <map znear="0.01" zfar="1000"/>
+    <scale framelength="1" framewidth="0.10000000000000001"/>
+  </visual>
+  <default>
+    <default class="/"/>
+  </default>
+  <asset>
+    <material name="slab" class="/" rgba="0.69999999999999996 0.69999999999999996 0.75 1"/>
+    <material name="tmd" class="/" rgba="0.84999999999999998 0.29999999999999999 0.20000000000000001 1"/>
+    <material name="table" class="/" rgba="0.29999999999999999 0.34999999999999998 0.45000000000000001 1"/>
+  </asset>
+  <worldbody>
+    <light name="//unnamed_light_0" class="/" directional="true" pos="0 -40 60" dir="0 0.5 -1"/>
+    <body name="table" pos="0 0 0">
+      <inertial pos="0 0 0" mass="22050" diaginertia="1 1 1"/>
+      <joint name="table" class="/" type="slide" axis="1 0 0" armature="2.205e+18"/>
+      <geom name="table" class="/" type="box" contype="0" conaffinity="0" size="10 10 0.25" material="table" pos="0 0 -0.25"/>
+      <site name="table" class="/" pos="0 0 0"/>
+      <body name="floor_1" pos="0 0 3">
+        <inertial pos="0 0 0" mass="215000" diaginertia="1 1 1"/>
+        <joint name="floor_1" class="/" type="slide" axis="1 0 0" damping="105494.82434752514"/>
+        <geom name="floor_1" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_1" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_2" pos="0 0 6">
+        <inertial pos="0 0 0" mass="201000" diaginertia="1 1 1"/>
+        <joint name="floor_2" class="/" type="slide" axis="1 0 0" damping="98625.393924895601"/>
+        <geom name="floor_2" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_2" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_3" pos="0 0 9">
+        <inertial pos="0 0 0" mass="201000" diaginertia="1 1 1"/>
+        <joint name="floor_3" class="/" type="slide" axis="1 0 0" damping="98625.393924895601"/>
+        <geom name="floor_3" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_3" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_4" pos="0 0 12">
+        <inertial pos="0 0 0" mass="200000" diaginertia="1 1 1"/>
+        <joint name="floor_4" class="/" type="slide" axis="1 0 0" damping="98134.720323279194"/>
+        <geom name="floor_4" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_4" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_5" pos="0 0 15">
+        <inertial pos="0 0 0" mass="201000" diaginertia="1 1 1"/>
+        <joint name="floor_5" class="/" type="slide" axis="1 0 0" damping="98625.393924895601"/>
+        <geom name="floor_5" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_5" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_6" pos="0 0 18">
+        <inertial pos="0 0 0" mass="201000" diaginertia="1 1 1"/>
+        <joint name="floor_6" class="/" type="slide" axis="1 0 0" damping="98625.393924895601"/>
+        <geom name="floor_6" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_6" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_7" pos="0 0 21">
+        <inertial pos="0 0 0" mass="201000" diaginertia="1 1 1"/>
+        <joint name="floor_7" class="/" type="slide" axis="1 0 0" damping="98625.393924895601"/>
+        <geom name="floor_7" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_7" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_8" pos="0 0 24">
+        <inertial pos="0 0 0" mass="203000" diaginertia="1 1 1"/>
+        <joint name="floor_8" class="/" type="slide" axis="1 0 0" damping="99606.741128128386"/>
+        <geom name="floor_8" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_8" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_9" pos="0 0 27">
+        <inertial pos="0 0 0" mass="203000" diaginertia="1 1 1"/>
+        <joint name="floor_9" class="/" type="slide" axis="1 0 0" damping="99606.741128128386"/>
+        <geom name="floor_9" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_9" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_10" pos="0 0 30">
+        <inertial pos="0 0 0" mass="203000" diaginertia="1 1 1"/>
+        <joint name="floor_10" class="/" type="slide" axis="1 0 0" damping="99606.741128128386"/>
+        <geom name="floor_10" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_10" class="/" pos="0 0 0"/>
+      </body>
+      <body name="floor_11" pos="0 0 33">
+        <inertial pos="0 0 0" mass="176000" diaginertia="1 1 1"/>
+        <joint name="floor_11" class="/" type="slide" axis="1 0 0" damping="86358.553884485693"/>
+        <geom name="floor_11" class="/" type="box" contype="0" conaffinity="0" size="6 6 0.14999999999999999" material="slab"/>
+        <site name="floor_11" class="/" pos="0 0 0"/>
+      </body>
+      <body name="tmd" pos="0 0 33.649999999999999">
+        <inertial pos="0 0 0" mass="66150" diaginertia="1 1 1"/>
+        <joint name="tmd" class="/" type="slide" axis="1 0 0"/>
+        <geom name="tmd" class="/" type="box" contype="0" conaffinity="0" size="1.5 1.5 0.5" material="tmd"/>
+        <site name="tmd" class="/" pos="0 0 0"/>
+      </body>
+    </body>
+    <camera name="side" class="/" pos="0 -105.60000000000001 18.150000000000002" xyaxes="1 0 0 0 0 1"/>
+  </worldbody>
+  <tendon>
+    <fixed name="story_1" class="/" springlength="0 0" stiffness="468000000" damping="1805015.582830138">
+      <joint joint="floor_1" coef="1"/>
+    </fixed>
+    <fixed name="story_2" class="/" springlength="0 0" stiffness="476000000" damping="1835870.5500580037">
+      <joint joint="floor_2" coef="1"/>
+      <joint joint="floor_1" coef="-1"/>
+    </fixed>
+    <fixed name="story_3" class="/" springlength="0 0" stiffness="468000000" damping="1805015.582830138">
+      <joint joint="floor_3" coef="1"/>
+      <joint joint="floor_2" coef="-1"/>
+    </fixed>
+    <fixed name="story_4" class="/" springlength="0 0" stiffness="450000000" damping="1735591.9065674406">
+      <joint joint="floor_4" coef="1"/>
+      <joint joint="floor_3" coef="-1"/>
+    </fixed>
+    <fixed name="story_5" class="/" springlength="0 0" stiffness="450000000" damping="1735591.9065674406">
+      <joint joint="floor_5" coef="1"/>
+      <joint joint="floor_4" coef="-1"/>
+    </fixed>
+    <fixed name="story_6" class="/" springlength="0 0" stiffness="450000000" damping="1735591.9065674406">
+      <joint joint="floor_6" coef="1"/>
+      <joint joint="floor_5" coef="-1"/>
+    </fixed>
+    <fixed name="story_7" class="/" springlength="0 0" stiffness="450000000" damping="1735591.9065674406">
+      <joint joint="floor_7" coef="1"/>
+      <joint joint="floor_6" coef="-1"/>
+    </fixed>
+    <fixed name="story_8" class="/" springlength="0 0" stiffness="437000000" damping="1685452.5848221588">
+      <joint joint="floor_8" coef="1"/>
+      <joint joint="floor_7" coef="-1"/>
+    </fixed>
+    <fixed name="story_9" class="/" springlength="0 0" stiffness="437000000" damping="1685452.5848221588">
+      <joint joint="floor_9" coef="1"/>
+      <joint joint="floor_8" coef="-1"/>
+    </fixed>
+    <fixed name="story_10" class="/" springlength="0 0" stiffness="437000000" damping="1685452.5848221588">
+      <joint joint="floor_10" coef="1"/>
+      <joint joint="floor_9" coef="-1"/>
+    </fixed>
+    <fixed name="story_11" class="/" springlength="0 0" stiffness="312000000" damping="1203343.7218867587">
+      <joint joint="floor_11" coef="1"/>
+      <joint joint="floor_10" coef="-1"/>
+    </fixed>
+    <fixed name="stroke" class="/" springlength="0 0" stiffness="2858091.9811220192" damping="60873.890767749872">
+      <joint joint="tmd" coef="1"/>
+      <joint joint="floor_11" coef="-1"/>
+    </fixed>
+  </tendon>
+  <actuator>
+    <general name="table_drive" class="/" ctrllimited="false" actlimited="false" joint="table" dyntype="integrator" biastype="none" gainprm="2.205000000000022e+18"/>
+    <general name="damper" class="/" ctrlrange="-1113999.075 1113999.075" ctrllimited="true" forcelimited="true" forcerange="-1113999.075 1113999.075" gear="1" tendon="stroke"/>
+  </actuator>
+  <sensor>
+    <jointpos name="disp_1" joint="floor_1"/>
+    <jointpos name="disp_2" joint="floor_2"/>
+    <jointpos name="disp_3" joint="floor_3"/>
+    <jointpos name="disp_4" joint="floor_4"/>
+    <jointpos name="disp_5" joint="floor_5"/>
+    <jointpos name="disp_6" joint="floor_6"/>
+    <jointpos name="disp_7" joint="floor_7"/>
+    <jointpos name="disp_8" joint="floor_8"/>
+    <jointpos name="disp_9" joint="floor_9"/>
+    <jointpos name="disp_10" joint="floor_10"/>
+    <jointpos name="disp_11" joint="floor_11"/>
+    <jointvel name="vel_1" joint="floor_1"/>
+    <jointvel name="vel_2" joint="floor_2"/>
+    <jointvel name="vel_3" joint="floor_3"/>
+    <jointvel name="vel_4" joint="floor_4"/>
+    <jointvel name="vel_5" joint="floor_5"/>
+    <jointvel name="vel_6" joint="floor_6"/>
+    <jointvel name="vel_7" joint="floor_7"/>
+    <jointvel name="vel_8" joint="floor_8"/>
+    <jointvel name="vel_9" joint="floor_9"/>
+    <jointvel name="vel_10" joint="floor_10"/>
+    <jointvel name="vel_11" joint="floor_11"/>
+    <accelerometer name="acc_1" site="floor_1"/>
+    <accelerometer name="acc_2" site="floor_2"/>
+    <accelerometer name="acc_3" site="floor_3"/>
+    <accelerometer name="acc_4" site="floor_4"/>
+    <accelerometer name="acc_5" site="floor_5"/>
+    <accelerometer name="acc_6" site="floor_6"/>
+    <accelerometer name="acc_7" site="floor_7"/>
+    <accelerometer name="acc_8" site="floor_8"/>
+    <accelerometer name="acc_9" site="floor_9"/>
+    <accelerometer name="acc_10" site="floor_10"/>
+    <accelerometer name="acc_11" site="floor_11"/>
+    <jointpos name="disp_tmd" joint="tmd"/>
+    <jointvel name="vel_tmd" joint="tmd"/>
+    <accelerometer name="acc_tmd" site="tmd"/>
+    <tendonpos name="stroke" tendon="stroke"/>
+    <tendonvel name="stroke_rate" tendon="stroke"/>
+    <jointpos name="table_pos" joint="table"/>
+    <jointvel name="table_vel" joint="table"/>
+    <accelerometer name="table_acc" site="table"/>
+    <actuatorfrc name="damper_force" actuator="damper"/>
+  </sensor>
+</mujoco>
