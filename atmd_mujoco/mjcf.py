@@ -9,8 +9,8 @@ The model:
   reaction disturbs the table's acceleration by at most (base shear) / I_t, about 1e-12 of the record.
 - `floor_i`: children of the table on slide joints, so joint positions are displacements relative to the ground
   (the table). Joint damping a0 m_i is the mass-proportional Rayleigh part, acting towards the ground.
-- `story_i` fixed tendons (q_i - q_{i-1}) carry the story stiffness k_i and the stiffness-proportional damping
-  a1 k_i: together K and the full Rayleigh C, exactly.
+- `story_i` fixed tendons (q_i - q_{i-1}) carry the story stiffness (1 + dK) k_i and the stiffness-proportional damping
+  (1 + dC) a1 k_i (nominal k_i): together K and the full Rayleigh C, exactly.
 - `tmd`: the damper mass on its own slide joint, tied to the roof by the `stroke` tendon (q_TMD - q_roof) with
   k_T, c_T. The actuator `damper` acts on that tendon (D = [0 ... -1 +1]), force range +-u_max.
 - sensors: every floor's (and the TMD's) displacement and velocity relative to the ground, absolute accelerations
@@ -34,10 +34,12 @@ SLAB_SIZE = (6.0, 6.0, 0.15)  # half sizes (m) of the floor slabs in the 3D mode
 def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True, physics_dt: float = 1e-3,
                integrator: str = "RK4") -> mjcf.RootElement:
     n = spec.n_floors
-    m = (1 + plant.dM) * np.asarray(spec.floor_mass_kg)
-    k = (1 + plant.dK) * np.asarray(spec.story_stiffness_N_per_m)
-    a0 = (1 + plant.dC) * spec.rayleigh_a0
-    a1 = (1 + plant.dC) * spec.rayleigh_a1
+    m_nom = np.asarray(spec.floor_mass_kg)
+    k_nom = np.asarray(spec.story_stiffness_N_per_m)
+    m, k = (1 + plant.dM) * m_nom, (1 + plant.dK) * k_nom
+    # C = (1 + dC) (a0 M_nominal + a1 K_nominal): the damping follows dC alone, not dM or dK
+    c_ground = (1 + plant.dC) * spec.rayleigh_a0 * m_nom
+    c_story = (1 + plant.dC) * spec.rayleigh_a1 * k_nom
     heights = np.cumsum(spec.story_height_m)
 
     root = mjcf.RootElement(model=f"{spec.name}{'' if with_tmd else '_bare'}")
@@ -69,14 +71,14 @@ def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True
     for i in range(n):
         body = table.add("body", name=f"floor_{i + 1}", pos=[0, 0, heights[i]])
         body.add("inertial", pos=[0, 0, 0], mass=m[i], diaginertia=[1.0, 1.0, 1.0])
-        joint = body.add("joint", name=f"floor_{i + 1}", type="slide", axis=[1, 0, 0], damping=a0 * m[i])
+        joint = body.add("joint", name=f"floor_{i + 1}", type="slide", axis=[1, 0, 0], damping=c_ground[i])
         body.add("geom", name=f"floor_{i + 1}", type="box", size=list(SLAB_SIZE), material="slab",
                  contype=0, conaffinity=0)
         body.add("site", name=f"floor_{i + 1}", pos=[0, 0, 0])
         floors.append(joint)
 
     for i in range(n):
-        tendon = root.tendon.add("fixed", name=f"story_{i + 1}", stiffness=k[i], damping=a1 * k[i],
+        tendon = root.tendon.add("fixed", name=f"story_{i + 1}", stiffness=k[i], damping=c_story[i],
                                  springlength=[0.0, 0.0])
         tendon.add("joint", joint=floors[i], coef=1.0)
         if i > 0:
@@ -133,3 +135,11 @@ def mjcf_xml(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True, 
 def write_model_xml(spec: BuildingSpec, path: Path) -> None:
     """The nominal model with its TMD, as a user opens it in MuJoCo's viewer (`python -m mujoco.viewer`)."""
     path.write_text(mjcf_xml(spec), encoding="utf-8")
+
+
+if __name__ == "__main__":  # python -m atmd_mujoco.mjcf: regenerate the shipped XML from the shipped spec
+    from .spec import load_spec, models_dir
+
+    target = models_dir() / "pourzeynali_11story.xml"
+    write_model_xml(load_spec(), target)
+    print(f"wrote {target}")

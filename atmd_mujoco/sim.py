@@ -65,10 +65,10 @@ class SimSettings:
 class BuildingModel:
     """A compiled MuJoCo model of one plant (with or without its TMD) and the addresses of its sensors."""
 
-    def __init__(self, spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings):
+    def __init__(self, spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str):
         self.spec, self.plant, self.with_tmd = spec, plant, with_tmd
-        self.model = mujoco.MjModel.from_xml_string(
-            mjcf_xml(spec, plant, with_tmd, settings.physics_dt, settings.integrator))
+        with control_callback(None):  # compiling runs mj_forward: no foreign callback may see our model
+            self.model = mujoco.MjModel.from_xml_string(mjcf_xml(spec, plant, with_tmd, physics_dt, integrator))
         self.data = mujoco.MjData(self.model)
         n = spec.n_floors
         self.channels: dict[str, int] = {}
@@ -91,9 +91,14 @@ class BuildingModel:
             raise UserError(f"unknown sensor {exc.args[0]!r}; the model has {', '.join(self.channels)}") from None
 
 
-@lru_cache(maxsize=32)
 def building_model(spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings) -> BuildingModel:
-    return BuildingModel(spec, plant, with_tmd, settings)
+    """The compiled model for these settings (cached: only the step and the integrator change the model)."""
+    return _compiled(spec, plant, with_tmd, settings.physics_dt, settings.integrator)
+
+
+@lru_cache(maxsize=32)
+def _compiled(spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str) -> BuildingModel:
+    return BuildingModel(spec, plant, with_tmd, physics_dt, integrator)
 
 
 @dataclass
