@@ -34,6 +34,13 @@ def _float(text: str) -> float:
     return v
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr (and exit 2), like every other error of the command."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def add_common_options(p: argparse.ArgumentParser) -> None:
     """Options shared by `run` and the study: building, plant, records, stepping, output."""
     p.add_argument("--building", help="building spec YAML (default: the shipped 11-story building)")
@@ -56,7 +63,7 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
 def parser() -> argparse.ArgumentParser:
     from controllers.base import registered
     ctl_help = "; ".join(f"{e.name}: {e.description}" for e in registered().values())
-    p = argparse.ArgumentParser(prog="python -m atmd_mujoco.run", description=__doc__,
+    p = OneLineParser(prog="python -m atmd_mujoco.run", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="northridge",
                    help=f"record name ({', '.join(NAMED_RECORDS)}) or a record file (default northridge)")

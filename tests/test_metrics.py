@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+
+from atmd_mujoco.metrics import base_shear, drifts, reductions, response_metrics
+from atmd_mujoco.sim import Histories
+
+
+def small_history():
+    t = np.arange(4) * 0.1
+    disp = np.array([[0, 0, 0], [0.01, 0.03, 0.1], [-0.02, -0.01, -0.2], [0.0, 0.02, 0.05]])  # 2 floors + TMD
+    acc = np.array([[0, 0, 0], [1.0, 2.0, 5.0], [-3.0, 1.0, -4.0], [0.5, 0.5, 0.5]])
+    return Histories(t=t, ground_acc=np.zeros(4), table_pos=np.zeros(4), table_vel=np.zeros(4),
+                     table_acc=np.zeros(4), disp=disp, vel=disp * 10, abs_acc=acc,
+                     force=np.array([0, 1e3, -2e3, 0]), stroke=disp[:, 2] - disp[:, 1],
+                     stroke_rate=np.zeros(4))
+
+
+def test_hand_computed_metrics():
+    h = small_history()
+    masses = np.array([100.0, 50.0, 10.0])
+    m = response_metrics(h, masses, n_floors=2, story_height_m=(3.0, 3.0), stroke_limit_m=0.15)
+    assert m["peak_displacement_m"] == [0.02, 0.03]
+    np.testing.assert_allclose(m["peak_drift_m"], [0.02, 0.02])  # story 2: 0.03-0.01 and -0.01+0.02
+    np.testing.assert_allclose(m["peak_drift_ratio"], [0.02 / 3, 0.02 / 3])
+    assert m["peak_abs_acceleration_mps2"] == [3.0, 2.0]
+    # V_b = 100 a1 + 50 a2 + 10 a_tmd: 0, 250, -290, 80
+    assert m["peak_base_shear_N"] == pytest.approx(290.0)
+    assert m["rms_roof_displacement_m"] == pytest.approx(np.sqrt((0.03**2 + 0.01**2 + 0.02**2) / 4))
+    assert m["peak_control_force_N"] == 2e3
+    assert m["peak_tmd_stroke_m"] == pytest.approx(0.19)
+    assert m["stroke_exceeded"] is True
+
+
+def test_drifts_and_base_shear():
+    x = np.array([[1.0, 3.0, 6.0]])
+    np.testing.assert_array_equal(drifts(x), [[1.0, 2.0, 3.0]])
+    h = small_history()
+    np.testing.assert_allclose(base_shear(h, np.array([100.0, 50.0, 10.0])), [0, 250, -290, 80])
+
+
+def test_reductions():
+    unc = {"peak_displacement_m": [0.1, 0.2], "peak_drift_m": [0.1, 0.1], "peak_abs_acceleration_mps2": [1, 2],
+           "peak_base_shear_N": 100.0, "rms_roof_displacement_m": 0.05}
+    run = {"peak_displacement_m": [0.05, 0.15], "peak_drift_m": [0.1, 0.12], "peak_abs_acceleration_mps2": [1, 1],
+           "peak_base_shear_N": 80.0, "rms_roof_displacement_m": 0.04}
+    r = reductions(run, unc)
+    np.testing.assert_allclose(r["displacement"], [50.0, 25.0])
+    assert r["displacement_mean"] == pytest.approx(37.5)
+    np.testing.assert_allclose(r["drift"], [0.0, -20.0])
+    assert r["base_shear"] == pytest.approx(20.0)
+    assert r["rms_roof_displacement"] == pytest.approx(20.0)
