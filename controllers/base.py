@@ -60,7 +60,7 @@ register("passive", None, "the TMD with zero actuator force")
 
 def registered() -> dict[str, Entry]:
     """All registered controllers (importing the modules that register themselves)."""
-    from . import feedback  # noqa: F401
+    from . import feedback, lqg, lqr, osmc  # noqa: F401
     return REGISTRY
 
 

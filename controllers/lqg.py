@@ -1,0 +1,64 @@
+"""`lqg`: the `lqr` gain on the state estimated by a steady-state Kalman filter, both on the nominal model.
+
+Sensors: roof displacement and velocity relative to the ground and the TMD stroke (vel_n, disp_n, stroke): what
+a real building can run. The filter's model is the nominal building at the control period (zero-order hold), with
+the unmeasured ground acceleration as process noise (standard deviation SIGMA_GROUND m/s^2 entering through the
+ground-influence vector) and measurement noise SIGMA_SENSORS (1 mm, 1 cm/s, 1 mm). The estimator is the
+predictor-corrector form:  z_hat = z_pred + L (y - C z_pred);  u = clip(-K z_hat);  z_pred' = Phi z_hat + Gamma u.
+It uses the force it actually applies (clipped at the limit), so the estimate does not wind up in saturation.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from .base import ControlContext, register
+from .lqr import nominal_design
+
+SIGMA_GROUND = 3.0  # m/s^2
+SIGMA_SENSORS = (1e-3, 1e-2, 1e-3)  # roof displacement (m), roof velocity (m/s), stroke (m)
+
+
+def kalman_gain(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray) -> np.ndarray:
+    """Steady-state measurement-update gain L = P C' (C P C' + Rn)^-1, P the a-priori covariance."""
+    P = scipy.linalg.solve_discrete_are(Phi.T, C.T, Qn, Rn)
+    return P @ C.T @ np.linalg.inv(C @ P @ C.T + Rn)
+
+
+class LQG:
+    name = "lqg"
+
+    def __init__(self, rho: float = 3.0):
+        self.rho = rho
+        self.sensors: tuple[str, ...] = ()
+
+    def reset(self, context: ControlContext) -> None:
+        design = nominal_design(context, self.rho)
+        n_f = context.nominal.n_floors
+        n = n_f + 1
+        self.sensors = (f"disp_{n_f}", f"vel_{n_f}", "stroke")
+        C = np.zeros((3, 2 * n))
+        C[0, n_f - 1] = 1.0
+        C[1, n + n_f - 1] = 1.0
+        C[2, n_f], C[2, n_f - 1] = 1.0, -1.0
+        d = design.disc
+        Qn = SIGMA_GROUND**2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(2 * n)
+        Rn = np.diag(np.square(SIGMA_SENSORS))
+        L = kalman_gain(d.Phi, C, Qn, Rn)
+        self.K, self.L, self.C, self.Phi, self.Gu = design.K, L, C, d.Phi, d.Gu
+        self.u_max = context.force_limit_N
+        self.z_pred = np.zeros(2 * n)
+        self.z_hat = self.z_pred
+
+    def update(self, y) -> float:
+        z_hat = self.z_pred + self.L @ (y - self.C @ self.z_pred)
+        u = min(max(-float(self.K @ z_hat), -self.u_max), self.u_max)
+        self.z_pred = self.Phi @ z_hat + self.Gu * u
+        self.z_hat = z_hat
+        return u
+
+    def signals(self) -> dict:
+        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()])}
+
+
+register("lqg", LQG, "LQR gain + Kalman filter from roof displacement, roof velocity and stroke")

@@ -1,0 +1,63 @@
+"""`osmc`: optimal sliding mode control, full-state like `lqr`, designed on the nominal model.
+
+Sliding surface  s = S z  with S = B' P, P the continuous Riccati solution for the `lqr` weights (Q, r): on
+s = 0 the motion is the LQR-optimal reduced motion (Yang et al. 1995). Control law, with the ground acceleration
+unknown:
+    u = u_eq + u_sw,   u_eq = -(S B)^-1 S A z,   u_sw = -eta u_max sat(s / phi)
+The switching term has amplitude eta u_max (default eta = 0.5) and a boundary layer |s| < phi against chattering,
+phi = |S e_roof| * 1 cm (the surface value of a 1 cm roof displacement, default). Outside the layer, without
+disturbance, ds/dt = -(S B) eta u_max: the surface is reached in finite time |s_0| / ((S B) eta u_max).
+Sensors: every floor's displacement and velocity and the TMD's (as `lqr`). The force is clipped at the limit.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from atmd_mujoco.statespace import state_space
+from atmd_mujoco.structure import structural_matrices
+
+from .base import ControlContext, register
+from .lqr import lqr_weights, state_sensors
+
+
+def sliding_surface(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: float) -> np.ndarray:
+    """S = B' P with P from A'P + P A - P B R^-1 B' P + Q = 0."""
+    P = scipy.linalg.solve_continuous_are(A, B.reshape(-1, 1), Q, np.array([[R]]))
+    return B @ P
+
+
+class OSMC:
+    name = "osmc"
+
+    def __init__(self, eta: float = 0.5, layer_roof_m: float = 0.01, rho: float = 3.0):
+        self.eta, self.layer_roof_m, self.rho = eta, layer_roof_m, rho
+        self.sensors: tuple[str, ...] = ()
+
+    def reset(self, context: ControlContext) -> None:
+        mats = structural_matrices(context.nominal)
+        ss = state_space(mats)
+        Q, R = lqr_weights(mats, context, self.rho)
+        self.configure(ss.A, ss.B, sliding_surface(ss.A, ss.B, Q, R), context.force_limit_N,
+                       roof_index=context.nominal.n_floors - 1)
+        self.sensors = state_sensors(context.nominal.n_floors)
+
+    def configure(self, A, B, S, u_max: float, roof_index: int) -> None:
+        self.S = S
+        self.SB = float(S @ B)
+        self.k_eq = (S @ A) / self.SB  # u_eq = -k_eq z
+        self.u_sw = self.eta * u_max
+        self.phi = abs(S[roof_index]) * self.layer_roof_m
+        self.s = 0.0
+
+    def update(self, y) -> float:
+        self.s = s = float(self.S @ y)
+        sat = s / self.phi
+        sat = 1.0 if sat > 1.0 else (-1.0 if sat < -1.0 else sat)
+        return -float(self.k_eq @ y) - self.u_sw * sat
+
+    def signals(self) -> dict:
+        return {"sliding_variable": self.s}
+
+
+register("osmc", OSMC, "optimal sliding mode: LQR-designed surface, equivalent control + boundary-layer switching")
