@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import lookup
+from .bound import Replay, clairvoyant_bound
 from .crossval import cross_validate
 from .metrics import response_metrics
 from .records import Record
@@ -26,9 +27,15 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
     entry = lookup(controller)
     bm = building_model(spec, plant, entry.with_tmd, settings)
     ctl = entry.factory() if entry.factory is not None else None
-    if ctl is not None and hasattr(ctl, "seed"):
-        ctl.seed = seed
+    extra = {}
     t0 = time.perf_counter()
+    if entry.clairvoyant:
+        b = clairvoyant_bound(spec, plant, record, settings.physics_dt, settings.n_steps(record))
+        ctl = Replay(b.force, b.grid_s)
+        extra["bound"] = {"grid_s": b.grid_s, "lp_peak_roof_displacement_m": b.peak_roof_m,
+                          "solve_s": b.solve_s, "cached": b.cached}
+    elif ctl is not None and hasattr(ctl, "seed"):
+        ctl.seed = seed
     hist = simulate(bm, record, settings, ctl)
     wall = time.perf_counter() - t0
     masses = np.asarray(spec.floor_mass_kg) * (1 + plant.dM)
@@ -48,5 +55,6 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         "settings": {"physics_dt": settings.physics_dt, "control_dt": settings.control_dt,
                      "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": seed},
         "sim_wall_s": wall,
+        **extra,
     }
     return CaseResult(summary, hist)

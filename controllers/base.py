@@ -44,18 +44,21 @@ class Entry:
     with_tmd: bool
     description: str
     in_default: bool = True  # part of the default comparison
+    clairvoyant: bool = False  # not a controller: the force history is computed from the whole record (the bound)
 
 
 REGISTRY: dict[str, Entry] = {}
 
 
 def register(name: str, factory: Callable[[], Controller] | None, description: str, with_tmd: bool = True,
-             in_default: bool = True) -> None:
-    REGISTRY[name] = Entry(name, factory, with_tmd, description, in_default)
+             in_default: bool = True, clairvoyant: bool = False) -> None:
+    REGISTRY[name] = Entry(name, factory, with_tmd, description, in_default, clairvoyant)
 
 
 register("uncontrolled", None, "the bare building, no TMD", with_tmd=False)
 register("passive", None, "the TMD with zero actuator force")
+register("bound", None, "clairvoyant bound: the LP's least peak roof displacement with the whole record known "
+         "(not a controller)", clairvoyant=True)
 
 
 def registered() -> dict[str, Entry]:
