@@ -63,7 +63,7 @@ register("bound", None, "clairvoyant bound: the LP's least peak roof displacemen
 
 def registered() -> dict[str, Entry]:
     """All registered controllers (importing the modules that register themselves)."""
-    from . import feedback, lqg, lqr, osmc  # noqa: F401
+    from . import feedback, flc, fopid, lqg, lqr, osmc  # noqa: F401
     return REGISTRY
 
 

@@ -28,7 +28,7 @@ def kalman_gain(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray) 
 class LQG:
     name = "lqg"
 
-    def __init__(self, rho: float = 3.0):
+    def __init__(self, rho: float = 0.5):
         self.rho = rho
         self.sensors: tuple[str, ...] = ()
 

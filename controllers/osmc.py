@@ -30,7 +30,7 @@ def sliding_surface(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: float) -> np
 class OSMC:
     name = "osmc"
 
-    def __init__(self, eta: float = 0.5, layer_roof_m: float = 0.01, rho: float = 3.0):
+    def __init__(self, eta: float = 0.5, layer_roof_m: float = 0.01, rho: float = 0.5):
         self.eta, self.layer_roof_m, self.rho = eta, layer_roof_m, rho
         self.sensors: tuple[str, ...] = ()
 

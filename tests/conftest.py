@@ -33,3 +33,17 @@ def records_dir():
 @pytest.fixture(scope="session")
 def records(records_dir):
     return {q: load_record(q, records_dir) for q in QUAKES}
+
+
+SMALL_BUILDING = """name: small3
+floor_mass_kg: [1.0e+5, 1.0e+5, 8.0e+4]
+story_stiffness_N_per_m: [1.2e+8, 1.0e+8, 8.0e+7]
+story_height_m: 3.0
+"""
+
+
+@pytest.fixture(scope="session")
+def small_spec(tmp_path_factory):
+    path = tmp_path_factory.mktemp("small") / "small3.yaml"
+    path.write_text(SMALL_BUILDING)
+    return load_spec(path)

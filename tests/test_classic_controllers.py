@@ -1,0 +1,132 @@
+"""LQR, LQG, OSMC, FOPID and FLC pinned down on small known cases."""
+import math
+
+import numpy as np
+import pytest
+import scipy.special
+
+from atmd_mujoco.case import run_case
+from atmd_mujoco.sim import SimSettings
+from atmd_mujoco.spec import Plant
+from atmd_mujoco.statespace import state_space
+from atmd_mujoco.structure import structural_matrices
+from controllers.base import ControlContext
+from controllers.flc import FLC, infer, input_memberships, output_centroids
+from controllers.fopid import GrunwaldLetnikov, gl_weights
+from controllers.lqg import LQG
+from controllers.lqr import LQR, lqr_gain, state_sensors
+from controllers.osmc import OSMC, sliding_surface
+
+
+def test_lqr_gain_scalar_riccati():
+    a, b, q, r = 1.1, 0.5, 2.0, 3.0
+    # P = q + a^2 P - a^2 b^2 P^2 / (r + b^2 P)  <=>  b^2 P^2 + (r (1 - a^2) - q b^2) P - q r = 0
+    B = r * (1 - a**2) - q * b**2
+    P = (-B + math.sqrt(B**2 + 4 * b**2 * q * r)) / (2 * b**2)
+    K, Pn = lqr_gain(np.array([[a]]), np.array([b]), np.array([[q]]), r)
+    assert Pn[0, 0] == pytest.approx(P, rel=1e-12)
+    assert K[0] == pytest.approx(a * b * P / (r + b**2 * P), rel=1e-12)
+
+
+def test_lqr_reads_the_full_state_and_stabilises(spec):
+    c = LQR()
+    c.reset(ControlContext(1e-3, spec.force_limit_N, spec))
+    assert c.sensors == state_sensors(11) and len(c.sensors) == 24
+    from controllers.lqr import nominal_design
+    d = nominal_design(ControlContext(1e-3, spec.force_limit_N, spec)).disc
+    closed = d.Phi - np.outer(d.Gu, c.K)
+    assert np.abs(np.linalg.eigvals(closed)).max() < np.abs(np.linalg.eigvals(d.Phi)).max()
+
+
+def test_lqg_estimate_converges_to_the_state(spec, records):
+    """Driven by the same measurements, the Kalman estimate tracks the true state of a passive run."""
+    st = SimSettings(duration=8.0)
+    hist = run_case(spec, records["elcentro"], "passive", Plant(), st).hist
+    c = LQG()
+    c.reset(ControlContext(1e-3, spec.force_limit_N, spec))
+    c.K = np.zeros_like(c.K)  # estimate only: no force, as in the passive run
+    errs = []
+    for k in range(len(hist.t) - 1):
+        y = np.array([hist.disp[k, 10], hist.vel[k, 10], hist.disp[k, 11] - hist.disp[k, 10]])
+        c.update(y)
+        errs.append(abs(c.z_hat[10] - hist.disp[k, 10]))
+    peak = np.abs(hist.disp[:, 10]).max()
+    assert max(errs[4000:]) < 0.01 * peak
+
+
+def test_sliding_surface_reached_in_finite_time(small_spec):
+    """No ground motion, no force limit: from an initial state the surface's boundary layer is reached before
+    |s0| / (S B eta u_max), and the motion then stays in it."""
+    mats = structural_matrices(small_spec)
+    ss = state_space(mats)
+    Q = np.block([[mats.K, np.zeros_like(mats.K)], [np.zeros_like(mats.M), mats.M]])
+    S = sliding_surface(ss.A, ss.B, Q, 1e-9)
+    c = OSMC(eta=0.5, layer_roof_m=0.001)
+    u_max = small_spec.force_limit_N
+    c.configure(ss.A, ss.B, S, u_max, roof_index=2)
+    z = np.zeros(8)
+    z[:3] = [0.02, 0.04, 0.05]
+    s0 = abs(S @ z)
+    assert s0 > 10 * c.phi
+    t_reach = s0 / (c.SB * c.u_sw)
+    h, t, reached = 1e-5, 0.0, None
+    while t < 1.5 * t_reach + 0.05:
+        u = c.update(z)
+        f = lambda zz: ss.A @ zz + ss.B * u  # noqa: E731
+        k1 = f(z); k2 = f(z + h / 2 * k1); k3 = f(z + h / 2 * k2); k4 = f(z + h * k3)  # noqa: E702
+        z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        t += h
+        if reached is None and abs(S @ z) <= c.phi:
+            reached = t
+        if reached is not None:
+            assert abs(S @ z) <= 1.01 * c.phi
+    assert reached is not None and reached <= t_reach * 1.001
+
+
+@pytest.mark.parametrize("alpha, p", [(0.5, 2.0), (0.7, 1.0), (-0.5, 1.0), (-0.3, 2.0)])
+def test_grunwald_letnikov_of_a_power_function(alpha, p):
+    """D^a t^p = Gamma(p + 1) / Gamma(p + 1 - a) t^(p - a), from t = 0 with the whole history in memory."""
+    h, T = 1e-3, 1.0
+    n = int(round(T / h)) + 1
+    d = GrunwaldLetnikov(alpha, h, n)
+    out = [d((k * h) ** p) for k in range(n)]
+    exact = scipy.special.gamma(p + 1) / scipy.special.gamma(p + 1 - alpha) * T ** (p - alpha)
+    assert out[-1] == pytest.approx(exact, rel=2e-3)
+
+
+def test_gl_weights_are_binomials():
+    np.testing.assert_allclose(gl_weights(1.0, 4), [1, -1, 0, 0])
+    np.testing.assert_allclose(gl_weights(0.5, 3), [1, -0.5, -0.125])
+
+
+def test_gl_bounded_memory_ring_buffer():
+    d = GrunwaldLetnikov(1.0, 0.1, 2)  # first difference: (x_k - x_{k-1}) / h
+    assert [round(d(x), 12) for x in (1.0, 3.0, 4.0, 4.0, 2.0)] == [10.0, 20.0, 10.0, 0.0, -20.0]
+
+
+B = (0.1, 0.3, 0.5, 0.8)
+
+
+@pytest.mark.parametrize("x, expected", [
+    (0.0, [0, 0, 1, 0, 0]), (0.1, [0, 0, 1, 0, 0]), (0.2, [0, 0, 0.5, 0.5, 0]), (0.3, [0, 0, 0, 1, 0]),
+    (0.5, [0, 0, 0, 1, 0]), (0.65, [0, 0, 0, 0.5, 0.5]), (0.8, [0, 0, 0, 0, 1]), (1.0, [0, 0, 0, 0, 1]),
+    (-0.2, [0, 0.5, 0.5, 0, 0]), (-1.0, [1, 0, 0, 0, 0]),
+])
+def test_membership_functions_at_breakpoints(x, expected):
+    np.testing.assert_allclose(input_memberships(x, B), expected, atol=1e-12)
+
+
+def test_fuzzy_inference_hand_computed():
+    cen = output_centroids(0.3, 0.6)
+    assert cen[3] == 0.0 and cen[6] == pytest.approx(1.0) and cen[4] == pytest.approx(0.3)
+    # d = 0.2: ZE 0.5, PS 0.5; v = 0.3: PS 1 -> rules (ZE,PS)->PS (0.5), (PS,PS)->PM (0.5)
+    assert infer(0.2, 0.3, B, B, cen) == pytest.approx((0.5 * cen[4] + 0.5 * cen[5]) / 1.0)
+    assert infer(0.0, 0.0, B, B, cen) == 0.0
+    assert infer(-0.2, -0.3, B, B, cen) == pytest.approx(-infer(0.2, 0.3, B, B, cen))
+
+
+def test_flc_scaling(spec):
+    c = FLC({"S_d": 0.1, "S_v": 0.5, "S_u": 0.8, "b_d": list(B), "b_v": list(B), "c": [0.3, 0.6]})
+    c.reset(ControlContext(1e-3, spec.force_limit_N, spec))
+    assert c.sensors == ("disp_11", "vel_11")
+    assert c.update(np.array([1.0, 5.0])) == pytest.approx(0.8 * spec.force_limit_N)  # clipped inputs, PB
