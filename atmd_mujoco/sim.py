@@ -26,6 +26,9 @@ from . import UserError
 from .mjcf import mjcf_xml
 from .records import Record
 from .spec import BuildingSpec, Plant
+from controllers.base import Diverged
+
+SIGNAL_DT = 0.01  # s between logged samples of a controller's internal signals
 
 INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtIntegrator.mjINT_RK4,
                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
@@ -131,6 +134,7 @@ class _ControlCallback:
         self.fallback: dict | None = None
         self.n_updates = 0
         self.log_signals = hasattr(controller, "signals")
+        self.signal_every = max(1, int(round(SIGNAL_DT / control_dt)))
         self.signal_rows: list[dict] = []
 
     def __call__(self, m, d):
@@ -141,15 +145,19 @@ class _ControlCallback:
             return  # passive for the rest of the record: the force stays at zero
         try:
             u = float(self.controller.update(d.sensordata[self.obs_idx]))
-            if self.log_signals:
+            if self.log_signals and self.n_updates % self.signal_every == 0:
                 self.signal_rows.append(self.controller.signals())
+        except Diverged as exc:
+            u = float("nan")
+            reason = str(exc)
         except BaseException as exc:  # surfaces after mj_step returns; MuJoCo must not see a Python exception
             self.error = exc
             d.ctrl[self.actuator] = 0.0
             return
+        else:
+            reason = f"controller returned a non-finite force ({u})"
         if not math.isfinite(u):
-            self.fallback = {"time_s": self.n_updates * self.control_dt,
-                             "reason": f"controller returned a non-finite force ({u}); passive TMD from here on"}
+            self.fallback = {"time_s": self.n_updates * self.control_dt, "reason": f"{reason}; passive TMD from here on"}
             u = 0.0
         d.ctrl[self.actuator] = min(max(u, -self.u_max), self.u_max)
         self.n_updates += 1
@@ -227,7 +235,7 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
         if cb.signal_rows:
             keys = cb.signal_rows[0].keys()
             hist.signals = {k: np.array([row[k] for row in cb.signal_rows]) for k in keys}
-            hist.signal_t = np.arange(len(cb.signal_rows)) * settings.control_dt
+            hist.signal_t = np.arange(len(cb.signal_rows)) * settings.control_dt * cb.signal_every
     return hist
 
 

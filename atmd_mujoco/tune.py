@@ -5,7 +5,7 @@ default stepping and the force limit (the loop clips the force). scipy's differe
 population's simulations in worker processes on all cores (the control callback is process-global: never threads).
 The budget is population x (generations + 1) simulations, at least 2000 by default; convergence is never declared
 early (tol = 0) so the whole budget is spent. Writes `<name>.yaml` (the parameters and how they were found) and
-`<name>_convergence.csv` (one row a generation) to --out, and with --install also to controllers/tuned/, where the
+`<name>_convergence.csv` (one row a generation) to --out, and with --install also to controllers/params/, where the
 controller reads them.
 """
 from __future__ import annotations
@@ -115,8 +115,8 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
         w.writerows(log)
     os.replace(out / f"{name}_convergence.csv.partial", out / f"{name}_convergence.csv")
     if install:
-        from controllers.tuned import tuned_path
-        dest = tuned_path(name).parent
+        from controllers.params import params_path
+        dest = params_path(name).parent
         shutil.copy(out / f"{name}.yaml", dest / f"{name}.yaml")
         shutil.copy(out / f"{name}_convergence.csv", dest / f"{name}_convergence.csv")
     return result
@@ -131,7 +131,7 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--budget-scale", type=float, default=1.0,
                    help="scale the number of generations (1 = the documented budget of >= 2000 simulations)")
-    p.add_argument("--install", action="store_true", help="also copy the result to controllers/tuned/")
+    p.add_argument("--install", action="store_true", help="also copy the result to controllers/params/")
     args = p.parse_args(argv)
     out = Path(args.out or f"logs/tune-{args.controller}-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
     try:

@@ -18,6 +18,10 @@ from atmd_mujoco import UserError
 from atmd_mujoco.spec import BuildingSpec
 
 
+class Diverged(ArithmeticError):
+    """Raised by a controller whose internal state became non-finite: the loop falls back to the passive TMD."""
+
+
 @dataclass(frozen=True)
 class ControlContext:
     control_dt: float          # s, the period between updates
@@ -63,7 +67,7 @@ register("bound", None, "clairvoyant bound: the LP's least peak roof displacemen
 
 def registered() -> dict[str, Entry]:
     """All registered controllers (importing the modules that register themselves)."""
-    from . import feedback, flc, fopid, lqg, lqr, osmc  # noqa: F401
+    from . import at2nf, feedback, flc, fopid, lqg, lqr, osac, osmc  # noqa: F401
     return REGISTRY
 
 

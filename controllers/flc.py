@@ -8,13 +8,13 @@ centres 0, +-c1, +-c2, +-1 (0 < c1 < c2 < 1), each triangle's feet at its neighb
 index is clip(i + j - 4, -3, 3) for input indices i, j in -2..2 (a larger displacement or velocity asks for a larger
 force of the same sign; with the sign and size of S_u the optimiser decides the direction). Defuzzification: the
 firing-weighted average of the output sets' centroids (l + c + r) / 3, times S_u (in units of u_max). Sensors: the roof displacement and velocity.
-Parameters come from controllers/tuned/flc.yaml, the result of `python -m atmd_mujoco.tune flc` (differential
+Parameters come from controllers/params/flc.yaml, the result of `python -m atmd_mujoco.tune flc` (differential
 evolution on El Centro, nominal plant).
 """
 from __future__ import annotations
 
 from .base import ControlContext, register
-from .tuned import load_tuned
+from .params import load_params
 
 
 def input_memberships(x: float, b: tuple[float, float, float, float]) -> list[float]:
@@ -83,7 +83,7 @@ class FLC:
     name = "flc"
 
     def __init__(self, params: dict | None = None):
-        p = params or load_tuned("flc")
+        p = params or load_params("flc")
         self.S_d, self.S_v, self.S_u = p["S_d"], p["S_v"], p["S_u"]
         self.b_d, self.b_v = tuple(p["b_d"]), tuple(p["b_v"])
         self.centroids = output_centroids(*p["c"])

@@ -4,7 +4,7 @@ The fractional operators are Grunwald-Letnikov with a bounded memory of MEMORY_S
 principle):  D^a f(t_k) ~= h^-a sum_{j=0}^{L} w_j f(t_{k-j}),  w_0 = 1,  w_j = w_{j-1} (1 - (a + 1) / j),
 with h the control period; a = -lambda gives the fractional integral. Gains are given normalised, as they are
 tuned: Kp = kp u_max / E_REF, Ki = ki u_max / E_REF, Kd = kd u_max / E_REF (E_REF = 0.1 m, time in s).
-Sensors: the roof displacement only. Gains and orders come from controllers/tuned/fopid.yaml, the result of
+Sensors: the roof displacement only. Gains and orders come from controllers/params/fopid.yaml, the result of
 `python -m atmd_mujoco.tune fopid` (differential evolution on El Centro, nominal plant; see atmd_mujoco/tune.py).
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .base import ControlContext, register
-from .tuned import load_tuned
+from .params import load_params
 
 E_REF = 0.1
 MEMORY_S = 2.0
@@ -51,7 +51,7 @@ class FOPID:
 
     def __init__(self, kp=None, ki=None, kd=None, lam=None, mu=None):
         given = (kp, ki, kd, lam, mu)
-        p = load_tuned("fopid") if any(v is None for v in given) else {}
+        p = load_params("fopid") if any(v is None for v in given) else {}
         self.kp = p["kp"] if kp is None else kp
         self.ki = p["ki"] if ki is None else ki
         self.kd = p["kd"] if kd is None else kd

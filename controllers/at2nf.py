@@ -1,0 +1,194 @@
+"""`at2nf`: adaptive interval type-2 fuzzy neural network controller with an MLP identifier and an EKF, plus a PID.
+
+Sensors: the roof displacement and velocity relative to the ground (nothing else). Signals are normalised:
+y = x_roof / Y_REF (0.1 m), v = x'_roof / V_REF (0.5 m/s), forces as u / u_max. Periods:
+- the PID and the fuzzy network's output run every control period (1 ms);
+- the identifier, its Jacobian and the EKF run every identification period T_id (default 20 ms). Over one 1 ms
+  step the full force moves the roof by micrometres against decimetres of response, so a Jacobian identified at
+  1 kHz carries no information; over 20 ms the force's effect is a few millimetres, well above the identifier's
+  error.
+Parts (parameters in controllers/params/at2nf.yaml):
+1. Identifier: one-hidden-layer MLP predicting y(t + T_id) from the tapped delay lines U = [u(t), u(t - T_id), ...,
+   y(t), y(t - T_id), ..., 1] (n_u and n_y delays; u(t) the normalised force commanded at the start of the period,
+   decided from y(t) alone, so the input cannot leak the target through the feedback), plus a PRBS probing force
+   of +-dither u_max held over each period (closed-loop identifiability). Hidden g(net) = (1 - exp(-net)) /
+   (1 + exp(-net)), linear output; the MLP predicts the residual of the constant-velocity extrapolation, in units
+   of residual_ref (1 mm):  y_hat = 2 y(t) - y(t - T_id) + residual_ref (w2 . o). Over 20 ms the extrapolation
+   leaves about a millimetre, the size of the force's own effect, so the net learns the force and not the motion.
+   Online gradient descent on E = (y - y_hat)^2 / 2:  w2 += eta e o;  w1_i += eta e g'(net_i) w2_i U.
+   Weights start small and random (seeded).
+2. Jacobian: dy/du = residual_ref sum_i w1_{i,u} g'(net_i) w2_i, w1_{i,u} the weights from the newest force input.
+3. IT2FNN: inputs X = (y, v), N rules on a grid of centres c_k with widths [sigma_lower, sigma_upper];
+   f_upper_k = exp(-|X - c_k|^2 / sigma_upper^2), f_lower_k = exp(-|X - c_k|^2 / sigma_lower^2);
+   Nie-Tan type reduction z_k = (f_upper_k + f_lower_k) / sum_j (f_upper_j + f_lower_j);  u_c = w . z.
+   w starts at zero: the controller knows nothing of the building.
+4. EKF on w driving the roof displacement to zero: phi = (dy/du) z, gain K = P phi / (R + phi' P phi),
+   w -= K y, P = P - K phi' P + Q; z is the rule activation that produced the force of the period just ended
+   (the fuzzy output is evaluated once per T_id and held, so that force and activation belong together). The EKF
+   starts after a warm-up (ekf_warmup_s) in which the identifier alone learns: before it has seen the building
+   respond, its Jacobian has no meaning, not even a sign.
+   PID in parallel: the roof force f = Kp e + Ki int e + Kd de/dt with e = -y, applied as u_PID = -f (the actuator
+   pulls the roof with -u). u = u_max (u_c + u_PID), clipped; the integral is not integrated while saturated.
+Non-finite weights, covariance or Jacobian raise Diverged: the loop falls back to the passive TMD.
+Ablation: `at2nf-pid` (the PID alone) and `at2nf-fnn` (the fuzzy network with its identifier and EKF, no PID).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import ControlContext, Diverged, register
+from .params import load_params
+
+
+def g(net):
+    """(1 - exp(-net)) / (1 + exp(-net)) = tanh(net / 2)."""
+    return np.tanh(0.5 * net)
+
+
+def g_prime(net):
+    gn = g(net)
+    return 0.5 * (1.0 - gn * gn)
+
+
+class MLPIdentifier:
+    """y_hat = w2 . g(W1 U), trained by gradient descent on (y - y_hat)^2 / 2."""
+
+    def __init__(self, n_in: int, q: int, eta: float, rng: np.random.Generator, scale: float = 0.3):
+        self.W1 = rng.normal(0.0, scale, (q, n_in))
+        self.w2 = rng.normal(0.0, scale, q)
+        self.eta = eta
+
+    def predict(self, U: np.ndarray) -> float:
+        return float(self.w2 @ g(self.W1 @ U))
+
+    def train(self, U: np.ndarray, y: float) -> float:
+        """One gradient step on the sample (U, y); returns the error before the step."""
+        net = self.W1 @ U
+        o = g(net)
+        e = y - float(self.w2 @ o)
+        gp = 0.5 * (1.0 - o * o)
+        self.W1 += self.eta * e * np.outer(gp * self.w2, U)
+        self.w2 += self.eta * e * o
+        return e
+
+    def jacobian(self, U: np.ndarray, input_index: int) -> float:
+        """d y_hat / d U[input_index] = sum_i W1[i, input_index] g'(net_i) w2_i."""
+        return float(np.sum(self.W1[:, input_index] * g_prime(self.W1 @ U) * self.w2))
+
+
+def nie_tan(X: np.ndarray, centres: np.ndarray, sigma_lower: float, sigma_upper: float) -> np.ndarray:
+    """Type-reduced rule activations z_k = (f_upper_k + f_lower_k) / sum_j (f_upper_j + f_lower_j)."""
+    d2 = np.sum((X - centres) ** 2, axis=1)
+    f = np.exp(-d2 / sigma_upper**2) + np.exp(-d2 / sigma_lower**2)
+    return f / f.sum()
+
+
+def ekf_step(w: np.ndarray, P: np.ndarray, phi: np.ndarray, y: float, R: float, Q: np.ndarray):
+    """K = P phi / (R + phi' P phi);  w -= K y;  P = P - K phi' P + Q."""
+    Pphi = P @ phi
+    K = Pphi / (R + phi @ Pphi)
+    return w - K * y, P - np.outer(K, Pphi) + Q
+
+
+class AT2NF:
+    name = "at2nf"
+
+    def __init__(self, params: dict | None = None, use_pid: bool = True, use_fnn: bool = True):
+        self.p = params or load_params("at2nf")
+        self.use_pid, self.use_fnn = use_pid, use_fnn
+        self.sensors: tuple[str, ...] = ()
+        self.seed = 0
+
+    def reset(self, context: ControlContext) -> None:
+        p = self.p
+        n = context.nominal.n_floors
+        self.sensors = (f"disp_{n}", f"vel_{n}")
+        self.dt = context.control_dt
+        self.u_max = context.force_limit_N
+        self.y_ref, self.v_ref = float(p["Y_REF"]), float(p["V_REF"])
+        self.v_ref_fnn = float(p["V_REF_FNN"])
+        self.every = max(1, int(round(p["T_id"] / self.dt)))
+        self.n_u, self.n_y = int(p["n_u"]), int(p["n_y"])
+        rng = np.random.default_rng(self.seed + context.seed)
+        self.mlp = MLPIdentifier(self.n_u + self.n_y + 1, int(p["q"]), float(p["eta"]), rng, float(p["init_scale"]))
+        self.res_ref = float(p["residual_ref"]) / self.y_ref
+        grid = np.asarray(p["centres_1d"], float)
+        self.centres = np.array([(a, b) for a in grid for b in grid])
+        self.sig_lo, self.sig_hi = float(p["sigma_lower"]), float(p["sigma_upper"])
+        N = len(self.centres)
+        self.w = np.zeros(N)
+        self.P = np.eye(N) * float(p["ekf_P0"]) ** 2
+        self.Q = np.eye(N) * float(p["ekf_Q"]) ** 2
+        self.R = float(p["ekf_R"]) ** 2
+        self.Kp, self.Ki, self.Kd = float(p["Kp"]), float(p["Ki"]), float(p["Kd"])
+        self.warmup = float(p["ekf_warmup_s"])
+        self.u_hist = np.zeros(self.n_u)  # mean force of the last n_u periods, newest first
+        self.y_hist = np.zeros(self.n_y)
+        self.z = np.zeros(N)
+        self.u_start = 0.0
+        self.dither = 0.0
+        self.dither_amp = float(p["dither"])
+        self.rng = np.random.default_rng(self.seed + context.seed + 1)
+        self.integral = 0.0
+        self.k = 0
+        self.u_c = self.u_pid = 0.0
+        self.id_error = 0.0
+        self.jac = 0.0
+        self.saturated = False
+
+    def update(self, y) -> float:
+        yn = float(y[0]) / self.y_ref
+        vn = float(y[1]) / self.v_ref
+        new_period = self.k % self.every == 0
+        if new_period:
+            self._identify_and_train(yn)
+            self.dither = self.dither_amp * (1.0 if self.rng.random() < 0.5 else -1.0)
+            if self.use_fnn:
+                self.z = nie_tan(np.array([yn, vn * self.v_ref / self.v_ref_fnn]), self.centres, self.sig_lo,
+                                 self.sig_hi)
+                self.u_c = float(self.w @ self.z)
+        if self.use_pid:
+            e = -yn
+            if not self.saturated:
+                self.integral += e * self.dt
+            f_roof = self.Kp * e + self.Ki * self.integral + self.Kd * (-vn)
+            self.u_pid = -f_roof
+        u = self.u_c + self.u_pid + self.dither
+        self.saturated = abs(u) >= 1.0
+        u = max(-1.0, min(1.0, u))
+        if new_period:
+            self.u_start = u  # the identifier's force input: decided from y(t) alone, so it cannot leak y(t + T)
+        self.k += 1
+        return u * self.u_max
+
+    def _identify_and_train(self, yn: float) -> None:
+        """Every T_id, at time t: the identifier learns y(t) from the force held over [t - T_id, t) and the earlier
+        samples; its Jacobian to that force weighs the EKF step on w for the activation z that produced it."""
+        if self.k > 0:
+            self.u_hist = np.roll(self.u_hist, 1)
+            self.u_hist[0] = self.u_start
+            U = np.concatenate([self.u_hist, self.y_hist, [1.0]])
+            y_ext = 2.0 * self.y_hist[0] - self.y_hist[1]  # constant-velocity extrapolation
+            self.id_error = self.mlp.train(U, (yn - y_ext) / self.res_ref) * self.res_ref
+            self.jac = self.mlp.jacobian(U, 0) * self.res_ref
+            if self.use_fnn and self.k * self.dt >= self.warmup:
+                self.w, self.P = ekf_step(self.w, self.P, self.jac * self.z, yn, self.R, self.Q)
+            if not (np.all(np.isfinite(self.w)) and np.all(np.isfinite(self.mlp.W1)) and math.isfinite(self.jac)
+                    and np.all(np.isfinite(self.P))):
+                raise Diverged("at2nf: non-finite identifier or fuzzy-network weights")
+        self.y_hist = np.roll(self.y_hist, 1)
+        self.y_hist[0] = yn
+
+    def signals(self) -> dict:
+        return {"identifier_error_m": self.id_error * self.y_ref,
+                "jacobian_m_per_N": self.jac * self.y_ref / self.u_max,
+                "weights_norm": float(np.linalg.norm(self.w)),
+                "u_fuzzy_N": self.u_c * self.u_max, "u_pid_N": self.u_pid * self.u_max}
+
+
+register("at2nf", AT2NF, "adaptive type-2 neural-fuzzy control: MLP identifier, IT2FNN trained by an EKF, plus PID")
+register("at2nf-pid", lambda: AT2NF(use_fnn=False), "at2nf's PID alone (ablation)", in_default=False)
+register("at2nf-fnn", lambda: AT2NF(use_pid=False), "at2nf's fuzzy-neural part alone, EKF on (ablation)",
+         in_default=False)

@@ -1,0 +1,135 @@
+"""OSAC and AT2NF, part by part, on small known cases, and closed loop."""
+import math
+
+import numpy as np
+import pytest
+
+from atmd_mujoco.case import run_case
+from atmd_mujoco.sim import SimSettings, building_model, simulate
+from atmd_mujoco.spec import Plant
+from controllers.at2nf import AT2NF, MLPIdentifier, ekf_step, nie_tan
+from controllers.base import ControlContext
+from controllers.osac import OSAC
+from controllers.params import load_params
+
+
+def test_mlp_learns_a_linear_map():
+    rng = np.random.default_rng(0)
+    mlp = MLPIdentifier(3, 8, eta=0.05, rng=np.random.default_rng(1), scale=0.3)
+    a = np.array([0.3, -0.2, 0.1])
+    for _ in range(20000):
+        U = np.append(rng.uniform(-1, 1, 2), 1.0)
+        mlp.train(U, float(a @ U))
+    test = [np.append(rng.uniform(-1, 1, 2), 1.0) for _ in range(200)]
+    err = max(abs(mlp.predict(U) - a @ U) for U in test)
+    assert err < 0.02
+
+
+def test_mlp_jacobian_equals_finite_difference():
+    mlp = MLPIdentifier(4, 6, eta=0.1, rng=np.random.default_rng(2), scale=0.8)
+    U = np.array([0.3, -0.5, 0.2, 1.0])
+    h = 1e-6
+    for j in range(3):
+        Up, Um = U.copy(), U.copy()
+        Up[j] += h
+        Um[j] -= h
+        fd = (mlp.predict(Up) - mlp.predict(Um)) / (2 * h)
+        assert mlp.jacobian(U, j) == pytest.approx(fd, rel=1e-6, abs=1e-9)
+
+
+def test_mlp_gradient_step_matches_the_rule():
+    mlp = MLPIdentifier(2, 2, eta=0.5, rng=np.random.default_rng(3))
+    W1, w2 = mlp.W1.copy(), mlp.w2.copy()
+    U, y = np.array([0.4, 1.0]), 0.7
+    net = W1 @ U
+    o = (1 - np.exp(-net)) / (1 + np.exp(-net))
+    e = y - w2 @ o
+    gp = 0.5 * (1 - o**2)
+    assert mlp.train(U, y) == pytest.approx(e)
+    np.testing.assert_allclose(mlp.w2, w2 + 0.5 * e * o)
+    np.testing.assert_allclose(mlp.W1, W1 + 0.5 * e * np.outer(gp * w2, U))
+
+
+def test_nie_tan_hand_computed():
+    centres = np.array([[0.0, 0.0], [1.0, 0.0]])
+    X = np.array([0.5, 0.0])
+    # |X - c|^2 = 0.25 for both rules: equal firing, z = (0.5, 0.5)
+    np.testing.assert_allclose(nie_tan(X, centres, 0.5, 1.0), [0.5, 0.5])
+    X = np.array([0.0, 0.0])
+    fu = np.array([1.0, math.exp(-1.0)])
+    fl = np.array([1.0, math.exp(-1.0 / 0.25)])
+    np.testing.assert_allclose(nie_tan(X, centres, 0.5, 1.0), (fu + fl) / (fu + fl).sum())
+
+
+def test_one_ekf_step_by_hand():
+    w = np.array([0.1, -0.2])
+    P = np.array([[2.0, 0.5], [0.5, 1.0]])
+    phi = np.array([0.3, -0.1])
+    y, R, Q = 0.4, 0.05, np.eye(2) * 0.01
+    Pphi = np.array([2 * 0.3 - 0.5 * 0.1, 0.5 * 0.3 - 0.1])  # [0.55, 0.05]
+    K = Pphi / (R + 0.3 * 0.55 - 0.1 * 0.05)
+    w1, P1 = ekf_step(w, P, phi, y, R, Q)
+    np.testing.assert_allclose(w1, w - K * y)
+    np.testing.assert_allclose(P1, P - np.outer(K, phi @ P) + Q)
+
+
+def osac_params(**kw):
+    p = dict(load_params("osac"))
+    p.update(kw)
+    return p
+
+
+def test_sac_gain_updates_for_a_known_error(spec):
+    """Constant output y_p = -e: K_I integrates gamma_I e^2 - sigma K_I, u = u_max (K_I + gamma_p e^2) e."""
+    c = OSAC(osac_params(sensors=["disp_roof"], refs=[1.0], blend=[1.0], gamma_I=2.0, gamma_p=0.5, sigma=0.1),
+             ekf=False)
+    c.reset(ControlContext(1e-3, 1e9, spec))  # a huge force limit: no saturation
+    e, dt, K_I = 0.3, 1e-3, 0.0
+    for k in range(100):
+        u = c.update(np.array([-e]))  # x = -e, so y_p = -blend x = e and e_y = y_m - y_p = -e
+        assert u == pytest.approx(1e9 * (K_I + 0.5 * (-e) ** 2) * (-e), rel=1e-12)
+        K_I += dt * (2.0 * e**2 - 0.1 * K_I)
+    assert c.K_I[0] == pytest.approx(K_I, rel=1e-12)
+
+
+def test_osac_ekf_really_tunes(spec, records):
+    st = SimSettings(duration=15.0)
+    res = run_case(spec, records["elcentro"], "osac", Plant(), st)
+    sig = res.hist.signals
+    for name in ("gamma_I", "gamma_p", "sigma"):
+        assert sig[name].max() > 1.2 * sig[name].min(), name
+    fixed = run_case(spec, records["elcentro"], "sac-fixed", Plant(), st).hist.signals
+    assert np.ptp(fixed["gamma_I"]) == 0.0
+
+
+def test_at2nf_jacobian_learns_the_physical_sign(spec, records):
+    """After the strong motion the identifier's Jacobian says what physics says: a positive force (TMD pushed +x,
+    roof pulled -x) lowers the roof displacement."""
+    st = SimSettings(duration=25.0)
+    res = run_case(spec, records["kobe"], "at2nf", Plant(), st)
+    sig = res.hist.signals
+    late = res.hist.signal_t > 15.0
+    assert np.median(sig["jacobian_m_per_N"][late]) < 0
+    peak = np.abs(res.hist.disp[:, 10]).max()
+    assert np.sqrt(np.mean(sig["identifier_error_m"][late] ** 2)) < 0.05 * peak
+
+
+def test_adaptive_controllers_are_reproducible_and_start_fresh(spec, records):
+    st = SimSettings(duration=5.0)
+    bm = building_model(spec, Plant(), True, st)
+    c = AT2NF()
+    a = simulate(bm, records["kobe"], st, c).force
+    b = simulate(bm, records["kobe"], st, c).force  # the same object, reset by the loop
+    np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("name", ["osac", "at2nf"])
+def test_closed_loop_on_a_small_plant(small_spec, records, name):
+    rec = records["elcentro"].scaled(pga_g=0.3)
+    st = SimSettings(duration=15.0)
+    bare = run_case(small_spec, rec, "uncontrolled", Plant(), st).summary
+    s = run_case(small_spec, rec, name, Plant(), st).summary
+    assert s["fallback"] is None
+    assert s["peak_control_force_N"] <= small_spec.force_limit_N * (1 + 1e-12)
+    assert s["peak_displacement_m"][-1] < 0.9 * bare["peak_displacement_m"][-1]
+    assert s["crossval_max_rel_error"] < 1e-6
