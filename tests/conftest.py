@@ -37,7 +37,7 @@ def records(records_dir):
 
 SMALL_BUILDING = """name: small3
 floor_mass_kg: [1.0e+5, 1.0e+5, 8.0e+4]
-story_stiffness_N_per_m: [1.2e+8, 1.0e+8, 8.0e+7]
+story_stiffness_N_per_m: [2.4e+7, 2.1e+7, 1.8e+7]
 story_height_m: 3.0
 """
 

@@ -1,10 +1,13 @@
 """The clairvoyant bound: its LP optimum holds when replayed through MuJoCo, and no controller beats it.
 
-Grid tolerance: the LP sees the roof only at its 20 ms grid points and holds the force over 20 ms, while the
-testbed samples at 1 ms with 1 ms forces. Between grid points the roof, dominated by the 1 Hz modes, can rise by
-about (w Delta)^2 / 8 of its amplitude (under 0.1% at 6.6 rad/s) and higher modes add a little; a 10 ms grid moves
-the optimum by under 0.1% (measured). We allow 2%: a controller that beats the bound by more is a bug in one of them.
+Grid tolerance: the LP sees the roof only at its 20 ms grid points and holds the force over 20 ms, while a
+controller acts every 1 ms and is measured every 1 ms. Halving the grid to 10 ms moves the optimum by under 0.1% on
+all four records (measured: Kobe 0.07991 -> 0.07992 m, Northridge 0.08914 -> 0.08907 m, Hachinohe 0.00793 m both),
+so a finer force barely helps; we allow 2%: a controller that beats the bound by more is a bug in one of them.
+The replayed history peaks above the LP's grid optimum between grid points, by at most 1/cos(w_max Delta / 2) - 1.
 """
+import math
+
 import numpy as np
 import pytest
 
@@ -38,7 +41,11 @@ def test_lp_optimum_verified_by_mujoco_replay(small_spec, records, tmp_path):
     assert res.summary["crossval_max_rel_error"] < 1e-6
     roof = res.hist.disp[:, small_spec.n_floors - 1]
     np.testing.assert_allclose(np.abs(roof[20::20]).max(), b.peak_roof_m, rtol=1e-6)  # on the grid: the optimum
-    assert b.peak_roof_m <= np.abs(roof).max() <= (1 + GRID_TOLERANCE) * b.peak_roof_m
+    # between grid points a mode of frequency w sampled every Delta can exceed its sampled peak by 1/cos(w Delta/2)
+    from atmd_mujoco.structure import modal_analysis, structural_matrices
+    w_max = modal_analysis(structural_matrices(small_spec)).frequencies_rad_s.max()
+    between = 1 / math.cos(w_max * b.grid_s / 2) - 1
+    assert b.peak_roof_m <= np.abs(roof).max() <= (1 + between) * b.peak_roof_m
     assert np.abs(res.hist.force).max() <= small_spec.force_limit_N * (1 + 1e-12)
     unc = run_case(small_spec, rec, "passive", Plant(), st).summary
     assert b.peak_roof_m < unc["peak_displacement_m"][-1]
