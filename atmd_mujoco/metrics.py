@@ -31,6 +31,7 @@ def response_metrics(hist: Histories, masses: np.ndarray, n_floors: int, story_h
     a = hist.abs_acc[:, :n_floors]
     vb = base_shear(hist, masses)
     peak_stroke = None if hist.stroke is None else float(np.max(np.abs(hist.stroke)))
+    power = np.abs(hist.force * hist.stroke_rate) if hist.stroke_rate is not None else np.zeros(len(hist.force))
     return {
         "peak_displacement_m": np.max(np.abs(x), axis=0).tolist(),
         "peak_drift_m": np.max(np.abs(d), axis=0).tolist(),
@@ -42,6 +43,13 @@ def response_metrics(hist: Histories, masses: np.ndarray, n_floors: int, story_h
         "peak_control_force_N": float(np.max(np.abs(hist.force))),
         "peak_tmd_stroke_m": peak_stroke,
         "stroke_exceeded": None if peak_stroke is None else bool(peak_stroke > stroke_limit_m),
+        # for the benchmark criteria: RMS over time of each story's drift and floor's acceleration, of the base
+        # shear, and the actuator's mechanical power |f v| (v the stroke rate)
+        "rms_drift_m": rms(d).tolist(),
+        "rms_abs_acceleration_mps2": rms(a).tolist(),
+        "rms_base_shear_N": float(rms(vb)),
+        "peak_power_W": float(np.max(power)),
+        "mean_power_W": float(np.mean(power)),
     }
 
 
@@ -62,3 +70,31 @@ def reductions(run: dict, uncontrolled: dict) -> dict:
         else:
             out[label] = float(r)
     return out
+
+
+def benchmark_criteria(run: dict, uncontrolled: dict, story_height_m, weight_N: float) -> dict:
+    """Evaluation criteria of the structural-control benchmarks (Ohtori et al. 2004) that apply to a linear
+    building, each normalised by the uncontrolled building's response to the same record:
+    J1 = max_i peak|d_i|/h_i / (uncontrolled)    J2 = max_i peak|a_i| / (unc.)     J3 = peak|V_b| / (unc.)
+    J4 = max_i ||d_i||/h_i / (unc.)              J5 = max_i ||a_i|| / (unc.)       J6 = ||V_b|| / (unc.)
+    J11 = peak|f| / W     J12 = peak|y| / (uncontrolled peak roof displacement)
+    J13 = peak|f v| / (v_max W)    J14 = mean|f v| / (v_max W),   v_max the uncontrolled peak roof velocity.
+    ||s|| = sqrt(mean over time of s^2); W the building's weight; y the stroke, v its rate.
+    """
+    h = np.asarray(story_height_m, dtype=float)
+
+    def ratio(key, scale=None):
+        c, u = np.asarray(run[key], dtype=float), np.asarray(uncontrolled[key], dtype=float)
+        if scale is not None:
+            c, u = c / scale, u / scale
+        return float(np.max(c) / np.max(u))
+    v_max = uncontrolled["peak_roof_velocity_mps"]
+    stroke = run["peak_tmd_stroke_m"]
+    return {
+        "J1": ratio("peak_drift_m", h), "J2": ratio("peak_abs_acceleration_mps2"), "J3": ratio("peak_base_shear_N"),
+        "J4": ratio("rms_drift_m", h), "J5": ratio("rms_abs_acceleration_mps2"), "J6": ratio("rms_base_shear_N"),
+        "J11": run["peak_control_force_N"] / weight_N,
+        "J12": None if stroke is None else stroke / uncontrolled["peak_displacement_m"][-1],
+        "J13": run["peak_power_W"] / (v_max * weight_N),
+        "J14": run["mean_power_W"] / (v_max * weight_N),
+    }

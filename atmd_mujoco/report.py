@@ -1,0 +1,235 @@
+"""A study's outputs: Markdown and CSV tables, PNG figures (matplotlib), one Rerun recording per record.
+
+Everything here reads the run summaries (and, for time histories, the stored .npz of the nominal plant's runs, one
+record at a time, so memory does not grow with the number of runs).
+"""
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+
+from .io import atomic_write_text
+
+CRITERIA = ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14")
+
+
+def _md(header: list[str], rows: list[list]) -> str:
+    def cell(v):
+        if v is None:
+            return "-"
+        if isinstance(v, float):
+            return "0" if v == 0 else f"{v:.3g}" if abs(v) < 1e-2 or abs(v) >= 1e4 else f"{v:.2f}"
+        return str(v)
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(cell(v) for v in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _csv(header: list[str], rows: list[list]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+class Tables:
+    """Collects tables, writes each as CSV and all of them into one Markdown document."""
+
+    def __init__(self, out: Path):
+        self.dir = out / "tables"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.md: list[str] = []
+
+    def add(self, name: str, title: str, header: list[str], rows: list[list]) -> None:
+        atomic_write_text(self.dir / f"{name}.csv", _csv(header, rows))
+        self.md.append(f"### {title}\n\n{_md(header, rows)}\n")
+
+
+def index(summaries: list[dict]) -> dict:
+    return {(s["quake"], s["plant"], s["controller"]): s for s in summaries}
+
+
+def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
+    by = index(summaries)
+    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    ctls = [c for c in study.controllers]
+    n = spec.n_floors
+    t = Tables(out)
+    for q in quakes:
+        runs = [by[(q, "nominal", c)] for c in ctls if (q, "nominal", c) in by]
+        header = ["story"] + [x for r in runs for x in (f"{r['controller']} (cm)", "red. %")]
+        rows = [[i + 1] + [x for r in runs for x in (100 * r["peak_displacement_m"][i], r["reduction"]["displacement"][i])]
+                for i in range(n)]
+        rows.append(["average"] + [x for r in runs for x in ("", r["reduction"]["displacement_mean"])])
+        t.add(f"{q}_displacement", f"{q}, nominal plant: peak floor displacement and reduction against the "
+                                  f"uncontrolled building", header, rows)
+        header = ["controller", "peak abs. acc. (m/s2)", "red. %", "peak base shear (MN)", "red. %",
+                  "RMS roof disp. (cm)", "red. %", "max drift (cm)", "peak force (kN)", "peak stroke (m)",
+                  "stroke > s_max", "fallback"]
+        rows = [[r["controller"], max(r["peak_abs_acceleration_mps2"]),
+                 100 * (1 - max(r["peak_abs_acceleration_mps2"]) / max(by[(q, "nominal", "uncontrolled")]["peak_abs_acceleration_mps2"])),
+                 r["peak_base_shear_N"] / 1e6, r["reduction"]["base_shear"], 100 * r["rms_roof_displacement_m"],
+                 r["reduction"]["rms_roof_displacement"], 100 * max(r["peak_drift_m"]), r["peak_control_force_N"] / 1e3,
+                 r["peak_tmd_stroke_m"], r["stroke_exceeded"], "yes" if r["fallback"] else ""] for r in runs]
+        t.add(f"{q}_response", f"{q}, nominal plant: acceleration, base shear, RMS, force, stroke", header, rows)
+        rows = [[r["controller"]] + [r["criteria"][j] for j in CRITERIA] for r in runs if r["controller"] != "uncontrolled"]
+        t.add(f"{q}_criteria", f"{q}, nominal plant: benchmark evaluation criteria (Ohtori et al. 2004)",
+              ["controller", *CRITERIA], rows)
+    others = [p.name for p in study.plants if p.name != "nominal"]
+    if others:
+        for q in quakes:
+            header = ["controller"] + [x for p in others for x in (f"{p} roof %", f"{p} drift %")]
+            rows = []
+            for c in ctls:
+                nom = by.get((q, "nominal", c))
+                if nom is None:
+                    continue
+                row = [c]
+                for p in others:
+                    r = by.get((q, p, c))
+                    row += ["", ""] if r is None else [
+                        100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1),
+                        100 * (max(r["peak_drift_m"]) / max(nom["peak_drift_m"]) - 1)]
+                rows.append(row)
+            t.add(f"{q}_deviation", f"{q}: deviation (%) of each controller's peak roof displacement and peak drift "
+                                    f"from its own nominal result", header, rows)
+    if study.mc_plants:
+        names = {p.name for p in study.mc_plants}
+        header = ["record", "controller", "runs", "mean roof (cm)", "p5", "p50", "p95", "worst roof (cm)",
+                  "mean red. %", "worst red. %"]
+        rows = []
+        for q in quakes:
+            for c in ctls:
+                rs = [s for s in summaries if s["quake"] == q and s["controller"] == c and s["plant"] in names]
+                if not rs:
+                    continue
+                roof = np.array([100 * s["peak_displacement_m"][-1] for s in rs])
+                red = np.array([s["reduction"]["displacement_mean"] for s in rs])
+                rows.append([q, c, len(rs), roof.mean(), *np.percentile(roof, [5, 50, 95]), roof.max(), red.mean(),
+                             red.min()])
+        t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants, peak roof displacement and average "
+                             f"reduction per controller", header, rows)
+    text = f"# Study {study.name}\n\n" + "\n".join(t.md)
+    atomic_write_text(out / "tables.md", text)
+    return text
+
+
+def _nominal_tasks(tasks, summaries: list[dict], quake: str):
+    """The nominal plant's runs on one record that kept their histories, in the study's controller order."""
+    quake_of = {s["key"]: s["quake"] for s in summaries}
+    return [t for t in tasks if t.plant.name == "nominal" and t.keep_histories and quake_of.get(t.key) == quake]
+
+
+def _load_hist(out: Path, key: str) -> dict | None:
+    path = out / "runs" / f"{key}.npz"
+    if not path.is_file():
+        return None
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
+
+
+def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    figs = out / "figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    by = index(summaries)
+    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    ctls = study.controllers
+    stories = np.arange(1, spec.n_floors + 1)
+    for q in quakes:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 6), sharey=True)
+        for c in ctls:
+            r = by.get((q, "nominal", c))
+            if r is None:
+                continue
+            ax1.plot(100 * np.array(r["peak_displacement_m"]), stories, marker="o", ms=3, label=c)
+            ax2.plot(100 * np.array(r["peak_drift_m"]), stories, marker="o", ms=3, label=c)
+        ax1.set(xlabel="peak displacement (cm)", ylabel="floor / story", title=f"{q}: peak displacement")
+        ax2.set(xlabel="peak inter-story drift (cm)", title=f"{q}: peak drift")
+        for ax in (ax1, ax2):
+            ax.grid(alpha=0.3)
+        ax1.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(figs / f"{q}_profiles.png", dpi=110)
+        plt.close(fig)
+
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), sharex=True)
+        for t in _nominal_tasks(tasks, summaries, q):
+            h = _load_hist(out, t.key)
+            if h is None:
+                continue
+            ax1.plot(h["t"], 100 * h["disp"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
+            ax2.plot(h["t"], h["abs_acc"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
+        ax1.set(ylabel="roof displacement (cm)", title=f"{q}, nominal plant")
+        ax2.set(ylabel="roof abs. acceleration (m/s2)", xlabel="time (s)")
+        ax1.legend(fontsize=8, ncol=4)
+        for ax in (ax1, ax2):
+            ax.grid(alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(figs / f"{q}_histories.png", dpi=110)
+        plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(11, 5))
+    shown = [c for c in ctls if c != "uncontrolled"]
+    width = 0.8 / max(1, len(quakes))
+    for j, q in enumerate(quakes):
+        vals = [by[(q, "nominal", c)]["reduction"]["displacement_mean"] if (q, "nominal", c) in by else 0 for c in shown]
+        ax.bar(np.arange(len(shown)) + j * width, vals, width, label=q)
+    ax.set_xticks(np.arange(len(shown)) + width * (len(quakes) - 1) / 2, shown, rotation=30)
+    ax.set(ylabel="reduction of peak displacement, average over floors (%)", title="nominal plant")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(figs / "reductions.png", dpi=110)
+    plt.close(fig)
+
+    others = [p.name for p in study.plants if p.name != "nominal"]
+    if others:
+        fig, axes = plt.subplots(1, len(quakes), figsize=(4 * len(quakes), 5), sharey=True, squeeze=False)
+        for ax, q in zip(axes[0], quakes):
+            width = 0.8 / len(others)
+            for j, p in enumerate(others):
+                vals = []
+                for c in shown:
+                    nom, r = by.get((q, "nominal", c)), by.get((q, p, c))
+                    vals.append(0 if nom is None or r is None else
+                                100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1))
+                ax.bar(np.arange(len(shown)) + j * width, vals, width, label=p)
+            ax.set_xticks(np.arange(len(shown)) + width * (len(others) - 1) / 2, shown, rotation=60, fontsize=7)
+            ax.set_title(q)
+            ax.axhline(0, color="k", lw=0.5)
+            ax.grid(alpha=0.3, axis="y")
+        axes[0][0].set_ylabel("peak roof displacement vs own nominal (%)")
+        axes[0][-1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(figs / "deviation.png", dpi=110)
+        plt.close(fig)
+
+
+def write_recordings(summaries: list[dict], tasks, spec, out: Path) -> None:
+    from .recording import write_recording
+    from .sim import Histories
+    rec_dir = out / "recordings"
+    rec_dir.mkdir(parents=True, exist_ok=True)
+    for q in dict.fromkeys(s["quake"] for s in summaries):
+        runs = []
+        for t in _nominal_tasks(tasks, summaries, q):
+            h = _load_hist(out, t.key)
+            if h is None:
+                continue
+            signals = {k.split("/", 1)[1]: v for k, v in h.items() if k.startswith("signal/")}
+            n = len(h["t"])
+            runs.append((t.controller, Histories(
+                t=h["t"], ground_acc=h["ground_acc"], table_pos=h["table_pos"], table_vel=np.zeros(n),
+                table_acc=h["table_acc"], disp=h["disp"], vel=np.zeros_like(h["disp"]), abs_acc=h["abs_acc"],
+                force=h["force"], stroke=h.get("stroke"), stroke_rate=None, signals=signals,
+                signal_t=h.get("signal_t"))))
+        if runs:
+            write_recording(rec_dir / f"{q}.rrd", spec, runs, title=f"study-{q}")

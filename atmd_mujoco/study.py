@@ -1,0 +1,299 @@
+"""`python -m atmd_mujoco.study [STUDY]`: every controller x every record x every plant, as tables, figures,
+recordings and one summary.json.
+
+A study YAML (models/studies/<name>.yaml, or a path) names `records` (named records, files, `fema:<set>:<id>:<c>`
+or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
+included), `plants` (names or {name, dM, dK, dC}), optional `settings` (physics_dt, control_dt, integrator),
+`monte_carlo` ({n, seed, dM: [low, high], dK: [low, high]}: n random plants drawn uniformly, seeded) and
+`histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings).
+
+Every run is independent and stored atomically in <out>/runs/<key>.json, keyed by a hash of everything that
+determines it (building, record data, controller and its parameter file, plant, stepping, code version): a study
+that is interrupted resumes where it stopped, and a finished run is never repeated. Runs go to local processes
+(default; the control callback is process-global, never threads) or to a Dask cluster: `--scheduler local` starts
+a local Dask cluster of worker processes, `--scheduler tcp://host:8786` uses a running one (Dask: its scheduler
+runs plain Python functions in worker processes with no extra packaging, and `LocalCluster` lets tests run the
+same path on one machine).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import UserError, __version__
+from .io import atomic_savez, atomic_write_text
+from .metrics import benchmark_criteria, reductions
+from .records import FEMA_SETS, fema_set, load_record
+from .sim import SimSettings
+from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir
+
+HISTORY_KEYS = ("t", "ground_acc", "table_pos", "table_acc", "disp", "abs_acc", "force", "stroke")
+
+
+@dataclass
+class Study:
+    name: str
+    records: list[str]
+    controllers: list[str]
+    plants: list[Plant]
+    settings: SimSettings
+    building: str | None = None
+    histories: str = "nominal"
+    monte_carlo: dict | None = None
+    mc_plants: list[Plant] = field(default_factory=list)
+
+
+def load_study(name_or_path: str) -> Study:
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists():
+        path = models_dir() / "studies" / f"{name_or_path}.yaml"
+    if not path.is_file():
+        shipped = ", ".join(p.stem for p in sorted((models_dir() / "studies").glob("*.yaml")))
+        raise UserError(f"study {name_or_path}: no such file; give a YAML path or a shipped study ({shipped})")
+    try:
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise UserError(f"study {path}: not valid YAML{f' at line {mark.line + 1}' if mark else ''}; fix its syntax") from None
+    if not isinstance(raw, dict):
+        raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
+    unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
+                          "building", "description"}
+    if unknown:
+        raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
+    from controllers.base import default_comparison, lookup
+    records = []
+    for r in raw.get("records", ["elcentro", "northridge", "kobe", "hachinohe"]):
+        if not isinstance(r, str):
+            raise UserError(f"study {path}: a record must be a name or a path, got {r!r}")
+        records += fema_set(r) if r in FEMA_SETS else [r]
+    ctl = raw.get("controllers", "all")
+    controllers = default_comparison() if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
+    if controllers is None:
+        raise UserError(f"study {path}: controllers must be 'all' or a list of names")
+    for c in controllers:
+        lookup(c)
+    if "uncontrolled" not in controllers:
+        controllers.insert(0, "uncontrolled")
+    plants = []
+    for p in raw.get("plants", list(NAMED_PLANTS)):
+        if isinstance(p, str):
+            plants.append(make_plant(p))
+        elif isinstance(p, dict) and "name" in p:
+            values = make_plant(None, p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0)).params()  # validated
+            plants.append(Plant(str(p["name"]), **values))
+        else:
+            raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC}}, got {p!r}")
+    if "nominal" not in [p.name for p in plants]:
+        plants.insert(0, NAMED_PLANTS["nominal"])
+    st = raw.get("settings") or {}
+    if not isinstance(st, dict):
+        raise UserError(f"study {path}: settings must be a mapping")
+    settings = SimSettings(float(st.get("physics_dt", 1e-3)), float(st.get("control_dt", 1e-3)),
+                           str(st.get("integrator", "RK4")))
+    mc = raw.get("monte_carlo")
+    study = Study(str(raw.get("name", path.stem)), records, controllers, plants, settings, raw.get("building"),
+                  str(raw.get("histories", "nominal")), mc)
+    if mc:
+        study.mc_plants = monte_carlo_plants(mc, path)
+    return study
+
+
+def monte_carlo_plants(mc: dict, where) -> list[Plant]:
+    """n plants with dM, dK drawn uniformly from the given ranges, seeded."""
+    try:
+        n, seed = int(mc["n"]), int(mc.get("seed", 0))
+        (m_lo, m_hi), (k_lo, k_hi) = mc.get("dM", [-0.15, 0.15]), mc.get("dK", [-0.25, 0.25])
+    except (KeyError, TypeError, ValueError):
+        raise UserError(f"study {where}: monte_carlo needs n (and optional seed, dM: [low, high], dK: [low, high])") from None
+    if n < 0 or not all(math.isfinite(v) and v > -1 for v in (m_lo, m_hi, k_lo, k_hi)):
+        raise UserError(f"study {where}: monte_carlo ranges must be finite and above -1, n non-negative")
+    rng = np.random.default_rng(seed)
+    return [Plant(f"mc-{i:03d}", float(rng.uniform(m_lo, m_hi)), float(rng.uniform(k_lo, k_hi)))
+            for i in range(n)]
+
+
+# --- one run ----------------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Task:
+    record: str
+    controller: str
+    plant: Plant
+    keep_histories: bool
+    key: str
+
+
+def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings) -> str:
+    from controllers.params import params_path
+    params = params_path(controller.replace("-pid", "").replace("-fnn", "").replace("sac-fixed", "osac"))
+    blob = json.dumps({"spec": spec_dict, "record": record_fingerprint, "controller": controller,
+                       "params": params.read_text() if params.is_file() else None, "plant": plant.params(),
+                       "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
+                       "version": __version__}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+@lru_cache(maxsize=8)
+def _record(name: str, records_dir: str | None):
+    return load_record(name, records_dir)
+
+
+@lru_cache(maxsize=2)
+def _spec(building: str | None):
+    return load_spec(building)
+
+
+def run_task(task: Task, out: str, building: str | None, records_dir: str | None, settings: SimSettings) -> dict:
+    """Run one case in this (worker) process and store it atomically; return its summary."""
+    from .case import run_case
+    runs = Path(out) / "runs"
+    result = run_case(_spec(building), _record(task.record, records_dir), task.controller, task.plant, settings)
+    summary = result.summary
+    summary["key"] = task.key
+    if task.keep_histories:
+        h = result.hist
+        arrays = {k: getattr(h, k) for k in HISTORY_KEYS if getattr(h, k) is not None}
+        for name, values in (h.signals or {}).items():
+            arrays[f"signal/{name}"] = values
+        if h.signal_t is not None:
+            arrays["signal_t"] = h.signal_t
+        atomic_savez(runs / f"{task.key}.npz", arrays)
+    atomic_write_text(runs / f"{task.key}.json", json.dumps(summary))  # last: its presence means "done"
+    return summary
+
+
+# --- the grid ---------------------------------------------------------------------------------------------------
+
+def plan(study: Study, records_dir: str | None) -> list[Task]:
+    spec = _spec(study.building)
+    spec_dict = spec.to_dict()
+    tasks = []
+    for rname in study.records:
+        rec = _record(rname, records_dir)
+        fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
+        for plant in study.plants + study.mc_plants:
+            keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
+            for c in study.controllers:
+                if plant in study.mc_plants and c == "bound":
+                    continue  # the bound is a reference per named plant, not a robustness statistic
+                tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings)))
+    return tasks
+
+
+def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None, workers: int,
+            scheduler: str | None) -> tuple[int, int]:
+    """Run the tasks not yet stored; returns (computed, reused)."""
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    todo = [t for t in tasks if not (runs / f"{t.key}.json").is_file()]
+    # bounds first and alone per (record, plant): their LP is cached on disk, so a second run reuses it
+    todo.sort(key=lambda t: t.controller != "bound")
+    from tqdm import tqdm
+    bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run",
+               file=sys.stderr, disable=not sys.stderr.isatty())
+    args = (str(out), study.building, records_dir, study.settings)
+    try:
+        if not todo:
+            return 0, len(tasks)
+        if scheduler:
+            from dask.distributed import Client, LocalCluster, as_completed as dask_completed
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None) if scheduler == "local" else None
+            with Client(cluster if cluster is not None else scheduler) as client:
+                futures = client.map(run_task, todo, *[[a] * len(todo) for a in args], pure=False)
+                for fut in dask_completed(futures):
+                    fut.result()
+                    bar.update()
+            if cluster is not None:
+                cluster.close()
+        elif workers <= 1:
+            for t in todo:
+                run_task(t, *args)
+                bar.update()
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(run_task, t, *args) for t in todo]
+                for fut in as_completed(futures):
+                    fut.result()
+                    bar.update()
+    finally:
+        bar.close()
+    return len(todo), len(tasks) - len(todo)
+
+
+# --- results ----------------------------------------------------------------------------------------------------
+
+def collect(tasks: list[Task], out: Path, spec) -> list[dict]:
+    """Summaries of all tasks with reductions and J criteria against the uncontrolled run of the same record/plant."""
+    summaries = [json.loads((out / "runs" / f"{t.key}.json").read_text()) for t in tasks]
+    unc = {(s["quake"], s["plant"]): s for s in summaries if s["controller"] == "uncontrolled"}
+    for s in summaries:
+        ref = unc[(s["quake"], s["plant"])]
+        s["reduction"] = reductions(s, ref)
+        s["criteria"] = benchmark_criteria(s, ref, spec.story_height_m, spec.weight_N)
+    return summaries
+
+
+def run_study(study: Study, out: Path, records_dir: str | None, workers: int, scheduler: str | None,
+              recordings: bool = True) -> dict:
+    t0 = time.perf_counter()
+    spec = _spec(study.building)
+    tasks = plan(study, records_dir)
+    computed, reused = execute(tasks, out, study, records_dir, workers, scheduler)
+    summaries = collect(tasks, out, spec)
+    from .report import write_figures, write_recordings, write_tables
+    tables = write_tables(summaries, study, spec, out)
+    write_figures(summaries, tasks, study, spec, out)
+    if recordings:
+        write_recordings(summaries, tasks, spec, out)
+    wall = time.perf_counter() - t0
+    summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall}
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
+    return {"summary": summary, "tables": tables}
+
+
+def main(argv=None) -> int:
+    from .run import OneLineParser
+    p = OneLineParser(prog="python -m atmd_mujoco.study", description=__doc__,
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study", nargs="?", default="paper", help="a shipped study name or a YAML path (default paper)")
+    p.add_argument("--out", help="output folder (default a new folder under logs/); rerun with it to resume")
+    p.add_argument("--records-dir", help="folder with the Kobe and Hachinohe records (as for run)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
+    p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
+    args = p.parse_args(argv)
+    try:
+        study = load_study(args.study)
+        from .run import default_out_dir
+        out = Path(args.out) if args.out else default_out_dir("study", study.name)
+        res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted: finished runs are stored; rerun with the same --out to resume", file=sys.stderr)
+        return 130
+    s = res["summary"]
+    print(res["tables"])
+    print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "
+          f"{s['wall_s']:.1f} s; wrote {out}/tables.md, tables/*.csv, figures/*.png, summary.json"
+          + ("" if args.no_rerun else ", recordings/*.rrd"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
