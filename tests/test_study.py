@@ -1,0 +1,137 @@
+"""The study: tables agree with the per-run summaries, J criteria by hand, resume after a kill, Dask."""
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from atmd_mujoco.metrics import benchmark_criteria
+from atmd_mujoco.study import load_study, run_study
+from tests.conftest import ROOT, SHARED_RECORDS
+
+STUDY = """name: tiny
+records: [elcentro, hachinohe]
+controllers: [passive, lqr]
+plants: [nominal, {name: soft, dM: 0.0, dK: -0.2}]
+monte_carlo: {n: 2, seed: 3}
+"""
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    d = tmp_path_factory.mktemp("study")
+    (d / "tiny.yaml").write_text(STUDY)
+    out = d / "out"
+    res = run_study(load_study(str(d / "tiny.yaml")), out, str(SHARED_RECORDS), workers=2, scheduler=None)
+    return d, out, res
+
+
+def test_study_outputs(tiny):
+    d, out, res = tiny
+    s = res["summary"]
+    assert len(s["runs"]) == 2 * (2 + 2) * 3  # records x (plants + MC draws) x (uncontrolled, passive, lqr)
+    for name in ("elcentro_profiles.png", "elcentro_histories.png", "reductions.png", "deviation.png"):
+        assert (out / "figures" / name).stat().st_size > 10_000
+    assert (out / "recordings" / "elcentro.rrd").is_file()
+    assert json.loads((out / "summary.json").read_text())["runs"] == json.loads(json.dumps(s["runs"]))
+    md = (out / "tables.md").read_text()
+    assert "| story | uncontrolled (cm) | red. % | passive (cm)" in md
+
+
+def test_tables_match_the_run_summaries(tiny):
+    d, out, res = tiny
+    runs = {(r["quake"], r["plant"], r["controller"]): r for r in res["summary"]["runs"]}
+    with open(out / "tables" / "elcentro_displacement.csv") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    col = header.index("lqr (cm)")
+    for i in range(11):
+        assert float(rows[1 + i][col]) == pytest.approx(100 * runs[("elcentro", "nominal", "lqr")]["peak_displacement_m"][i])
+        assert float(rows[1 + i][col + 1]) == pytest.approx(runs[("elcentro", "nominal", "lqr")]["reduction"]["displacement"][i])
+    with open(out / "tables" / "hachinohe_deviation.csv") as f:
+        rows = list(csv.reader(f))
+    lqr = next(r for r in rows if r[0] == "lqr")
+    nom, soft = runs[("hachinohe", "nominal", "lqr")], runs[("hachinohe", "soft", "lqr")]
+    assert float(lqr[1]) == pytest.approx(100 * (soft["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1))
+    with open(out / "tables" / "elcentro_criteria.csv") as f:
+        rows = {r[0]: r for r in csv.reader(f)}
+    assert float(rows["lqr"][1]) == pytest.approx(runs[("elcentro", "nominal", "lqr")]["criteria"]["J1"])
+    mc = list(csv.reader(open(out / "tables" / "monte_carlo.csv")))
+    assert len(mc) == 1 + 2 * 3
+
+
+def test_criteria_by_hand():
+    unc = {"peak_drift_m": [0.02, 0.03], "peak_abs_acceleration_mps2": [2.0, 4.0], "peak_base_shear_N": 100.0,
+           "rms_drift_m": [0.01, 0.012], "rms_abs_acceleration_mps2": [1.0, 2.0], "rms_base_shear_N": 50.0,
+           "peak_roof_velocity_mps": 0.5, "peak_displacement_m": [0.1, 0.2]}
+    run = {"peak_drift_m": [0.01, 0.015], "peak_abs_acceleration_mps2": [3.0, 1.0], "peak_base_shear_N": 80.0,
+           "rms_drift_m": [0.006, 0.004], "rms_abs_acceleration_mps2": [0.5, 1.5], "rms_base_shear_N": 25.0,
+           "peak_control_force_N": 10.0, "peak_tmd_stroke_m": 0.3, "peak_power_W": 4.0, "mean_power_W": 1.0}
+    J = benchmark_criteria(run, unc, story_height_m=(4.0, 3.0), weight_N=1000.0)
+    assert J["J1"] == pytest.approx((0.015 / 3) / (0.03 / 3))
+    assert J["J2"] == pytest.approx(3.0 / 4.0)
+    assert J["J3"] == pytest.approx(0.8)
+    assert J["J4"] == pytest.approx((0.006 / 4) / (0.012 / 3))
+    assert J["J5"] == pytest.approx(1.5 / 2.0)
+    assert J["J6"] == pytest.approx(0.5)
+    assert J["J11"] == pytest.approx(0.01)
+    assert J["J12"] == pytest.approx(1.5)
+    assert J["J13"] == pytest.approx(4.0 / (0.5 * 1000))
+    assert J["J14"] == pytest.approx(1.0 / (0.5 * 1000))
+
+
+def test_criteria_of_a_short_run_by_hand(spec, records):
+    """J4 and J13 from the stored histories of a 3 s run, computed here independently."""
+    from atmd_mujoco.case import run_case
+    from atmd_mujoco.sim import SimSettings
+    from atmd_mujoco.spec import Plant
+    st = SimSettings(duration=3.0)
+    u = run_case(spec, records["elcentro"], "uncontrolled", Plant(), st)
+    c = run_case(spec, records["elcentro"], "lqr", Plant(), st)
+    J = benchmark_criteria(c.summary, u.summary, spec.story_height_m, spec.weight_N)
+    drift = lambda x: np.diff(x[:, :11], axis=1, prepend=0.0)  # noqa: E731
+    rms = lambda a: np.sqrt(np.mean(a**2, axis=0))  # noqa: E731
+    assert J["J4"] == pytest.approx(np.max(rms(drift(c.hist.disp)) / 3.0) / np.max(rms(drift(u.hist.disp)) / 3.0))
+    v_max = np.abs(u.hist.vel[:, 10]).max()
+    assert J["J13"] == pytest.approx(np.abs(c.hist.force * c.hist.stroke_rate).max() / (v_max * spec.weight_N))
+
+
+def test_killed_study_resumes_without_recomputing(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(STUDY.replace("monte_carlo: {n: 2, seed: 3}\n", ""))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "tiny.yaml"), "--out", str(out),
+           "--records-dir", str(SHARED_RECORDS), "--workers", "1", "--no-rerun"]
+    p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list((out / "runs").glob("*.json"))) < 3:
+        time.sleep(0.2)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    done = {f.name: f.stat().st_mtime_ns for f in (out / "runs").glob("*.json")}
+    assert 3 <= len(done) < 12
+    assert not list((out / "runs").glob("*.partial"))
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert f"({12 - len(done)} computed, {len(done)} reused)" in r.stdout
+    for name, mtime in done.items():
+        assert (out / "runs" / name).stat().st_mtime_ns == mtime
+
+
+def test_dask_local_cluster(tmp_path):
+    (tmp_path / "d.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\nplants: [nominal]\n")
+    res = run_study(load_study(str(tmp_path / "d.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=2,
+                    scheduler="local", recordings=False)
+    assert res["summary"]["computed"] == 2
+    runs = {r["controller"]: r for r in res["summary"]["runs"]}
+    assert runs["passive"]["crossval_max_rel_error"] < 1e-6
+
+
+def test_bad_study_is_one_line(tmp_path):
+    (tmp_path / "bad.yaml").write_text("records: [elcentro]\ncontrollers: [nosuch]\n")
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "bad.yaml"), "--out",
+                        str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown controller 'nosuch'" in r.stderr
