@@ -124,7 +124,9 @@ class Histories:
 
 
 class _ControlCallback:
-    """mjcb_control: on the flagged call, reads the controller's sensors, asks for a force, clips it, sets ctrl."""
+    """State of the control callback. `function(m, d)` returns the plain function given to mjcb_control: a closure
+    over views of this run's MjData made once (MuJoCo calls it at every RK4 stage, so its idle path must cost
+    next to nothing; attribute access on MjData would build a new array view at every call)."""
 
     def __init__(self, controller, obs_idx: np.ndarray, actuator: int, u_max: float, control_dt: float):
         self.controller, self.obs_idx, self.actuator, self.u_max = controller, obs_idx, actuator, u_max
@@ -137,30 +139,36 @@ class _ControlCallback:
         self.signal_every = max(1, int(round(SIGNAL_DT / control_dt)))
         self.signal_rows: list[dict] = []
 
-    def __call__(self, m, d):
-        if not self.pending:
-            return
-        self.pending = False
-        if self.fallback is not None:
-            return  # passive for the rest of the record: the force stays at zero
-        try:
-            u = float(self.controller.update(d.sensordata[self.obs_idx]))
-            if self.log_signals and self.n_updates % self.signal_every == 0:
-                self.signal_rows.append(self.controller.signals())
-        except Diverged as exc:
-            u = float("nan")
-            reason = str(exc)
-        except BaseException as exc:  # surfaces after mj_step returns; MuJoCo must not see a Python exception
-            self.error = exc
-            d.ctrl[self.actuator] = 0.0
-            return
-        else:
-            reason = f"controller returned a non-finite force ({u})"
-        if not math.isfinite(u):
-            self.fallback = {"time_s": self.n_updates * self.control_dt, "reason": f"{reason}; passive TMD from here on"}
-            u = 0.0
-        d.ctrl[self.actuator] = min(max(u, -self.u_max), self.u_max)
-        self.n_updates += 1
+    def function(self, data):
+        sensordata, ctrl = data.sensordata, data.ctrl
+        obs_idx, actuator, u_max = self.obs_idx, self.actuator, self.u_max
+        update = self.controller.update
+
+        def callback(m, d):
+            if not self.pending:
+                return
+            self.pending = False
+            if self.fallback is not None:
+                return  # passive for the rest of the record: the force stays at zero
+            try:
+                u = float(update(sensordata[obs_idx]))
+                if self.log_signals and self.n_updates % self.signal_every == 0:
+                    self.signal_rows.append(self.controller.signals())
+            except Diverged as exc:
+                u, reason = math.nan, str(exc)
+            except BaseException as exc:  # surfaces after mj_step returns; MuJoCo must not see a Python exception
+                self.error = exc
+                ctrl[actuator] = 0.0
+                return
+            else:
+                reason = f"controller returned a non-finite force ({u})"
+            if not math.isfinite(u):
+                self.fallback = {"time_s": self.n_updates * self.control_dt,
+                                 "reason": f"{reason}; passive TMD from here on"}
+                u = 0.0
+            ctrl[actuator] = u_max if u > u_max else (-u_max if u < -u_max else u)
+            self.n_updates += 1
+        return callback
 
 
 @contextlib.contextmanager
@@ -205,10 +213,10 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
         obs_idx = bm.sensor_index(tuple(controller.sensors))
         cb = _ControlCallback(controller, obs_idx, bm.damper, bm.spec.force_limit_N, settings.control_dt)
         spc = settings.steps_per_control
-        ctrl = d.ctrl
+        ctrl, sensordata = d.ctrl, d.sensordata  # views made once: MjData attributes build a new view per access
         drive = bm.drive
         step = mujoco.mj_step
-        with control_callback(cb):
+        with control_callback(cb.function(d)):
             for k in range(N):
                 if k % spc == 0:
                     cb.pending = True
@@ -216,10 +224,10 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
                 step(m, d)
                 if cb.error is not None:
                     raise ControllerError(controller, k * h, cb.error) from cb.error
-                sens[k] = d.sensordata
+                sens[k] = sensordata
             cb.pending = False
             mujoco.mj_forward(m, d)
-            sens[N] = d.sensordata
+            sens[N] = sensordata
     _check_stable(m, d, sens, record)
 
     ch = bm.channels

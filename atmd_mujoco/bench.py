@@ -1,0 +1,355 @@
+"""`python -m atmd_mujoco.bench`: where the testbed stands against MuJoCo's own limit and against OpenSeesPy.
+
+All in one process and one run, on the 11-story building and the Kobe record (or --quake), each figure the median
+of --repeat repetitions after a warm-up:
+1. engine limit: the same MJCF and excitation stepped entirely inside MuJoCo (`mujoco.rollout`, the inputs
+   precomputed, the control callback cleared), with and without the TMD;
+2. the testbed's runs (`sim.simulate`): uncontrolled, passive, every registered controller; for controllers the
+   time spent inside `update` per control step, and the dispatch cost of the callback itself (a controller that
+   returns 0, minus the passive open-loop run);
+3. the analytic model's exact simulation of the same case;
+4. OpenSeesPy on the same building, record and step (zero-length shear springs, Rayleigh damping by region, the
+   TMD spring and dashpot, Newmark average acceleration), its accuracy against the analytic model, and a sweep of
+   the time step of both engines to compare wall times at the same peak-roof error (1e-4 relative, interpolated);
+5. the default study's wall time (skip with --skip-study; its bounds are computed first and not counted).
+Prints a table and writes bench.json to --out (default logs/bench/).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from . import UserError
+from .io import atomic_write_text
+from .records import load_record
+from .sim import SimSettings, building_model, control_callback, simulate
+from .spec import Plant, load_spec
+from .statespace import simulate as exact_simulate, state_space
+from .structure import structural_matrices
+
+TARGET_ERROR = 1e-4
+
+
+def median_time(fn, repeat: int) -> float:
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def peak_memory_mb(fn) -> float:
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
+
+
+def engine_limit(bm, record, settings: SimSettings):
+    """A closure that rolls the same excitation out inside MuJoCo, no Python per step."""
+    m, d = bm.model, bm.data
+    N = settings.n_steps(record)
+    ag = record.ground_acceleration(settings.physics_dt, N)
+    ctrl = np.zeros((N, m.nu))
+    ctrl[:, bm.drive] = np.diff(ag) / settings.physics_dt
+    mujoco.mj_resetData(m, d)
+    d.act[m.actuator_actadr[bm.drive]] = ag[0]
+    state0 = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    state = np.empty((1, N, state0.size))
+    sens = np.empty((1, N, m.nsensordata))
+
+    def run():
+        with control_callback(None):
+            rollout.rollout(m, d, state0, ctrl, state=state, sensordata=sens)
+    return run, N
+
+
+class Timed:
+    """Wraps a controller and accumulates the time spent in its update."""
+
+    def __init__(self, inner):
+        self.inner, self.name, self.total, self.calls = inner, inner.name, 0.0, 0
+
+    @property
+    def sensors(self):
+        return self.inner.sensors
+
+    def reset(self, context):
+        self.inner.reset(context)
+        self.total, self.calls = 0.0, 0
+
+    def update(self, y):
+        t0 = time.perf_counter()
+        u = self.inner.update(y)
+        self.total += time.perf_counter() - t0
+        self.calls += 1
+        return u
+
+
+class Zero:
+    name, sensors = "zero", ()
+
+    def reset(self, context):
+        pass
+
+    def update(self, y):
+        return 0.0
+
+
+def crossval_peak_error(hist, spec, with_tmd: bool, h: float) -> float:
+    ss = state_space(structural_matrices(spec, Plant(), with_tmd))
+    ref = exact_simulate(ss, h, hist.ground_acc, hist.force).x[:, spec.n_floors - 1]
+    return peak_rel_error(hist.disp[:, spec.n_floors - 1], ref)
+
+
+def peak_rel_error(x_roof: np.ndarray, ref_roof: np.ndarray) -> float:
+    ref = np.abs(ref_roof).max()
+    return abs(np.abs(x_roof).max() - ref) / ref
+
+
+# --- OpenSeesPy -------------------------------------------------------------------------------------------------
+
+def opensees_run(spec, record, h: float, n_steps: int) -> tuple[np.ndarray, float]:
+    """The building in OpenSees: roof displacement relative to the ground at t_k, and the analysis' wall time."""
+    import openseespy.opensees as ops
+    n = spec.n_floors
+    ops.wipe()
+    ops.model("basic", "-ndm", 1, "-ndf", 1)
+    ops.node(0, 0.0)
+    ops.fix(0, 1)
+    for i in range(1, n + 2):  # floors 1..n, TMD n+1
+        ops.node(i, 0.0)
+    for i, m in enumerate(spec.floor_mass_kg, start=1):
+        ops.mass(i, m)
+    ops.mass(n + 1, spec.tmd.mass_kg)
+    for i, k in enumerate(spec.story_stiffness_N_per_m, start=1):
+        ops.uniaxialMaterial("Elastic", i, k)
+        ops.element("zeroLength", i, i - 1, i, "-mat", i, "-dir", 1, "-doRayleigh", 1)
+    ops.uniaxialMaterial("Elastic", n + 1, spec.tmd.stiffness_N_per_m, spec.tmd.damping_Ns_per_m)
+    ops.element("zeroLength", n + 1, n, n + 1, "-mat", n + 1, "-dir", 1)
+    # Rayleigh as specified: a1 K on the story springs only, a0 M on the floor masses only; the TMD has its own
+    # dashpot. "-nodeOnly" / "-eleOnly": a plain "-node" region also takes the elements between its nodes (and
+    # "-ele" their nodes), so the second region would reset the first one's factors (measured: 5% off).
+    ops.region(1, "-nodeOnly", *range(1, n + 1), "-rayleigh", spec.rayleigh_a0, 0.0, 0.0, 0.0)
+    ops.region(2, "-eleOnly", *range(1, n + 1), "-rayleigh", 0.0, 0.0, spec.rayleigh_a1, 0.0)
+    acc = np.append(record.accel, 0.0)
+    ops.timeSeries("Path", 1, "-dt", record.dt, "-values", *acc.tolist())
+    ops.pattern("UniformExcitation", 1, 1, "-accel", 1)
+    ops.constraints("Plain")
+    ops.numberer("Plain")
+    ops.system("BandGeneral")
+    ops.test("NormDispIncr", 1e-12, 10)
+    ops.algorithm("Linear")
+    ops.integrator("Newmark", 0.5, 0.25)
+    ops.analysis("Transient")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "roof.txt"
+        ops.recorder("Node", "-file", str(out), "-precision", 16, "-node", n, "-dof", 1, "disp")
+        t0 = time.perf_counter()
+        status = ops.analyze(n_steps, h)
+        wall = time.perf_counter() - t0
+        ops.remove("recorders")
+        if status != 0:
+            raise UserError(f"OpenSees analysis failed at h = {h}")
+        roof = np.concatenate([[0.0], np.loadtxt(out).reshape(-1)])
+    ops.wipe()
+    return roof[:n_steps + 1], wall
+
+
+def _wall_at_error(points: list[tuple[float, float]], target: float) -> float | None:
+    """Log-log interpolation of wall time at the target error from (error, wall) points."""
+    pts = sorted((e, w) for e, w in points if e > 0)
+    for (e1, w1), (e2, w2) in zip(pts, pts[1:]):
+        if e1 <= target <= e2:
+            f = (math.log(target) - math.log(e1)) / (math.log(e2) - math.log(e1))
+            return math.exp(math.log(w1) + f * (math.log(w2) - math.log(w1)))
+    return None
+
+
+def opensees_comparison(spec, record, repeat: int) -> dict:
+    try:
+        import openseespy.opensees  # noqa: F401
+    except Exception as exc:  # noqa: BLE001  (an ImportError or a missing BLAS library)
+        return {"error": f"OpenSeesPy unavailable ({exc}); pip install openseespy and apt-get install libblas3 liblapack3"}
+    ss = state_space(structural_matrices(spec))
+    n = spec.n_floors
+    duration = record.npts * record.dt
+    rows = {"testbed": [], "opensees": []}
+    # steps that divide the record's step, so that both see the same piecewise-linear excitation
+    for h in sorted({record.dt / k for k in (1, 2, 4, 5, 10, 20, 50)}):
+        N = int(round(duration / h))
+        ref = exact_simulate(ss, h, record.ground_acceleration(h, N)).x[:, n - 1]
+        if h <= 0.0105:
+            st = SimSettings(physics_dt=h, control_dt=h)
+            bm = building_model(spec, Plant(), True, st)
+            hist = simulate(bm, record, st)
+            wall = median_time(lambda: simulate(bm, record, st), repeat)
+            rows["testbed"].append({"h": h, "wall_s": wall, "peak_roof_rel_error": peak_rel_error(hist.disp[:, n - 1], ref)})
+        if h >= 0.0002:
+            roof, _ = opensees_run(spec, record, h, N)
+            walls = [opensees_run(spec, record, h, N)[1] for _ in range(repeat)]
+            rows["opensees"].append({"h": h, "wall_s": statistics.median(walls),
+                                     "peak_roof_rel_error": peak_rel_error(roof, ref)})
+    at = {k: _wall_at_error([(r["peak_roof_rel_error"], r["wall_s"]) for r in v], TARGET_ERROR) for k, v in rows.items()}
+    default = next(r for r in rows["opensees"] if abs(r["h"] - 1e-3) < 1e-12) if any(
+        abs(r["h"] - 1e-3) < 1e-12 for r in rows["opensees"]) else rows["opensees"][0]
+    return {"sweep": rows, "wall_s": default["wall_s"], "h": default["h"],
+            "peak_roof_rel_error": default["peak_roof_rel_error"],
+            "wall_at_matched_accuracy_s": at, "target_error": TARGET_ERROR,
+            "testbed_over_opensees_at_matched_accuracy":
+                (at["testbed"] / at["opensees"]) if at["testbed"] and at["opensees"] else None}
+
+
+# --- the benchmark ----------------------------------------------------------------------------------------------
+
+def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool) -> dict:
+    from controllers.base import registered
+    spec = load_spec()
+    record = load_record(quake, records_dir)
+    st = SimSettings()
+    N = st.n_steps(record)
+    out: dict = {"quake": record.name, "steps": N, "physics_dt": st.physics_dt, "integrator": st.integrator,
+                 "repeat": repeat, "simulated_s": N * st.physics_dt}
+    bm_tmd = building_model(spec, Plant(), True, st)
+    bm_bare = building_model(spec, Plant(), False, st)
+    limit_tmd, _ = engine_limit(bm_tmd, record, st)
+    limit_bare, _ = engine_limit(bm_bare, record, st)
+    out["engine_limit_s"] = median_time(limit_tmd, repeat)
+    out["engine_limit_bare_s"] = median_time(limit_bare, repeat)
+    ss = state_space(structural_matrices(spec))
+    ag = record.ground_acceleration(st.physics_dt, N)
+    out["analytic_s"] = median_time(lambda: exact_simulate(ss, st.physics_dt, ag), repeat)
+
+    cases = {}
+    for name, entry in registered().items():
+        if entry.clairvoyant:
+            continue
+        bm = bm_tmd if entry.with_tmd else bm_bare
+        limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
+        make = entry.factory
+        try:
+            timed = Timed(make()) if make else None
+        except UserError as exc:
+            cases[name] = {"error": str(exc)}
+            continue
+        hist = simulate(bm, record, st, timed)
+        wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
+        row = {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
+               "real_time_factor": N * st.physics_dt / wall,
+               "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, Timed(make()) if make else None)),
+               # against the analytic model driven by the force this run applied (the cross-validation)
+               "peak_roof_rel_error": crossval_peak_error(hist, spec, entry.with_tmd, st.physics_dt)}
+        if timed is not None:
+            row["controller_us_per_step"] = 1e6 * timed.total / max(1, timed.calls)
+        cases[name] = row
+    zero = Zero()
+    dispatch = median_time(lambda: simulate(bm_tmd, record, st, zero), repeat)
+    out["callback_dispatch_us_per_step"] = 1e6 * (dispatch - cases["passive"]["wall_s"]) / N
+    out["python_loop_with_zero_controller_s"] = dispatch
+    for name, row in cases.items():
+        if "controller_us_per_step" in row and "wall_s" in row:
+            # controlled runs against the target: engine x 1.6 + the controller's own time
+            row["ratio_to_engine_without_controller"] = (row["wall_s"] - row["controller_us_per_step"] * 1e-6 * N) / out["engine_limit_s"]
+    out["cases"] = cases
+    if not skip_opensees:
+        out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2))
+    if not skip_study:
+        out["study"] = study_wall(records_dir)
+    return out
+
+
+def study_wall(records_dir: str | None) -> dict:
+    from .study import execute, load_study, plan, run_study
+    study = load_study("paper")
+    with tempfile.TemporaryDirectory() as tmp:
+        tasks = plan(study, records_dir)
+        bounds = [t for t in tasks if t.controller == "bound"]
+        t0 = time.perf_counter()
+        execute(bounds, Path(tmp) / "warm", study, records_dir, os.cpu_count() or 1, None)  # fills the LP cache
+        bound_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        run_study(study, Path(tmp) / "study", records_dir, os.cpu_count() or 1, None, recordings=True)
+        wall = time.perf_counter() - t0
+    return {"runs": len(tasks), "wall_s": wall, "bound_first_computation_s": bound_s, "workers": os.cpu_count()}
+
+
+def table(res: dict) -> str:
+    lim = res["engine_limit_s"]
+    lines = [f"{res['quake']}: {res['steps']} steps of {res['physics_dt'] * 1e3:g} ms ({res['integrator']}), "
+             f"median of {res['repeat']}",
+             f"{'case':<22}{'wall s':>9}{'steps/s':>11}{'RTF':>8}{'x engine':>10}{'ctl us/step':>12}{'peak err':>10}{'MB':>8}",
+             f"{'engine limit (TMD)':<22}{lim:>9.3f}{res['steps'] / lim:>11.0f}{res['simulated_s'] / lim:>8.0f}{1.0:>10.2f}"]
+    lines.append(f"{'analytic exact':<22}{res['analytic_s']:>9.3f}{res['steps'] / res['analytic_s']:>11.0f}"
+                 f"{res['simulated_s'] / res['analytic_s']:>8.0f}{res['analytic_s'] / lim:>10.2f}")
+    for name, r in res["cases"].items():
+        if "error" in r:
+            lines.append(f"{name:<22}{r['error']}")
+            continue
+        us = r.get("controller_us_per_step")
+        err = r.get("peak_roof_rel_error")
+        lines.append(f"{name:<22}{r['wall_s']:>9.3f}{r['steps_per_s']:>11.0f}{r['real_time_factor']:>8.0f}"
+                     f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
+                     f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}")
+    lines.append(f"callback dispatch: {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    o = res.get("opensees")
+    if o and "error" not in o:
+        lines.append(f"OpenSeesPy at h = {o['h'] * 1e3:g} ms: {o['wall_s']:.3f} s, peak roof rel. error "
+                     f"{o['peak_roof_rel_error']:.1e}")
+        for eng, rows in o["sweep"].items():
+            lines.append(f"  {eng:<9}" + "  ".join(f"h={r['h'] * 1e3:g}ms {r['wall_s']:.3f}s err {r['peak_roof_rel_error']:.1e}"
+                                                   for r in rows))
+        ratio = o["testbed_over_opensees_at_matched_accuracy"]
+        lines.append(f"  wall at {o['target_error']:g} error: testbed {o['wall_at_matched_accuracy_s']['testbed']}, "
+                     f"OpenSees {o['wall_at_matched_accuracy_s']['opensees']}; testbed/OpenSees = {ratio}")
+    elif o:
+        lines.append(o["error"])
+    if "study" in res:
+        s = res["study"]
+        lines.append(f"default study: {s['runs']} runs in {s['wall_s']:.1f} s on {s['workers']} processes "
+                     f"(bounds first computed in {s['bound_first_computation_s']:.1f} s, not counted)")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    from .run import OneLineParser
+    p = OneLineParser(prog="python -m atmd_mujoco.bench", description=__doc__,
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--quake", default="kobe")
+    p.add_argument("--records-dir")
+    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--out", default="logs/bench")
+    p.add_argument("--skip-study", action="store_true")
+    p.add_argument("--skip-opensees", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "bench.json", json.dumps(res, indent=1))
+    print(table(res))
+    print(f"wrote {out}/bench.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
