@@ -76,7 +76,12 @@ def default_comparison() -> list[str]:
 
 
 def lookup(name: str) -> Entry:
+    if name.startswith("policy:"):
+        from .policy import PolicyController
+        target = name.split(":", 1)[1]
+        return Entry(name, lambda: PolicyController(target), True, f"the policy {target}", in_default=False)
     entries = registered()
     if name not in entries:
-        raise UserError(f"unknown controller {name!r}; choose from {', '.join(entries)}")
+        raise UserError(f"unknown controller {name!r}; choose from {', '.join(entries)}, or policy:<module:function "
+                        f"or file.npz>")
     return entries[name]

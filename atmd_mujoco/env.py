@@ -1,0 +1,182 @@
+"""The ATMD building as a dm_control environment (`dm_env` interface), for learned controllers.
+
+    env = atmd_mujoco.env.load(quake="elcentro", plant="nominal", seed=0)
+
+- Physics: `ATMDPhysics`, the testbed's own MJCF (spec -> mjcf.py), with named accessors (roof displacement and
+  velocity, stroke, floor displacements, drifts, table acceleration). Its `step` drives the shaking table exactly as
+  the testbed does: before every physics step the table drive's control is the record's slope over that step.
+- Task: `EarthquakeTask`; an episode is one record on one plant. `quake` may be a list of names or files (one is
+  drawn per episode) with an optional random scale `scale_range=(lo, hi)`; `plant` a name, a Plant, or a
+  distribution {"dM": (lo, hi), "dK": (lo, hi)} drawn per episode (the model is rebuilt). All draws are seeded.
+- Observations (what a real controller may read, relative to the ground): roof_displacement (m), roof_velocity
+  (m/s), stroke (m), stroke_rate (m/s), each shape (1,). Action: the normalised actuator force in [-1, 1]
+  (times u_max, the same force limit as the testbed).
+- Reward:  r = -( |x_roof| / 0.1 m  +  0.5 max_i |d_i| / 0.01 m  +  0.1 |a| ),  a the action: normalised roof
+  displacement, story drift and control effort.
+- Episode: the record and its ramp to zero (time limit); it ends early, with discount 0, if the roof passes 5% of
+  the building's height (the physical bound of the realism issue).
+- Steps: the physics step is the model's timestep (1 ms, RK4); the control step is n_sub_steps physics steps
+  (dm_control's convention); control_dt must be a whole number of physics steps.
+"""
+from __future__ import annotations
+
+import numpy as np
+from dm_control import mujoco as dm_mujoco
+from dm_control.rl import control
+from dm_control.suite import base
+from dm_env import specs
+
+from . import UserError
+from .mjcf import mjcf_xml
+from .records import Record, load_record
+from .sim import SimSettings
+from .spec import BuildingSpec, Plant, load_spec, make_plant
+
+REWARD_WEIGHTS = {"roof": 1.0, "drift": 0.5, "effort": 0.1}
+ROOF_REF, DRIFT_REF = 0.1, 0.01
+ROOF_BOUND_FRACTION = 0.05
+
+
+class ATMDPhysics(dm_mujoco.Physics):
+    """MuJoCo physics of the building with named accessors; `step` drives the table from the loaded record."""
+
+    def configure(self, spec: BuildingSpec, ground_acc: np.ndarray):
+        self.spec = spec
+        self.n = spec.n_floors
+        m = self.model.ptr
+        self._slope = np.diff(ground_acc) / m.opt.timestep
+        self._k = 0
+        self._drive = m.actuator("table_drive").id
+        self._damper = m.actuator("damper").id
+        self._floor_q = np.array([m.jnt_qposadr[m.joint(f"floor_{i + 1}").id] for i in range(self.n)])
+        self._floor_v = np.array([m.jnt_dofadr[m.joint(f"floor_{i + 1}").id] for i in range(self.n)])
+        self._tmd_q = m.jnt_qposadr[m.joint("tmd").id]
+        self._tmd_v = m.jnt_dofadr[m.joint("tmd").id]
+        self.data.ptr.act[m.actuator_actadr[self._drive]] = ground_acc[0]
+        import mujoco
+        mujoco.mj_forward(m, self.data.ptr)
+
+    @property
+    def steps_taken(self) -> int:
+        return self._k
+
+    @property
+    def steps_available(self) -> int:
+        return len(self._slope)
+
+    def step(self, nstep: int = 1) -> None:
+        import mujoco
+        m, d = self.model.ptr, self.data.ptr
+        with self.check_invalid_state():
+            for _ in range(nstep):
+                d.ctrl[self._drive] = self._slope[self._k] if self._k < len(self._slope) else 0.0
+                mujoco.mj_step(m, d)
+                self._k += 1
+
+    def set_force(self, force_N: float) -> None:
+        self.data.ptr.ctrl[self._damper] = force_N
+
+    def floor_displacements(self) -> np.ndarray:
+        return self.data.ptr.qpos[self._floor_q].copy()
+
+    def drifts(self) -> np.ndarray:
+        return np.diff(self.floor_displacements(), prepend=0.0)
+
+    def roof_displacement(self) -> float:
+        return float(self.data.ptr.qpos[self._floor_q[-1]])
+
+    def roof_velocity(self) -> float:
+        return float(self.data.ptr.qvel[self._floor_v[-1]])
+
+    def stroke(self) -> float:
+        return float(self.data.ptr.qpos[self._tmd_q] - self.data.ptr.qpos[self._floor_q[-1]])
+
+    def stroke_rate(self) -> float:
+        return float(self.data.ptr.qvel[self._tmd_v] - self.data.ptr.qvel[self._floor_v[-1]])
+
+    def table_acceleration(self) -> float:
+        return float(self.data.ptr.sensordata[self.model.ptr.sensor("table_acc").adr[0]])
+
+
+class EarthquakeTask(base.Task):
+    def __init__(self, spec: BuildingSpec, records: list[Record], plant, settings: SimSettings,
+                 scale_range: tuple[float, float] | None = None, random=None):
+        super().__init__(random=random)
+        self.spec, self.records, self.plant_def, self.settings = spec, records, plant, settings
+        self.scale_range = scale_range
+        self.u_max = spec.force_limit_N
+        self.roof_bound = ROOF_BOUND_FRACTION * spec.height_m
+        self.record: Record | None = None
+        self.plant: Plant | None = None
+        self._action = 0.0
+
+    def draw_plant(self) -> Plant:
+        p = self.plant_def
+        if isinstance(p, Plant):
+            return p
+        if isinstance(p, str) or p is None:
+            return make_plant(p)
+        lo_m, hi_m = p.get("dM", (0.0, 0.0))
+        lo_k, hi_k = p.get("dK", (0.0, 0.0))
+        return make_plant(None, float(self.random.uniform(lo_m, hi_m)), float(self.random.uniform(lo_k, hi_k)))
+
+    def initialize_episode(self, physics: ATMDPhysics) -> None:
+        rec = self.records[self.random.randint(len(self.records))]
+        if self.scale_range is not None:
+            rec = rec.scaled(float(self.random.uniform(*self.scale_range)))
+        plant = self.draw_plant()
+        if plant != self.plant:
+            physics.reload_from_xml_string(mjcf_xml(self.spec, plant, True, self.settings.physics_dt,
+                                                    self.settings.integrator))
+        self.record, self.plant = rec, plant
+        physics.configure(self.spec, rec.ground_acceleration(self.settings.physics_dt, self.settings.n_steps(rec)))
+        self._action = 0.0
+
+    def action_spec(self, physics):
+        return specs.BoundedArray((1,), np.float64, -1.0, 1.0, name="normalised_force")
+
+    def observation_spec(self, physics):
+        return {k: specs.Array((1,), np.float64, name=k)
+                for k in ("roof_displacement", "roof_velocity", "stroke", "stroke_rate")}
+
+    def before_step(self, action, physics: ATMDPhysics) -> None:
+        a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
+        self._action = a
+        physics.set_force(a * self.u_max)
+
+    def get_observation(self, physics: ATMDPhysics):
+        return {"roof_displacement": np.array([physics.roof_displacement()]),
+                "roof_velocity": np.array([physics.roof_velocity()]),
+                "stroke": np.array([physics.stroke()]),
+                "stroke_rate": np.array([physics.stroke_rate()])}
+
+    def get_reward(self, physics: ATMDPhysics) -> float:
+        w = REWARD_WEIGHTS
+        return -(w["roof"] * abs(physics.roof_displacement()) / ROOF_REF
+                 + w["drift"] * float(np.max(np.abs(physics.drifts()))) / DRIFT_REF
+                 + w["effort"] * abs(self._action))
+
+    def get_termination(self, physics: ATMDPhysics):
+        if abs(physics.roof_displacement()) > self.roof_bound or not np.isfinite(physics.roof_displacement()):
+            return 0.0  # the building passed its physical bound: a terminal failure
+        if physics.steps_taken >= physics.steps_available:
+            return 1.0  # the record is over
+        return None
+
+
+def load(quake="elcentro", plant="nominal", seed: int | None = 0, *, records_dir=None, building=None,
+         physics_dt: float = 1e-3, control_dt: float = 1e-3, integrator: str = "RK4",
+         scale_range: tuple[float, float] | None = None) -> control.Environment:
+    spec = load_spec(building)
+    settings = SimSettings(physics_dt, control_dt, integrator)
+    names = [quake] if isinstance(quake, str) else list(quake)
+    if not names:
+        raise UserError("env.load: quake must name at least one record")
+    records = [load_record(q, records_dir) for q in names]
+    task = EarthquakeTask(spec, records, plant, settings, scale_range, random=np.random.RandomState(seed))
+    first_plant = task.draw_plant() if isinstance(plant, (str, Plant)) or plant is None else make_plant(None)
+    physics = ATMDPhysics.from_xml_string(mjcf_xml(spec, first_plant, True, physics_dt, integrator))
+    task.plant = first_plant
+    # no time limit: the task ends the episode when its record (of whatever length) is over
+    return control.Environment(physics, task, time_limit=float("inf"), n_sub_steps=settings.steps_per_control,
+                               flat_observation=False)
