@@ -32,7 +32,7 @@ SLAB_SIZE = (6.0, 6.0, 0.15)  # half sizes (m) of the floor slabs in the 3D mode
 
 
 def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True, physics_dt: float = 1e-3,
-               integrator: str = "RK4") -> mjcf.RootElement:
+               integrator: str = "RK4", end_stops: bool = False) -> mjcf.RootElement:
     n = spec.n_floors
     m_nom = np.asarray(spec.floor_mass_kg)
     k_nom = np.asarray(spec.story_stiffness_N_per_m)
@@ -101,6 +101,15 @@ def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True
         body.add("site", name="tmd", pos=[0, 0, 0])
         stroke = root.tendon.add("fixed", name="stroke", stiffness=t.stiffness_N_per_m,
                                  damping=t.damping_Ns_per_m, springlength=[0.0, 0.0])
+        if end_stops:  # the realism option: a stiff, damped bumper at +-s_max (a tendon limit constraint)
+            from .imperfections import BUMPER_SOLREF
+            stroke.limited = "true"
+            stroke.range = [-spec.stroke_limit_m, spec.stroke_limit_m]
+            stroke.solreflimit = list(BUMPER_SOLREF)
+            # the table's huge armature makes the constraint problem stiff: the default 100 Newton iterations stop
+            # short and the bumper force chatters between steps (measured: 0.2 to 206 MN); converged, it is smooth
+            root.option.iterations = 1000
+            root.option.tolerance = 1e-14
         stroke.add("joint", joint=tmd_joint, coef=1.0)
         stroke.add("joint", joint=floors[-1], coef=-1.0)
         s.add("jointpos", name="disp_tmd", joint=tmd_joint)
@@ -108,6 +117,8 @@ def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True
         s.add("accelerometer", name="acc_tmd", site="tmd")
         s.add("tendonpos", name="stroke", tendon=stroke)
         s.add("tendonvel", name="stroke_rate", tendon=stroke)
+        if end_stops:
+            s.add("tendonlimitfrc", name="bumper_force", tendon=stroke)
 
     s.add("jointpos", name="table_pos", joint=table_joint)
     s.add("jointvel", name="table_vel", joint=table_joint)
@@ -128,8 +139,8 @@ def build_mjcf(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True
 
 
 def mjcf_xml(spec: BuildingSpec, plant: Plant = Plant(), with_tmd: bool = True, physics_dt: float = 1e-3,
-             integrator: str = "RK4") -> str:
-    return build_mjcf(spec, plant, with_tmd, physics_dt, integrator).to_xml_string(precision=17)
+             integrator: str = "RK4", end_stops: bool = False) -> str:
+    return build_mjcf(spec, plant, with_tmd, physics_dt, integrator, end_stops).to_xml_string(precision=17)
 
 
 def write_model_xml(spec: BuildingSpec, path: Path) -> None:

@@ -49,8 +49,8 @@ class Tables:
         self.md.append(f"### {title}\n\n{_md(header, rows)}\n")
 
 
-def index(summaries: list[dict]) -> dict:
-    return {(s["quake"], s["plant"], s["controller"]): s for s in summaries}
+def index(summaries: list[dict], variant: str = "ideal") -> dict:
+    return {(s["quake"], s["plant"], s["controller"]): s for s in summaries if s.get("variant", "ideal") == variant}
 
 
 def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
@@ -113,6 +113,25 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                              red.min()])
         t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants, peak roof displacement and average "
                              f"reduction per controller", header, rows)
+    if study.imperfections:
+        imp = index(summaries, "imperfect")
+        header = ["record", "controller", "ideal roof (cm)", "imperfect roof (cm)", "change %", "ideal avg red. %",
+                  "imperfect avg red. %", "peak force (kN)", "peak stroke (m)", "impacts", "bumper (MN)",
+                  "fallback", "partial"]
+        rows = []
+        for q in quakes:
+            for c in ctls:
+                a, b = by.get((q, "nominal", c)), imp.get((q, "nominal", c))
+                if a is None or b is None:
+                    continue
+                rows.append([q, c, 100 * a["peak_displacement_m"][-1], 100 * b["peak_displacement_m"][-1],
+                             100 * (b["peak_displacement_m"][-1] / a["peak_displacement_m"][-1] - 1),
+                             a["reduction"]["displacement_mean"], b["reduction"]["displacement_mean"],
+                             b["peak_control_force_N"] / 1e3, b["peak_tmd_stroke_m"], b.get("stroke_impacts", 0),
+                             b.get("peak_bumper_force_N", 0.0) / 1e6,
+                             b["fallback"]["reason"] if b["fallback"] else "", "yes" if b["partial"] else ""])
+        t.add("degradation", "Degradation under the study's imperfections (nominal plant): each controller against "
+                             "its own ideal run", header, rows)
     text = f"# Study {study.name}\n\n" + "\n".join(t.md)
     atomic_write_text(out / "tables.md", text)
     return text

@@ -71,6 +71,13 @@ def parser() -> argparse.ArgumentParser:
                    help=f"controller to run (repeatable; default all registered). {ctl_help}")
     p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
     p.add_argument("--units", help="units of a record file: g, m/s2 or cm/s2")
+    p.add_argument("--imperfections", help="YAML of sensor/actuator imperfections and end stops "
+                                           "(see atmd_mujoco/imperfections.py); the options below add to it")
+    p.add_argument("--sensor-noise", type=_float, help="sensor noise std as a fraction of each sensor's ideal peak")
+    p.add_argument("--sensor-delay", type=int, help="sensor sampling delay, control periods")
+    p.add_argument("--actuator-lag", type=_float, help="actuator first-order lag time constant, s")
+    p.add_argument("--actuator-delay", type=_float, help="actuator pure delay, s")
+    p.add_argument("--end-stops", action="store_true", help="model the damper's end stops at +-s_max (a bumper)")
     p.add_argument("--scale", type=_float, help="scale the record by this factor")
     p.add_argument("--pga", type=_float, help="scale the record to this peak ground acceleration, in g")
     add_common_options(p)
@@ -115,6 +122,32 @@ def comparison_table(runs: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def imperfections_from_args(args) -> "Imperfections":
+    from .imperfections import Imperfections
+    raw: dict = {}
+    if args.imperfections:
+        import yaml
+        try:
+            raw = yaml.safe_load(Path(args.imperfections).read_text(encoding="utf-8")) or {}
+        except (OSError, yaml.YAMLError) as exc:
+            raise UserError(f"--imperfections {args.imperfections}: cannot be read as YAML ({exc})") from None
+        if not isinstance(raw, dict):
+            raise UserError(f"--imperfections {args.imperfections}: expected a mapping")
+    sensors, actuator = dict(raw.get("sensors") or {}), dict(raw.get("actuator") or {})
+    if args.sensor_noise is not None:
+        sensors["noise_fraction"] = args.sensor_noise
+    if args.sensor_delay is not None:
+        sensors["delay_periods"] = args.sensor_delay
+    if args.actuator_lag is not None:
+        actuator["lag_s"] = args.actuator_lag
+    if args.actuator_delay is not None:
+        actuator["delay_s"] = args.actuator_delay
+    raw = {**raw, "sensors": sensors or None, "actuator": actuator or None}
+    if args.end_stops:
+        raw["end_stops"] = True
+    return Imperfections.from_dict(raw, where=f"imperfections{' ' + args.imperfections if args.imperfections else ''}")
+
+
 def run(args: argparse.Namespace) -> dict:
     from controllers.base import default_comparison, lookup
     out_stream = sys.stderr if args.json else sys.stdout
@@ -123,6 +156,7 @@ def run(args: argparse.Namespace) -> dict:
     settings = SimSettings(args.physics_dt, args.control_dt, args.integrator, args.duration)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga)
+    imp = imperfections_from_args(args)
     names = args.controller or default_comparison()
     for name in names:
         lookup(name)
@@ -138,13 +172,13 @@ def run(args: argparse.Namespace) -> dict:
               disable=not sys.stderr.isatty()) as bar:
         for name in bar:
             bar.set_postfix_str(name)
-            results.append(run_case(spec, record, name, plant, settings, args.seed))
+            results.append(run_case(spec, record, name, plant, settings, args.seed, imp))
     unc = results[0].summary
     runs = []
     for res in results:
         res.summary["reduction"] = reductions(res.summary, unc)
         runs.append(res.summary)
-    summary = {"runs": runs, "building": spec.name, "out_dir": str(out)}
+    summary = {"runs": runs, "building": spec.name, "out_dir": str(out), "partial": any(r["partial"] for r in runs)}
     arrays = {}
     for res in results:
         name = res.summary["controller"]
@@ -172,6 +206,12 @@ def run(args: argparse.Namespace) -> dict:
     p("Peak floor displacement relative to the ground (cm) and its reduction (%) against the uncontrolled building:")
     p(comparison_table(runs))
     for r in runs:
+        if r["partial"]:
+            p(f"warning: {r['controller']} stopped at t = {r['stopped_at_s']:.3f} s: {r['partial_reason']}; its "
+              f"summary is marked partial")
+        if r.get("stroke_impacts"):
+            p(f"note: {r['controller']} hit the end stops {r['stroke_impacts']} times (peak bumper force "
+              f"{r['peak_bumper_force_N'] / 1e6:.1f} MN); its cross-validation deviation is expected")
         if r["fallback"]:
             p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
               f"{r['fallback']['reason']}")
@@ -187,7 +227,9 @@ def run(args: argparse.Namespace) -> dict:
 def main(argv: list[str] | None = None) -> int:
     try:
         args = parser().parse_args(argv)
-        run(args)
+        summary = run(args)
+        if summary["partial"]:
+            return 4
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

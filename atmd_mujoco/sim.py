@@ -41,6 +41,7 @@ class SimSettings:
     control_dt: float = 1e-3
     integrator: str = "RK4"
     duration: float | None = None  # default: the record and its ramp to zero
+    roof_bound_fraction: float = 0.05  # a run stops (partial) when the roof passes this fraction of the height
 
     def __post_init__(self):
         if self.integrator not in INTEGRATORS:
@@ -68,10 +69,12 @@ class SimSettings:
 class BuildingModel:
     """A compiled MuJoCo model of one plant (with or without its TMD) and the addresses of its sensors."""
 
-    def __init__(self, spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str):
-        self.spec, self.plant, self.with_tmd = spec, plant, with_tmd
+    def __init__(self, spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str,
+                 end_stops: bool = False):
+        self.spec, self.plant, self.with_tmd, self.end_stops = spec, plant, with_tmd, end_stops and with_tmd
         with control_callback(None):  # compiling runs mj_forward: no foreign callback may see our model
-            self.model = mujoco.MjModel.from_xml_string(mjcf_xml(spec, plant, with_tmd, physics_dt, integrator))
+            self.model = mujoco.MjModel.from_xml_string(
+                mjcf_xml(spec, plant, with_tmd, physics_dt, integrator, self.end_stops))
         self.data = mujoco.MjData(self.model)
         n = spec.n_floors
         self.channels: dict[str, int] = {}
@@ -94,14 +97,16 @@ class BuildingModel:
             raise UserError(f"unknown sensor {exc.args[0]!r}; the model has {', '.join(self.channels)}") from None
 
 
-def building_model(spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings) -> BuildingModel:
+def building_model(spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: SimSettings,
+                   end_stops: bool = False) -> BuildingModel:
     """The compiled model for these settings (cached: only the step and the integrator change the model)."""
-    return _compiled(spec, plant, with_tmd, settings.physics_dt, settings.integrator)
+    return _compiled(spec, plant, with_tmd, settings.physics_dt, settings.integrator, end_stops)
 
 
 @lru_cache(maxsize=32)
-def _compiled(spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str) -> BuildingModel:
-    return BuildingModel(spec, plant, with_tmd, physics_dt, integrator)
+def _compiled(spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str,
+              end_stops: bool) -> BuildingModel:
+    return BuildingModel(spec, plant, with_tmd, physics_dt, integrator, end_stops)
 
 
 @dataclass
@@ -121,6 +126,8 @@ class Histories:
     signals: dict[str, np.ndarray] = field(default_factory=dict)  # controller internals, at control updates
     signal_t: np.ndarray | None = None
     fallback: dict | None = None
+    partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
+    bumper_force: np.ndarray | None = None  # end stops' constraint force, when modelled
 
 
 class _ControlCallback:
@@ -191,6 +198,7 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
     mujoco.mj_resetData(m, d)
     d.act[m.actuator_actadr[bm.drive]] = ag[0]
     sens = np.empty((N + 1, m.nsensordata))
+    stop = None  # the step after which the run was stopped, if it became unstable
 
     if controller is None:
         with control_callback(None):  # rollout calls any callback that is set
@@ -216,6 +224,7 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
         ctrl, sensordata = d.ctrl, d.sensordata  # views made once: MjData attributes build a new view per access
         drive = bm.drive
         step = mujoco.mj_step
+        qpos, roof_q, bound = d.qpos, m.jnt_qposadr[m.joint(f"floor_{bm.spec.n_floors}").id], _bound(bm, settings)
         with control_callback(cb.function(d)):
             for k in range(N):
                 if k % spc == 0:
@@ -225,10 +234,17 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
                 if cb.error is not None:
                     raise ControllerError(controller, k * h, cb.error) from cb.error
                 sens[k] = sensordata
+                if k % 10 == 0 and not abs(qpos[roof_q]) <= bound:  # (catches NaN too)
+                    stop = k
+                    break
             cb.pending = False
-            mujoco.mj_forward(m, d)
-            sens[N] = sensordata
-    _check_stable(m, d, sens, record)
+            if stop is None:
+                mujoco.mj_forward(m, d)
+                sens[N] = sensordata
+    stop, reason = _first_violation(bm, settings, sens, stop, m, d)
+    if stop is not None:
+        sens, ag = sens[:stop + 1], ag[:stop + 1]
+        N = stop
 
     ch = bm.channels
     hist = Histories(
@@ -238,6 +254,10 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
         force=sens[:, ch["damper_force"]] if bm.with_tmd else np.zeros(N + 1),
         stroke=sens[:, ch["stroke"]] if bm.with_tmd else None,
         stroke_rate=sens[:, ch["stroke_rate"]] if bm.with_tmd else None)
+    if stop is not None:
+        hist.partial = {"time_s": (stop + 1) * h, "reason": reason}
+    if bm.end_stops:
+        hist.bumper_force = sens[:, ch["bumper_force"]]
     if cb is not None:
         hist.fallback = cb.fallback
         if cb.signal_rows:
@@ -253,10 +273,24 @@ class ControllerError(Exception):
                          f"{type(exc).__name__}: {exc}")
 
 
-def _check_stable(m, d, sens: np.ndarray, record: Record) -> None:
-    if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.all(np.isfinite(sens)):
-        raise UserError(f"the run on {record.name} became unstable (non-finite state); use a smaller --physics-dt "
-                        f"or another --integrator")
+def _bound(bm: BuildingModel, settings: SimSettings) -> float:
+    return settings.roof_bound_fraction * bm.spec.height_m
+
+
+def _first_violation(bm, settings, sens, stop, m, d):
+    """(step index, reason) of the first sample past the physical bound or non-finite, or (None, None)."""
+    roof = sens[:, bm.disp_idx[bm.spec.n_floors - 1]]
+    bound = _bound(bm, settings)
+    finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
+    bad = np.flatnonzero(~finite | ~(np.abs(roof[:len(finite)]) <= bound))
+    if stop is None and len(bad) == 0:
+        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+            return len(sens) - 1, "MuJoCo reported a diverging acceleration; use a smaller --physics-dt"
+        return None, None
+    k = int(bad[0]) if len(bad) else stop
+    k = max(0, k - 1) if len(bad) and not finite[bad[0]] else k
+    return k, (f"the roof passed the physical bound of {bound:.2f} m ({100 * settings.roof_bound_fraction:g}% of "
+               f"the height) or the state became non-finite: the run is unstable and was stopped")
 
 
 def controller_context(spec: BuildingSpec, settings: SimSettings):

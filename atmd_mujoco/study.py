@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from . import UserError, __version__
+from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
@@ -53,6 +54,7 @@ class Study:
     histories: str = "nominal"
     monte_carlo: dict | None = None
     mc_plants: list[Plant] = field(default_factory=list)
+    imperfections: Imperfections | None = None  # when given: every nominal run again, imperfect, beside the ideal
 
 
 def load_study(name_or_path: str) -> Study:
@@ -70,7 +72,7 @@ def load_study(name_or_path: str) -> Study:
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
-                          "building", "description"}
+                          "building", "description", "imperfections"}
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
     from controllers.base import default_comparison, lookup
@@ -108,6 +110,8 @@ def load_study(name_or_path: str) -> Study:
                   str(raw.get("histories", "nominal")), mc)
     if mc:
         study.mc_plants = monte_carlo_plants(mc, path)
+    if raw.get("imperfections"):
+        study.imperfections = Imperfections.from_dict(raw["imperfections"], where=f"study {path}: imperfections")
     return study
 
 
@@ -134,14 +138,17 @@ class Task:
     plant: Plant
     keep_histories: bool
     key: str
+    imperfections: Imperfections | None = None
 
 
-def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings) -> str:
+def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings,
+            imperfections: Imperfections | None = None) -> str:
     from controllers.params import params_path
     params = params_path(controller.replace("-pid", "").replace("-fnn", "").replace("sac-fixed", "osac"))
     blob = json.dumps({"spec": spec_dict, "record": record_fingerprint, "controller": controller,
                        "params": params.read_text() if params.is_file() else None, "plant": plant.params(),
                        "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
+                       "imperfections": imperfections.to_dict() if imperfections else None,
                        "version": __version__}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -160,9 +167,11 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     """Run one case in this (worker) process and store it atomically; return its summary."""
     from .case import run_case
     runs = Path(out) / "runs"
-    result = run_case(_spec(building), _record(task.record, records_dir), task.controller, task.plant, settings)
+    result = run_case(_spec(building), _record(task.record, records_dir), task.controller, task.plant, settings,
+                      imperfections=task.imperfections)
     summary = result.summary
     summary["key"] = task.key
+    summary["variant"] = "imperfect" if task.imperfections else "ideal"
     if task.keep_histories:
         h = result.hist
         arrays = {k: getattr(h, k) for k in HISTORY_KEYS if getattr(h, k) is not None}
@@ -190,6 +199,10 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
                 if plant in study.mc_plants and c == "bound":
                     continue  # the bound is a reference per named plant, not a robustness statistic
                 tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings)))
+                if study.imperfections and plant.name == "nominal" and c not in ("bound", "uncontrolled"):
+                    imp = study.imperfections
+                    tasks.append(Task(rname, c, plant, False,
+                                      run_key(spec_dict, fingerprint, c, plant, study.settings, imp), imp))
     return tasks
 
 
@@ -239,7 +252,8 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
 def collect(tasks: list[Task], out: Path, spec) -> list[dict]:
     """Summaries of all tasks with reductions and J criteria against the uncontrolled run of the same record/plant."""
     summaries = [json.loads((out / "runs" / f"{t.key}.json").read_text()) for t in tasks]
-    unc = {(s["quake"], s["plant"]): s for s in summaries if s["controller"] == "uncontrolled"}
+    unc = {(s["quake"], s["plant"]): s for s in summaries
+           if s["controller"] == "uncontrolled" and s["variant"] == "ideal"}
     for s in summaries:
         ref = unc[(s["quake"], s["plant"])]
         s["reduction"] = reductions(s, ref)

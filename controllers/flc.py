@@ -72,11 +72,11 @@ def params_from_vector(p) -> dict:
         acc, out = 0.0, []
         for x in inc:
             acc += x
-            out.append(acc / total)
+            out.append(float(acc / total))
         return out
     return {"S_d": float(p[0]), "S_v": float(p[1]), "S_u": float(p[2]),
             "b_d": breakpoints(p[3:7]), "b_v": breakpoints(p[7:11]),
-            "c": sorted([float(p[11]), float(p[12])])}
+            "c": sorted([float(p[11]), float(p[12])])}  # plain floats: they go to YAML
 
 
 class FLC:

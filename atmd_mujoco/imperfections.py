@@ -1,0 +1,226 @@
+"""Real hardware is not ideal: sensor and actuator imperfections, and the damper's end stops.
+
+Configured as a mapping (YAML in a study, or `run --imperfections FILE`), each part off unless given:
+
+    sensors:
+      noise_std: 0.001          # absolute standard deviation (SI units of each sensor), or
+      noise_fraction: 0.01      # of each sensor's peak in the ideal run (the same controller without imperfections)
+      bias: 0.0                 # added to every reading
+      quantum: 0.0              # quantisation step (0: none)
+      delay_periods: 0          # sampling delay, whole control periods
+      dropout: {t1: 5.0, t2: 6.0, mode: zero}     # or mode: hold (the last good reading)
+    actuator:
+      lag_s: 0.0                # first-order lag time constant: u' = (u_cmd - u) / lag
+      delay_s: 0.0              # pure delay (rounded to control periods)
+      rate_limit_N_per_s: .inf  # |du/dt| limit
+      failure: {t1: 10.0, mode: zero}             # or mode: hold (stuck at its last value)
+    end_stops: true             # stroke limited to +-s_max by a stiff damped bumper (MuJoCo tendon limit)
+    seed: 0                     # noise seed
+
+Sensor models act on what the controller reads; actuator models on the force it asks for, once per control
+period, so the force MuJoCo applies is still held over each period and the cross-validation still replays it
+exactly. End stops are physics: a tendon limit in the MJCF (solref BUMPER_SOLREF), which the analytic model
+cannot express; while engaged the cross-validation reports the deviation, as expected.
+Order: noise, bias, quantisation, then the delay line (a delayed reading carries its own noise), then dropout;
+actuator: delay, then rate limit, then lag, then failure.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from . import UserError
+
+BUMPER_SOLREF = (0.02, 1.0)  # 20 ms time constant, critically damped: a stiff, damped bumper (about 10 MN at 2 m/s)
+
+
+@dataclass(frozen=True)
+class Window:
+    t1: float
+    t2: float = math.inf
+    mode: str = "zero"
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    noise_std: float = 0.0
+    noise_fraction: float = 0.0
+    bias: float = 0.0
+    quantum: float = 0.0
+    delay_periods: int = 0
+    dropout: Window | None = None
+
+
+@dataclass(frozen=True)
+class ActuatorModel:
+    lag_s: float = 0.0
+    delay_s: float = 0.0
+    rate_limit_N_per_s: float = math.inf
+    failure: Window | None = None
+
+
+@dataclass(frozen=True)
+class Imperfections:
+    sensors: SensorModel | None = None
+    actuator: ActuatorModel | None = None
+    end_stops: bool = False
+    seed: int = 0
+
+    @property
+    def any_signal_model(self) -> bool:
+        return self.sensors is not None or self.actuator is not None
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, raw, where: str = "imperfections") -> "Imperfections":
+        if raw is None:
+            return cls()
+        if not isinstance(raw, dict):
+            raise UserError(f"{where}: expected a mapping (sensors, actuator, end_stops, seed)")
+        _keys(raw, {"sensors", "actuator", "end_stops", "seed"}, where)
+        s = a = None
+        if raw.get("sensors") is not None:
+            r = _mapping(raw["sensors"], f"{where}.sensors")
+            _keys(r, {"noise_std", "noise_fraction", "bias", "quantum", "delay_periods", "dropout"}, f"{where}.sensors")
+            s = SensorModel(_num(r, "noise_std", where, 0.0, lo=0), _num(r, "noise_fraction", where, 0.0, lo=0),
+                            _num(r, "bias", where, 0.0), _num(r, "quantum", where, 0.0, lo=0),
+                            int(_num(r, "delay_periods", where, 0, lo=0, integer=True)),
+                            _window(r.get("dropout"), f"{where}.sensors.dropout", two_sided=True))
+        if raw.get("actuator") is not None:
+            r = _mapping(raw["actuator"], f"{where}.actuator")
+            _keys(r, {"lag_s", "delay_s", "rate_limit_N_per_s", "failure"}, f"{where}.actuator")
+            a = ActuatorModel(_num(r, "lag_s", where, 0.0, lo=0), _num(r, "delay_s", where, 0.0, lo=0),
+                              _num(r, "rate_limit_N_per_s", where, math.inf, lo=0, allow_inf=True),
+                              _window(r.get("failure"), f"{where}.actuator.failure", two_sided=False))
+        stops = raw.get("end_stops", False)
+        if not isinstance(stops, bool):
+            raise UserError(f"{where}.end_stops must be true or false")
+        return cls(s, a, stops, int(_num(raw, "seed", where, 0, integer=True)))
+
+
+class ImperfectController:
+    """Wraps a controller: corrupts its readings and shapes its force as configured."""
+
+    def __init__(self, inner, imp: Imperfections, ideal_peaks: np.ndarray | None = None):
+        self.inner, self.imp, self.ideal_peaks = inner, imp, ideal_peaks
+        self.name = getattr(inner, "name", "controller")
+
+    @property
+    def sensors(self):
+        return self.inner.sensors
+
+    def reset(self, context) -> None:
+        self.inner.reset(context)
+        self.dt = context.control_dt
+        self.rng = np.random.default_rng(self.imp.seed)
+        s, a = self.imp.sensors, self.imp.actuator
+        n = len(self.inner.sensors)
+        self.std = np.zeros(n)
+        if s is not None:
+            self.std = np.full(n, s.noise_std)
+            if s.noise_fraction > 0:
+                if self.ideal_peaks is None:
+                    raise UserError("imperfections: noise_fraction needs the ideal run's sensor peaks")
+                self.std = self.std + s.noise_fraction * self.ideal_peaks
+            self.readings = deque(maxlen=s.delay_periods + 1)
+        self.last_good = np.zeros(n)
+        self.k = 0
+        self.u = 0.0
+        self.u_max = context.force_limit_N
+        if a is not None:
+            self.delay_n = int(round(a.delay_s / self.dt))
+            self.u_queue = deque([0.0] * self.delay_n)
+            self.alpha = 1.0 - math.exp(-self.dt / a.lag_s) if a.lag_s > 0 else 1.0
+
+    def _read(self, y: np.ndarray, t: float) -> np.ndarray:
+        s = self.imp.sensors
+        if s is None:
+            return y
+        z = y + s.bias
+        if s.noise_std > 0 or s.noise_fraction > 0:
+            z = z + self.std * self.rng.standard_normal(len(y))
+        if s.quantum > 0:
+            z = s.quantum * np.round(z / s.quantum)
+        self.readings.append(z)
+        z = self.readings[0]  # the oldest: delay_periods behind (fewer at the start)
+        d = s.dropout
+        if d is not None and d.t1 <= t < d.t2:
+            return np.zeros_like(z) if d.mode == "zero" else self.last_good
+        self.last_good = z
+        return z
+
+    def _shape(self, u_cmd: float, t: float) -> float:
+        a = self.imp.actuator
+        if a is None:
+            return u_cmd
+        u_cmd = max(-self.u_max, min(self.u_max, u_cmd))  # the actuator saturates before its dynamics
+        if self.delay_n:
+            self.u_queue.append(u_cmd)
+            u_cmd = self.u_queue.popleft()
+        target = self.u + self.alpha * (u_cmd - self.u)
+        step = a.rate_limit_N_per_s * self.dt
+        u = self.u + max(-step, min(step, target - self.u))
+        f = a.failure
+        if f is not None and t >= f.t1:
+            u = 0.0 if f.mode == "zero" else self.u
+        self.u = u
+        return u
+
+    def update(self, y) -> float:
+        t = self.k * self.dt
+        self.k += 1
+        u_cmd = self.inner.update(self._read(np.asarray(y, dtype=float), t))
+        return self._shape(float(u_cmd), t)
+
+    def signals(self) -> dict:
+        return self.inner.signals() if hasattr(self.inner, "signals") else {}
+
+
+# --- validation helpers -------------------------------------------------------------------------------------------
+
+def _mapping(v, where):
+    if not isinstance(v, dict):
+        raise UserError(f"{where}: expected a mapping")
+    return v
+
+
+def _keys(raw: dict, allowed: set, where: str) -> None:
+    unknown = set(raw) - allowed
+    if unknown:
+        raise UserError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {', '.join(sorted(allowed))}")
+
+
+def _num(raw: dict, key: str, where: str, default, lo=None, integer=False, allow_inf=False):
+    v = raw.get(key, default)
+    if isinstance(v, str):
+        try:
+            v = float(v)
+        except ValueError:
+            pass
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise UserError(f"{where}: {key} must be a number, got {v!r}")
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise UserError(f"{where}: {key} must be finite, got {v!r}")
+    if lo is not None and v < lo:
+        raise UserError(f"{where}: {key} must be at least {lo}, got {v!r}")
+    if integer and v != int(v):
+        raise UserError(f"{where}: {key} must be a whole number, got {v!r}")
+    return v
+
+
+def _window(raw, where: str, two_sided: bool) -> Window | None:
+    if raw is None:
+        return None
+    r = _mapping(raw, where)
+    _keys(r, {"t1", "t2", "mode"} if two_sided else {"t1", "mode"}, where)
+    t1 = _num(r, "t1", where, 0.0, lo=0)
+    t2 = _num(r, "t2", where, math.inf, lo=t1, allow_inf=True) if two_sided else math.inf
+    mode = r.get("mode", "zero")
+    if mode not in ("zero", "hold"):
+        raise UserError(f"{where}: mode must be zero or hold, got {mode!r}")
+    return Window(float(t1), float(t2), mode)
