@@ -7,6 +7,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import yaml
+
+from . import UserError
 
 
 def _atomic(path: Path, write) -> Path:
@@ -29,3 +32,18 @@ def atomic_write_text(path: Path, text: str) -> Path:
 
 def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> Path:
     return _atomic(path, lambda f: np.savez_compressed(f, **arrays))
+
+
+def read_yaml(path: Path, what: str):
+    """Parse a YAML file; any failure is one line: what, where, and the parser's reason."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{what} {path}: cannot be read ({exc})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}" if mark is not None else ""
+        reason = " ".join(str(getattr(exc, "problem", None) or exc).split())
+        raise UserError(f"{what} {path}: not valid YAML{at} ({reason}); fix the file's syntax") from None

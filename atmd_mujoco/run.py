@@ -126,11 +126,8 @@ def imperfections_from_args(args) -> "Imperfections":
     from .imperfections import Imperfections
     raw: dict = {}
     if args.imperfections:
-        import yaml
-        try:
-            raw = yaml.safe_load(Path(args.imperfections).read_text(encoding="utf-8")) or {}
-        except (OSError, yaml.YAMLError) as exc:
-            raise UserError(f"--imperfections {args.imperfections}: cannot be read as YAML ({exc})") from None
+        from .io import read_yaml
+        raw = read_yaml(Path(args.imperfections), "--imperfections") or {}
         if not isinstance(raw, dict):
             raise UserError(f"--imperfections {args.imperfections}: expected a mapping")
     sensors, actuator = dict(raw.get("sensors") or {}), dict(raw.get("actuator") or {})

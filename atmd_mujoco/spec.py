@@ -14,7 +14,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import UserError
 
@@ -142,15 +141,8 @@ def load_spec(path_or_name: str | Path | None = None) -> BuildingSpec:
     if not path.is_file():
         raise UserError(f"building spec {path_or_name}: no such file; give a YAML path or a shipped name "
                         f"({', '.join(p.stem for p in sorted(models_dir().glob('*.yaml')))})")
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise UserError(f"building spec {path}: not valid YAML{at} ({getattr(exc, 'problem', exc)}); fix the file's syntax") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"building spec {path}: cannot be read ({exc})") from None
-    return BuildingSpec.from_dict(raw, source=str(path))
+    from .io import read_yaml
+    return BuildingSpec.from_dict(read_yaml(path, "building spec"), source=str(path))
 
 
 # --- plants -------------------------------------------------------------------------------------------------------

@@ -30,11 +30,10 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import UserError, __version__
 from .imperfections import Imperfections
-from .io import atomic_savez, atomic_write_text
+from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
 from .sim import SimSettings
@@ -64,11 +63,7 @@ def load_study(name_or_path: str) -> Study:
     if not path.is_file():
         shipped = ", ".join(p.stem for p in sorted((models_dir() / "studies").glob("*.yaml")))
         raise UserError(f"study {name_or_path}: no such file; give a YAML path or a shipped study ({shipped})")
-    try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise UserError(f"study {path}: not valid YAML{f' at line {mark.line + 1}' if mark else ''}; fix its syntax") from None
+    raw = read_yaml(path, "study")
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
@@ -76,6 +71,9 @@ def load_study(name_or_path: str) -> Study:
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
     from controllers.base import default_comparison, lookup
+    for key in ("records", "plants"):
+        if key in raw and not isinstance(raw[key], list):
+            raise UserError(f"study {path}: {key} must be a list")
     records = []
     for r in raw.get("records", ["elcentro", "northridge", "kobe", "hachinohe"]):
         if not isinstance(r, str):
@@ -94,6 +92,9 @@ def load_study(name_or_path: str) -> Study:
         if isinstance(p, str):
             plants.append(make_plant(p))
         elif isinstance(p, dict) and "name" in p:
+            if not all(isinstance(p.get(k, 0.0), (int, float)) and not isinstance(p.get(k, 0.0), bool)
+                       for k in ("dM", "dK", "dC")):
+                raise UserError(f"study {path}: plant {p['name']!r}: dM, dK, dC must be numbers")
             values = make_plant(None, p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0)).params()  # validated
             plants.append(Plant(str(p["name"]), **values))
         else:
@@ -103,8 +104,11 @@ def load_study(name_or_path: str) -> Study:
     st = raw.get("settings") or {}
     if not isinstance(st, dict):
         raise UserError(f"study {path}: settings must be a mapping")
-    settings = SimSettings(float(st.get("physics_dt", 1e-3)), float(st.get("control_dt", 1e-3)),
-                           str(st.get("integrator", "RK4")))
+    try:
+        settings = SimSettings(float(st.get("physics_dt", 1e-3)), float(st.get("control_dt", 1e-3)),
+                               str(st.get("integrator", "RK4")))
+    except (TypeError, ValueError):
+        raise UserError(f"study {path}: settings physics_dt and control_dt must be numbers") from None
     mc = raw.get("monte_carlo")
     study = Study(str(raw.get("name", path.stem)), records, controllers, plants, settings, raw.get("building"),
                   str(raw.get("histories", "nominal")), mc)

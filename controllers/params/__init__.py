@@ -5,9 +5,8 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-import yaml
-
 from atmd_mujoco import UserError
+from atmd_mujoco.io import read_yaml
 
 
 def params_path(name: str) -> Path:
@@ -17,13 +16,10 @@ def params_path(name: str) -> Path:
 def load_params(name: str) -> dict:
     """The `parameters` mapping of controllers/params/<name>.yaml."""
     path = params_path(name)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
+    if not path.is_file():
         raise UserError(f"controller {name!r}: its parameter file {path} is missing"
-                        + (f"; run python -m atmd_mujoco.tune {name} --install" if name in ("flc", "fopid") else "")) from None
-    except yaml.YAMLError as exc:
-        raise UserError(f"controller {name!r}: {path} is not valid YAML ({exc})") from None
+                        + (f"; run python -m atmd_mujoco.tune {name} --install" if name in ("flc", "fopid") else ""))
+    data = read_yaml(path, f"controller {name!r}: parameter file")
     if not isinstance(data, dict) or not isinstance(data.get("parameters"), dict):
         raise UserError(f"controller {name!r}: {path} has no 'parameters' mapping")
     return data["parameters"]
