@@ -338,11 +338,12 @@ def main(argv=None) -> int:
     p.add_argument("--skip-study", action="store_true")
     p.add_argument("--skip-opensees", action="store_true")
     args = p.parse_args(argv)
-    try:
-        res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    from .run import guarded
+    return guarded(lambda: _main(args))
+
+
+def _main(args) -> int:
+    res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "bench.json", json.dumps(res, indent=1))

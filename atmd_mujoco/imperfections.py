@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from . import UserError
+from .spec import as_number
 
 BUMPER_SOLREF = (0.02, 1.0)  # 20 ms time constant, critically damped: a stiff, damped bumper (about 10 MN at 2 m/s)
 
@@ -196,14 +197,7 @@ def _keys(raw: dict, allowed: set, where: str) -> None:
 
 
 def _num(raw: dict, key: str, where: str, default, lo=None, integer=False, allow_inf=False):
-    v = raw.get(key, default)
-    if isinstance(v, str):
-        try:
-            v = float(v)
-        except ValueError:
-            pass
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise UserError(f"{where}: {key} must be a number, got {v!r}")
+    v = as_number(raw.get(key, default), key, where)
     if math.isnan(v) or (math.isinf(v) and not allow_inf):
         raise UserError(f"{where}: {key} must be finite, got {v!r}")
     if lo is not None and v < lo:

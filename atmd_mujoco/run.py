@@ -13,7 +13,6 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-import numpy as np
 
 from . import UserError
 from .case import run_case
@@ -122,7 +121,7 @@ def comparison_table(runs: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def imperfections_from_args(args) -> "Imperfections":
+def imperfections_from_args(args):
     from .imperfections import Imperfections
     raw: dict = {}
     if args.imperfections:
@@ -221,12 +220,10 @@ def run(args: argparse.Namespace) -> dict:
     return summary
 
 
-def main(argv: list[str] | None = None) -> int:
+def guarded(body, interrupted: str = "interrupted: nothing of this command was written as complete") -> int:
+    """Run a command's body: its errors become one line on stderr and an exit code, never a traceback."""
     try:
-        args = parser().parse_args(argv)
-        summary = run(args)
-        if summary["partial"]:
-            return 4
+        return body()
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -234,9 +231,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 3
     except KeyboardInterrupt:
-        print("interrupted: nothing of this run was written as complete", file=sys.stderr)
+        print(interrupted, file=sys.stderr)
         return 130
-    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    return guarded(lambda: 4 if run(args)["partial"] else 0)  # 4: a run became unstable and was stopped
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ the building, never the device.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, asdict
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 
@@ -198,7 +198,8 @@ def make_plant(name: str | None = None, dM: float | None = None, dK: float | Non
 
 # --- validation helpers -------------------------------------------------------------------------------------------
 
-def _positive(value: object, key: str, where: str, allow_zero: bool = False) -> float:
+def as_number(value: object, key: str, where: str) -> float:
+    """A YAML value as a float (not yet checked for finiteness), or a one-line UserError."""
     if isinstance(value, str):  # YAML 1.1 reads 1.0e6 (no exponent sign) as a string
         try:
             value = float(value)
@@ -206,7 +207,14 @@ def _positive(value: object, key: str, where: str, allow_zero: bool = False) -> 
             pass
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UserError(f"{where}: {key} must be a number, got {value!r}")
-    v = float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise UserError(f"{where}: {key} is too large, got {value!r}") from None
+
+
+def _positive(value: object, key: str, where: str, allow_zero: bool = False) -> float:
+    v = as_number(value, key, where)
     if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         raise UserError(f"{where}: {key} must be a finite {'non-negative' if allow_zero else 'positive'} number, got {value!r}")
     return v

@@ -294,17 +294,15 @@ def main(argv=None) -> int:
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
     args = p.parse_args(argv)
-    try:
-        study = load_study(args.study)
-        from .run import default_out_dir
-        out = Path(args.out) if args.out else default_out_dir("study", study.name)
-        res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted: finished runs are stored; rerun with the same --out to resume", file=sys.stderr)
-        return 130
+    from .run import default_out_dir, guarded
+    return guarded(lambda: _main(args, default_out_dir),
+                   "interrupted: finished runs are stored; rerun with the same --out to resume")
+
+
+def _main(args, default_out_dir) -> int:
+    study = load_study(args.study)
+    out = Path(args.out) if args.out else default_out_dir("study", study.name)
+    res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun)
     s = res["summary"]
     print(res["tables"])
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "

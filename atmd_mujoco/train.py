@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import UserError
+
 from .io import atomic_write_text
 
 OBS_REF = np.array([0.1, 0.5, 0.2, 1.0])  # m, m/s, m, m/s
@@ -116,14 +116,15 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--records-dir")
     args = p.parse_args(argv)
+    from .run import guarded
+    return guarded(lambda: _main(args))
+
+
+def _main(args) -> int:
     out = Path(args.out)
-    try:
-        res = train(out, args.iterations, args.population, args.elite, args.episode_s, args.control_dt, args.seed,
-                    args.workers, args.records_dir)
-        table = evaluate(out, args.records_dir)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    res = train(out, args.iterations, args.population, args.elite, args.episode_s, args.control_dt, args.seed,
+                args.workers, args.records_dir)
+    table = evaluate(out, args.records_dir)
     print(table)
     print(f"\ntrained in {res['wall_s']:.0f} s; policy {out}/policy.npz (theta {np.round(res['theta'], 3).tolist()}); "
           f"run it with: python -m atmd_mujoco.run --quake kobe --controller policy:{out}/policy.npz")

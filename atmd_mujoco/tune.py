@@ -133,12 +133,13 @@ def main(argv=None) -> int:
                    help="scale the number of generations (1 = the documented budget of >= 2000 simulations)")
     p.add_argument("--install", action="store_true", help="also copy the result to controllers/params/")
     args = p.parse_args(argv)
+    from .run import guarded
+    return guarded(lambda: _main(args))
+
+
+def _main(args) -> int:
     out = Path(args.out or f"logs/tune-{args.controller}-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
-    try:
-        r = tune(args.controller, out, args.seed, args.workers, args.budget_scale, args.install)
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    r = tune(args.controller, out, args.seed, args.workers, args.budget_scale, args.install)
     o = r["optimiser"]
     print(f"{args.controller}: average peak floor displacement {r['objective']['average_peak_floor_displacement_m']:.5f} m "
           f"after {o['simulations']} simulations in {o['wall_s']} s; wrote {out}/{args.controller}.yaml")

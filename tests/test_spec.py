@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.spec import BuildingSpec, load_spec, make_plant, NAMED_PLANTS
+from atmd_mujoco.spec import NAMED_PLANTS, load_spec, make_plant
 from atmd_mujoco.structure import modal_analysis, structural_matrices
 
 

@@ -1,5 +1,5 @@
 import numpy as np
-import pytest
+
 import scipy.linalg
 
 from atmd_mujoco.statespace import discretise, simulate, state_space
