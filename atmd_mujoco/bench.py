@@ -219,7 +219,8 @@ def opensees_comparison(spec, record, repeat: int) -> dict:
 
 # --- the benchmark ----------------------------------------------------------------------------------------------
 
-def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool) -> dict:
+def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool,
+          save=lambda res: None) -> dict:
     from controllers.base import registered
     spec = load_spec()
     record = load_record(quake, records_dir)
@@ -268,10 +269,15 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             # controlled runs against the target: engine x 1.6 + the controller's own time
             row["ratio_to_engine_without_controller"] = (row["wall_s"] - row["controller_us_per_step"] * 1e-6 * N) / out["engine_limit_s"]
     out["cases"] = cases
+    save(out)
     if not skip_opensees:
         out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2))
+        save(out)
     if not skip_study:
-        out["study"] = study_wall(records_dir)
+        try:
+            out["study"] = study_wall(records_dir)
+        except UserError as exc:  # keep what was measured
+            out["study"] = {"error": str(exc)}
     return out
 
 
@@ -320,7 +326,9 @@ def table(res: dict) -> str:
                      f"OpenSees {o['wall_at_matched_accuracy_s']['opensees']}; testbed/OpenSees = {ratio}")
     elif o:
         lines.append(o["error"])
-    if "study" in res:
+    if "study" in res and "error" in res["study"]:
+        lines.append(f"default study: {res['study']['error']}")
+    elif "study" in res:
         s = res["study"]
         lines.append(f"default study: {s['runs']} runs in {s['wall_s']:.1f} s on {s['workers']} processes "
                      f"(bounds first computed in {s['bound_first_computation_s']:.1f} s, not counted)")
@@ -343,10 +351,11 @@ def main(argv=None) -> int:
 
 
 def _main(args) -> int:
-    res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "bench.json", json.dumps(res, indent=1))
+    save = lambda res: atomic_write_text(out / "bench.json", json.dumps(res, indent=1))  # noqa: E731
+    res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees, save)
+    save(res)
     print(table(res))
     print(f"wrote {out}/bench.json")
     return 0

@@ -89,6 +89,7 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     stroke_free = (free.x[m::m, nf] - free.x[m::m, nf - 1])[:J]
 
     T = real_modal_basis(ss.A)  # all modes: no truncation error
+    T = T / np.abs(T).max(axis=0) * np.abs(roof_free).max()  # modal coordinates of the size of the response
     Tinv = np.linalg.inv(T)
     E = scipy.linalg.expm(np.block([[ss.A, ss.B[:, None]], [np.zeros((1, 2 * n + 1))]]) * (m * h))
     Phi_w = Tinv @ E[:2 * n, :2 * n] @ T
@@ -131,7 +132,11 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     A_eq = A_eq @ sp.diags(col_scale)
     A_ub = A_ub @ sp.diags(col_scale)
     bounds[nw:nw + nu] = [(-1.0, 1.0)] * nu
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs-ipm")  # with crossover; 10x faster than dual simplex here
+    res = None
+    for method in ("highs-ipm", "highs-ds", "highs"):  # IPM (with crossover) is 10x faster here
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method)
+        if res.status == 0:
+            break
     if res.status != 0:
         raise UserError(f"the bound's linear program failed on {record.name} ({res.message})"
                         + ("; the stroke limit may be infeasible" if stroke_limit else ""))
