@@ -192,11 +192,12 @@ def opensees_comparison(spec, record, repeat: int) -> dict:
     n = spec.n_floors
     duration = record.npts * record.dt
     rows = {"testbed": [], "opensees": []}
-    # steps that divide the record's step, so that both see the same piecewise-linear excitation
-    for h in sorted({record.dt / k for k in (1, 2, 4, 5, 10, 20, 50)}):
+    # steps that divide the record's step or are a few of them (both engines then see the record sampled at h,
+    # linear in between, and so does the reference); RK4 is stable up to w_max h = 2.8, here h < 30 ms
+    for h in sorted({record.dt / k for k in (1, 2, 4, 5, 10, 20, 50)} | {2 * record.dt, 4 * record.dt}):
         N = int(round(duration / h))
         ref = exact_simulate(ss, h, record.ground_acceleration(h, N)).x[:, n - 1]
-        if h <= 0.0105:
+        if h <= 0.0205:
             st = SimSettings(physics_dt=h, control_dt=h)
             bm = building_model(spec, Plant(), True, st)
             hist = simulate(bm, record, st)

@@ -127,3 +127,34 @@ def test_unstable_run_stops_as_partial(spec, records):
 def test_bad_imperfections(raw, message):
     with pytest.raises(UserError, match=message):
         Imperfections.from_dict(raw)
+
+
+SCENARIOS = {
+    "noise": {"sensors": {"noise_fraction": 0.01}},
+    "bias": {"sensors": {"bias": 0.01}},
+    "quantisation": {"sensors": {"quantum": 0.005}},
+    "sensor delay": {"sensors": {"delay_periods": 5}},
+    "dropout": {"sensors": {"dropout": {"t1": 1.0, "t2": 2.0, "mode": "hold"}}},
+    "lag": {"actuator": {"lag_s": 0.01}},
+    "actuator delay": {"actuator": {"delay_s": 0.005}},
+    "rate limit": {"actuator": {"rate_limit_N_per_s": 1e7}},
+    "failure": {"actuator": {"failure": {"t1": 1.5, "mode": "hold"}}},
+    "end stops": {"end_stops": True},
+}
+
+
+@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
+def test_each_imperfection_on_every_record(spec, records, quake):
+    """Every controller of the default comparison, under each imperfection alone (the first 3 s of each record, the
+    strong motion of the near-fault ones): finite, within the force limit, never a non-finite force."""
+    from controllers.base import default_comparison
+    st = SimSettings(duration=3.0 if quake != "kobe" else 9.0)
+    for label, raw in SCENARIOS.items():
+        imp = Imperfections.from_dict(raw)
+        for c in default_comparison():
+            if c in ("bound", "uncontrolled"):
+                continue
+            s = run_case(spec, records[quake], c, Plant(), st, imperfections=imp).summary
+            assert all(math.isfinite(v) for v in s["peak_displacement_m"]), (label, c)
+            assert s["peak_control_force_N"] <= spec.force_limit_N * (1 + 1e-12), (label, c)
+            assert s["imperfections"] is not None
