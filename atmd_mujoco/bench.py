@@ -174,13 +174,16 @@ def opensees_run(spec, record, h: float, n_steps: int) -> tuple[np.ndarray, floa
 
 
 def _wall_at_error(points: list[tuple[float, float]], target: float) -> float | None:
-    """Log-log interpolation of wall time at the target error from (error, wall) points."""
+    """Wall time at the target error from (error, wall) points: log-log interpolation where the sweep brackets the
+    target; where every point is more accurate than the target, the cheapest of them (an upper bound: a coarser
+    step would be cheaper still); None if no point reaches the target."""
     pts = sorted((e, w) for e, w in points if e > 0)
     for (e1, w1), (e2, w2) in zip(pts, pts[1:]):
         if e1 <= target <= e2:
             f = (math.log(target) - math.log(e1)) / (math.log(e2) - math.log(e1))
             return math.exp(math.log(w1) + f * (math.log(w2) - math.log(w1)))
-    return None
+    meeting = [w for e, w in pts if e <= target]
+    return min(meeting) if meeting else None
 
 
 def opensees_comparison(spec, record, repeat: int) -> dict:

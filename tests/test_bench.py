@@ -10,7 +10,8 @@ from atmd_mujoco.spec import Plant
 def test_wall_at_error_interpolates_log_log():
     pts = [(1e-3, 1.0), (1e-5, 4.0)]
     assert _wall_at_error(pts, 1e-4) == pytest.approx(2.0)
-    assert _wall_at_error(pts, 1e-2) is None
+    assert _wall_at_error(pts, 1e-2) == 1.0  # all more accurate: the cheapest that meets it
+    assert _wall_at_error(pts, 1e-6) is None
 
 
 def test_engine_limit_is_the_same_run(spec, records):
