@@ -3,10 +3,15 @@
 Sliding surface  s = S z  with S = B' P, P the continuous Riccati solution for the `lqr` weights (Q, r): on
 s = 0 the motion is the LQR-optimal reduced motion (Yang et al. 1995). Control law, with the ground acceleration
 unknown:
-    u = u_eq + u_sw,   u_eq = -(S B)^-1 S A z,   u_sw = -eta u_max sat(s / phi)
-The switching term has amplitude eta u_max (default eta = 0.5) and a boundary layer |s| < phi against chattering,
-phi = |S e_roof| * 1 cm (the surface value of a 1 cm roof displacement, default). Outside the layer, without
-disturbance, ds/dt = -(S B) eta u_max: the surface is reached in finite time |s_0| / ((S B) eta u_max).
+    u = lambda u_eq + u_sw,   u_eq = -(S B)^-1 S A z,   u_sw = -eta u_max sat(s / phi)
+The switching term has amplitude eta u_max (default eta = 1) and a boundary layer |s| < phi against chattering,
+phi = |S e_roof| * 1 cm (the surface value of a 1 cm roof displacement, default). With lambda = 1 (the textbook
+law) and no disturbance, outside the layer ds/dt = -(S B) eta u_max: the surface is reached in finite time
+|s_0| / ((S B) eta u_max) (the test pins this down). Default lambda = 0.1: the full equivalent control is a
+high-gain state feedback that, saturated at u_max on the strong records, sustains a limit cycle (measured: a 35 cm
+roof oscillation that persists for the rest of Kobe and Northridge after the ground is quiet); weighted by 0.1 the
+switching term dominates and the loop settles (Kobe peak roof 22.1 cm, Northridge 23.9 cm, El Centro 4.6 cm,
+Hachinohe 5.2 cm; lambda = 0: 22.1, 23.0, 4.6, 5.2; lambda = 0.3: 24.5, 25.9, 4.6, 5.3).
 Sensors: every floor's displacement and velocity and the TMD's (as `lqr`). The force is clipped at the limit.
 """
 from __future__ import annotations
@@ -30,8 +35,8 @@ def sliding_surface(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: float) -> np
 class OSMC:
     name = "osmc"
 
-    def __init__(self, eta: float = 0.5, layer_roof_m: float = 0.01, rho: float = 0.5):
-        self.eta, self.layer_roof_m, self.rho = eta, layer_roof_m, rho
+    def __init__(self, eta: float = 1.0, layer_roof_m: float = 0.01, rho: float = 0.5, eq_weight: float = 0.1):
+        self.eta, self.layer_roof_m, self.rho, self.eq_weight = eta, layer_roof_m, rho, eq_weight
         self.sensors: tuple[str, ...] = ()
 
     def reset(self, context: ControlContext) -> None:
@@ -45,7 +50,7 @@ class OSMC:
     def configure(self, A, B, S, u_max: float, roof_index: int) -> None:
         self.S = S
         self.SB = float(S @ B)
-        self.k_eq = (S @ A) / self.SB  # u_eq = -k_eq z
+        self.k_eq = self.eq_weight * (S @ A) / self.SB  # lambda u_eq = -k_eq z
         self.u_sw = self.eta * u_max
         self.phi = abs(S[roof_index]) * self.layer_roof_m
         self.s = 0.0

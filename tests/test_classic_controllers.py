@@ -61,7 +61,7 @@ def test_sliding_surface_reached_in_finite_time(small_spec):
     ss = state_space(mats)
     Q = np.block([[mats.K, np.zeros_like(mats.K)], [np.zeros_like(mats.M), mats.M]])
     S = sliding_surface(ss.A, ss.B, Q, 1e-9)
-    c = OSMC(eta=0.5, layer_roof_m=0.001)
+    c = OSMC(eta=0.5, layer_roof_m=0.001, eq_weight=1.0)  # the textbook law
     u_max = small_spec.force_limit_N
     c.configure(ss.A, ss.B, S, u_max, roof_index=2)
     z = np.zeros(8)
