@@ -8,7 +8,8 @@ included), `plants` (names or {name, dM, dK, dC}), optional `settings` (physics_
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings).
 
 Every run is independent and stored atomically in <out>/runs/<key>.json, keyed by a hash of everything that
-determines it (building, record data, controller and its parameter file, plant, stepping, code version): a study
+determines it (building, record data, controller, plant, stepping, imperfections, and the code and parameter
+files of the testbed and its controllers): a study
 that is interrupted resumes where it stopped, and a finished run is never repeated. Runs go to local processes
 (default; the control callback is process-global, never threads) or to a Dask cluster: `--scheduler local` starts
 a local Dask cluster of worker processes, `--scheduler tcp://host:8786` uses a running one (Dask: its scheduler
@@ -145,12 +146,21 @@ class Task:
     imperfections: Imperfections | None = None
 
 
+@lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """A hash of the testbed's and the controllers' code and parameter files: a run stored by other code is stale."""
+    import controllers
+    h = hashlib.sha256()
+    for root in (Path(__file__).parent, Path(controllers.__file__).parent):
+        for path in sorted(list(root.rglob("*.py")) + list(root.rglob("*.yaml"))):
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings,
             imperfections: Imperfections | None = None) -> str:
-    from controllers.params import params_path
-    params = params_path(controller.replace("-pid", "").replace("-fnn", "").replace("sac-fixed", "osac"))
     blob = json.dumps({"spec": spec_dict, "record": record_fingerprint, "controller": controller,
-                       "params": params.read_text() if params.is_file() else None, "plant": plant.params(),
+                       "code": code_fingerprint(), "plant": plant.params(),
                        "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
                        "imperfections": imperfections.to_dict() if imperfections else None,
                        "version": __version__}, sort_keys=True, default=str)
