@@ -82,7 +82,7 @@ def load_study(name_or_path: str) -> Study:
         records += fema_set(r) if r in FEMA_SETS else [r]
     ctl = raw.get("controllers", "all")
     controllers = default_comparison() if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
-    if controllers is None:
+    if controllers is None or not all(isinstance(c, str) for c in controllers):
         raise UserError(f"study {path}: controllers must be 'all' or a list of names")
     for c in controllers:
         lookup(c)
@@ -111,6 +111,10 @@ def load_study(name_or_path: str) -> Study:
     except (TypeError, ValueError):
         raise UserError(f"study {path}: settings physics_dt and control_dt must be numbers") from None
     mc = raw.get("monte_carlo")
+    if mc is not None and not isinstance(mc, dict):
+        raise UserError(f"study {path}: monte_carlo must be a mapping {{n, seed, dM, dK}}")
+    if raw.get("histories", "nominal") not in ("nominal", "all", "none"):
+        raise UserError(f"study {path}: histories must be nominal, all or none")
     study = Study(str(raw.get("name", path.stem)), records, controllers, plants, settings, raw.get("building"),
                   str(raw.get("histories", "nominal")), mc)
     if mc:
@@ -125,7 +129,8 @@ def monte_carlo_plants(mc: dict, where) -> list[Plant]:
     try:
         n, seed = int(mc["n"]), int(mc.get("seed", 0))
         (m_lo, m_hi), (k_lo, k_hi) = mc.get("dM", [-0.15, 0.15]), mc.get("dK", [-0.25, 0.25])
-    except (KeyError, TypeError, ValueError):
+        m_lo, m_hi, k_lo, k_hi = (float(v) for v in (m_lo, m_hi, k_lo, k_hi))
+    except (KeyError, TypeError, ValueError, OverflowError):
         raise UserError(f"study {where}: monte_carlo needs n (and optional seed, dM: [low, high], dK: [low, high])") from None
     if n < 0 or not all(math.isfinite(v) and v > -1 for v in (m_lo, m_hi, k_lo, k_hi)):
         raise UserError(f"study {where}: monte_carlo ranges must be finite and above -1, n non-negative")

@@ -150,3 +150,14 @@ def test_study_mappings(tmp_path, raw):
         load_study(str(p))
     except UserError as exc:
         assert "\n" not in str(exc)
+
+
+def test_study_with_a_null_controller(tmp_path):
+    """Found by hypothesis in CI: a null entry in the controller list."""
+    from atmd_mujoco.study import load_study
+    p = tmp_path / "s.yaml"
+    p.write_text("controllers: [null]\n")
+    try:
+        load_study(str(p))
+    except UserError as exc:
+        assert "list of names" in str(exc)
