@@ -113,10 +113,10 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                              red.min()])
         t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants, peak roof displacement and average "
                              f"reduction per controller", header, rows)
-    if study.imperfections:
-        imp = index(summaries, "imperfect")
-        header = ["record", "controller", "ideal roof (cm)", "imperfect roof (cm)", "change %", "ideal avg red. %",
-                  "imperfect avg red. %", "peak force (kN)", "peak stroke (m)", "impacts", "bumper (MN)",
+    for scenario in study.scenarios:
+        imp = index(summaries, scenario)
+        header = ["record", "controller", "ideal roof (cm)", f"{scenario} roof (cm)", "change %", "ideal avg red. %",
+                  f"{scenario} avg red. %", "peak force (kN)", "peak stroke (m)", "impacts", "bumper (MN)",
                   "fallback", "partial"]
         rows = []
         for q in quakes:
@@ -130,8 +130,8 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                              b["peak_control_force_N"] / 1e3, b["peak_tmd_stroke_m"], b.get("stroke_impacts", 0),
                              b.get("peak_bumper_force_N", 0.0) / 1e6,
                              b["fallback"]["reason"] if b["fallback"] else "", "yes" if b["partial"] else ""])
-        t.add("degradation", "Degradation under the study's imperfections (nominal plant): each controller against "
-                             "its own ideal run", header, rows)
+        t.add(f"degradation_{scenario}", f"Degradation under the scenario '{scenario}' (nominal plant): each "
+                                         f"controller against its own ideal run", header, rows)
     text = f"# Study {study.name}\n\n" + "\n".join(t.md)
     atomic_write_text(out / "tables.md", text)
     return text

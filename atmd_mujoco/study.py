@@ -54,7 +54,8 @@ class Study:
     histories: str = "nominal"
     monte_carlo: dict | None = None
     mc_plants: list[Plant] = field(default_factory=list)
-    imperfections: Imperfections | None = None  # when given: every nominal run again, imperfect, beside the ideal
+    # scenario name -> imperfections: every nominal run again under each, beside the ideal one
+    scenarios: dict[str, Imperfections] = field(default_factory=dict)
 
 
 def load_study(name_or_path: str) -> Study:
@@ -119,8 +120,13 @@ def load_study(name_or_path: str) -> Study:
                   str(raw.get("histories", "nominal")), mc)
     if mc:
         study.mc_plants = monte_carlo_plants(mc, path)
-    if raw.get("imperfections"):
-        study.imperfections = Imperfections.from_dict(raw["imperfections"], where=f"study {path}: imperfections")
+    imp = raw.get("imperfections")
+    if imp:
+        # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
+        single = not isinstance(imp, dict) or set(imp) <= {"sensors", "actuator", "end_stops", "seed"}
+        named = {"imperfect": imp} if single else imp
+        study.scenarios = {str(n): Imperfections.from_dict(v, where=f"study {path}: imperfections {n}")
+                           for n, v in named.items()}
     return study
 
 
@@ -149,6 +155,7 @@ class Task:
     keep_histories: bool
     key: str
     imperfections: Imperfections | None = None
+    scenario: str = "ideal"
 
 
 @lru_cache(maxsize=1)
@@ -190,7 +197,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
                       imperfections=task.imperfections)
     summary = result.summary
     summary["key"] = task.key
-    summary["variant"] = "imperfect" if task.imperfections else "ideal"
+    summary["variant"] = task.scenario
     if task.keep_histories:
         h = result.hist
         arrays = {k: getattr(h, k) for k in HISTORY_KEYS if getattr(h, k) is not None}
@@ -218,10 +225,10 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
                 if plant in study.mc_plants and c == "bound":
                     continue  # the bound is a reference per named plant, not a robustness statistic
                 tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings)))
-                if study.imperfections and plant.name == "nominal" and c not in ("bound", "uncontrolled"):
-                    imp = study.imperfections
-                    tasks.append(Task(rname, c, plant, False,
-                                      run_key(spec_dict, fingerprint, c, plant, study.settings, imp), imp))
+                if plant.name == "nominal" and c not in ("bound", "uncontrolled"):
+                    for scenario, imp in study.scenarios.items():
+                        tasks.append(Task(rname, c, plant, False,
+                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp), imp, scenario))
     return tasks
 
 

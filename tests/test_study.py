@@ -135,3 +135,18 @@ def test_bad_study_is_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "bad.yaml"), "--out",
                         str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown controller 'nosuch'" in r.stderr
+
+
+def test_named_imperfection_scenarios(tmp_path):
+    (tmp_path / "r.yaml").write_text(
+        "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nimperfections:\n"
+        "  lag: {actuator: {lag_s: 0.01}}\n  stops: {end_stops: true}\n")
+    res = run_study(load_study(str(tmp_path / "r.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=2,
+                    scheduler=None, recordings=False)
+    variants = sorted(r["variant"] for r in res["summary"]["runs"] if r["controller"] == "lqr")
+    assert variants == ["ideal", "lag", "stops"]
+    for name in ("lag", "stops"):
+        rows = list(csv.reader(open(tmp_path / "out" / "tables" / f"degradation_{name}.csv")))
+        assert len(rows) == 2 and rows[1][1] == "lqr"
+    lag = next(r for r in res["summary"]["runs"] if r["variant"] == "lag")
+    assert lag["imperfections"]["actuator"]["lag_s"] == 0.01
