@@ -27,14 +27,13 @@ import time
 import tracemalloc
 from pathlib import Path
 
-import mujoco
 import numpy as np
 from mujoco import rollout
 
 from . import UserError
 from .io import atomic_write_text
 from .records import load_record
-from .sim import SimSettings, building_model, control_callback, simulate
+from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate
 from .spec import Plant, load_spec
 from .statespace import simulate as exact_simulate, state_space
 from .structure import structural_matrices
@@ -65,13 +64,7 @@ def engine_limit(bm, record, settings: SimSettings):
     """A closure that rolls the same excitation out inside MuJoCo, no Python per step."""
     m, d = bm.model, bm.data
     N = settings.n_steps(record)
-    ag = record.ground_acceleration(settings.physics_dt, N)
-    ctrl = np.zeros((N, m.nu))
-    ctrl[:, bm.drive] = np.diff(ag) / settings.physics_dt
-    mujoco.mj_resetData(m, d)
-    d.act[m.actuator_actadr[bm.drive]] = ag[0]
-    state0 = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
-    mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    state0, ctrl = open_loop_inputs(bm, record.ground_acceleration(settings.physics_dt, N), settings.physics_dt)
     state = np.empty((1, N, state0.size))
     sens = np.empty((1, N, m.nsensordata))
 

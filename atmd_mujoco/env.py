@@ -20,6 +20,7 @@
 """
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
@@ -53,7 +54,6 @@ class ATMDPhysics(dm_mujoco.Physics):
         self._tmd_q = m.jnt_qposadr[m.joint("tmd").id]
         self._tmd_v = m.jnt_dofadr[m.joint("tmd").id]
         self.data.ptr.act[m.actuator_actadr[self._drive]] = ground_acc[0]
-        import mujoco
         mujoco.mj_forward(m, self.data.ptr)
 
     @property
@@ -65,7 +65,6 @@ class ATMDPhysics(dm_mujoco.Physics):
         return len(self._slope)
 
     def step(self, nstep: int = 1) -> None:
-        import mujoco
         m, d = self.model.ptr, self.data.ptr
         with self.check_invalid_state():
             for _ in range(nstep):

@@ -189,23 +189,30 @@ def control_callback(cb):
         mujoco.set_mjcb_control(previous)
 
 
+def open_loop_inputs(bm: BuildingModel, ag: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """Reset the model to rest with the table drive at ag[0]; return the initial full state and the controls of
+    every step (the drive's slope, zero damper force) for `mujoco.rollout`."""
+    m, d = bm.model, bm.data
+    mujoco.mj_resetData(m, d)
+    d.act[m.actuator_actadr[bm.drive]] = ag[0]
+    state0 = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    ctrl = np.zeros((len(ag) - 1, m.nu))
+    ctrl[:, bm.drive] = np.diff(ag) / h
+    return state0, ctrl
+
+
 def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controller=None) -> Histories:
     m, d = bm.model, bm.data
     N = settings.n_steps(record)
     h = settings.physics_dt
     ag = record.ground_acceleration(h, N)
-    slope = np.diff(ag) / h
-    mujoco.mj_resetData(m, d)
-    d.act[m.actuator_actadr[bm.drive]] = ag[0]
     sens = np.empty((N + 1, m.nsensordata))
     stop = None  # the step after which the run was stopped, if it became unstable
 
     if controller is None:
+        state0, ctrl = open_loop_inputs(bm, ag, h)
         with control_callback(None):  # rollout calls any callback that is set
-            state0 = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
-            mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-            ctrl = np.zeros((N, m.nu))
-            ctrl[:, bm.drive] = slope
             state, sensordata = rollout.rollout(m, d, state0, ctrl)
             sens[:N] = sensordata[0]
             mujoco.mj_setState(m, d, state[0, -1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -216,6 +223,9 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
     else:
         if not bm.with_tmd:
             raise UserError("a controller needs the model with its TMD and actuator")
+        slope = np.diff(ag) / h
+        mujoco.mj_resetData(m, d)
+        d.act[m.actuator_actadr[bm.drive]] = ag[0]
         ctx = controller_context(bm.spec, settings)
         controller.reset(ctx)
         obs_idx = bm.sensor_index(tuple(controller.sensors))

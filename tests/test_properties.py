@@ -104,15 +104,19 @@ def test_spec_numbers(masses, stiffness):
     assert s.force_limit_N > 0 and math.isfinite(s.rayleigh_a0)
 
 
+def assert_clear_or_accepted(load, path):
+    """The loader accepts the file or refuses it with a one-line UserError; nothing else."""
+    try:
+        load(path)
+    except UserError as exc:
+        assert "\n" not in str(exc)
+
+
 @FAST
 @given(st.text(max_size=200))
 def test_spec_yaml_text(tmp_path, text):
-    p = tmp_path / "b.yaml"
-    p.write_text(text)
-    try:
-        load_spec(p)
-    except UserError as exc:
-        assert "\n" not in str(exc)
+    (tmp_path / "b.yaml").write_text(text)
+    assert_clear_or_accepted(load_spec, tmp_path / "b.yaml")
 
 
 @FAST
@@ -128,12 +132,8 @@ def test_imperfection_mappings(raw):
 @given(st.text(max_size=200))
 def test_study_yaml_text(tmp_path, text):
     from atmd_mujoco.study import load_study
-    p = tmp_path / "s.yaml"
-    p.write_text(text)
-    try:
-        load_study(str(p))
-    except UserError as exc:
-        assert "\n" not in str(exc)
+    (tmp_path / "s.yaml").write_text(text)
+    assert_clear_or_accepted(lambda p: load_study(str(p)), tmp_path / "s.yaml")
 
 
 study_keys = st.sampled_from(["records", "controllers", "plants", "settings", "monte_carlo", "histories",
@@ -144,12 +144,8 @@ study_keys = st.sampled_from(["records", "controllers", "plants", "settings", "m
 @given(st.dictionaries(study_keys, yaml_values, max_size=5))
 def test_study_mappings(tmp_path, raw):
     from atmd_mujoco.study import load_study
-    p = tmp_path / "s.yaml"
-    p.write_text(yaml.safe_dump(raw))
-    try:
-        load_study(str(p))
-    except UserError as exc:
-        assert "\n" not in str(exc)
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(raw))
+    assert_clear_or_accepted(lambda p: load_study(str(p)), tmp_path / "s.yaml")
 
 
 def test_study_with_a_null_controller(tmp_path):
