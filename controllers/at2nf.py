@@ -63,14 +63,16 @@ class MLPIdentifier:
     def predict(self, U: np.ndarray) -> float:
         return float(self.w2 @ g(self.W1 @ U))
 
-    def train(self, U: np.ndarray, y: float) -> float:
-        """One gradient step on the sample (U, y); returns the error before the step."""
+    def train(self, U: np.ndarray, y: float, e_clip: float = math.inf) -> float:
+        """One gradient step on the sample (U, y); returns the error before the step. The step uses the error
+        clipped to +-e_clip, so that one violent sample (a pulse) cannot saturate every hidden neuron."""
         net = self.W1 @ U
         o = g(net)
         e = y - float(self.w2 @ o)
+        e_step = max(-e_clip, min(e_clip, e))
         gp = 0.5 * (1.0 - o * o)
-        self.W1 += self.eta * e * np.outer(gp * self.w2, U)
-        self.w2 += self.eta * e * o
+        self.W1 += self.eta * e_step * np.outer(gp * self.w2, U)
+        self.w2 += self.eta * e_step * o
         return e
 
     def jacobian(self, U: np.ndarray, input_index: int) -> float:
@@ -83,6 +85,21 @@ def nie_tan(X: np.ndarray, centres: np.ndarray, sigma_lower: float, sigma_upper:
     d2 = np.sum((X - centres) ** 2, axis=1)
     f = np.exp(-d2 / sigma_upper**2) + np.exp(-d2 / sigma_lower**2)
     return f / f.sum()
+
+
+def mirror_tying(centres: np.ndarray) -> np.ndarray:
+    """S with w = S theta: the rule at c and the rule at -c get opposite weights (one free weight per pair), a rule
+    at the origin none, so u_c(-X) = -u_c(X). A shear building is symmetric in +-x: the force for -X is minus the
+    force for X, and no rule can learn a constant offset."""
+    N = len(centres)
+    cols = []
+    for k in range(N):
+        m = int(np.argmin(np.sum((centres + centres[k]) ** 2, axis=1)))
+        if k < m:
+            col = np.zeros(N)
+            col[k], col[m] = 1.0, -1.0
+            cols.append(col)
+    return np.array(cols).T if cols else np.zeros((N, 0))
 
 
 def ekf_step(w: np.ndarray, P: np.ndarray, phi: np.ndarray, y: float, R: float, Q: np.ndarray):
@@ -118,16 +135,23 @@ class AT2NF:
         self.centres = np.array([(a, b) for a in grid for b in grid])
         self.sig_lo, self.sig_hi = float(p["sigma_lower"]), float(p["sigma_upper"])
         N = len(self.centres)
+        self.S = mirror_tying(self.centres) if p["odd_symmetric"] else np.eye(N)
+        M = self.S.shape[1]
+        self.theta = np.zeros(M)  # the EKF's state: the free rule weights, w = S theta
         self.w = np.zeros(N)
-        self.P = np.eye(N) * float(p["ekf_P0"]) ** 2
-        self.Q = np.eye(N) * float(p["ekf_Q"]) ** 2
+        self.P = np.eye(M) * float(p["ekf_P0"]) ** 2
+        self.Q = np.eye(M) * float(p["ekf_Q"]) ** 2
         self.R = float(p["ekf_R"]) ** 2
         self.Kp, self.Ki, self.Kd = float(p["Kp"]), float(p["Ki"]), float(p["Kd"])
         self.warmup = float(p["ekf_warmup_s"])
         self.u_hist = np.zeros(self.n_u)  # mean force of the last n_u periods, newest first
         self.y_hist = np.zeros(self.n_y)
         self.z = np.zeros(N)
+        self.z_free = np.zeros(M)
         self.u_start = 0.0
+        self.clip_sign = 0.0
+        self.e_clip = float(p["id_error_clip"])
+        self.u_ref_id = float(p["u_ref_id"])
         self.dither = 0.0
         self.dither_amp = float(p["dither"])
         self.rng = np.random.default_rng(self.seed + context.seed + 1)
@@ -136,6 +160,8 @@ class AT2NF:
         self.u_c = self.u_pid = 0.0
         self.id_error = 0.0
         self.jac = 0.0
+        self.jac_smooth = 0.0
+        self.jac_alpha = 1.0 - math.exp(-self.every * self.dt / float(p["jacobian_tau_s"]))
         self.saturated = False
 
     def update(self, y) -> float:
@@ -149,6 +175,7 @@ class AT2NF:
                 self.z = nie_tan(np.array([yn, vn * self.v_ref / self.v_ref_fnn]), self.centres, self.sig_lo,
                                  self.sig_hi)
                 self.u_c = float(self.w @ self.z)
+                self.z_free = self.S.T @ self.z
         if self.use_pid:
             e = -yn
             if not self.saturated:
@@ -159,7 +186,10 @@ class AT2NF:
         self.saturated = abs(u) >= 1.0
         u = max(-1.0, min(1.0, u))
         if new_period:
+            self.clip_sign = 0.0
             self.u_start = u  # the identifier's force input: decided from y(t) alone, so it cannot leak y(t + T)
+        if self.saturated:
+            self.clip_sign = math.copysign(1.0, u)  # the period's force was clipped, on this side
         self.k += 1
         return u * self.u_max
 
@@ -169,12 +199,23 @@ class AT2NF:
         if self.k > 0:
             self.u_hist = np.roll(self.u_hist, 1)
             self.u_hist[0] = self.u_start
-            U = np.concatenate([self.u_hist, self.y_hist, [1.0]])
-            y_ext = 2.0 * self.y_hist[0] - self.y_hist[1]  # constant-velocity extrapolation
-            self.id_error = self.mlp.train(U, (yn - y_ext) / self.res_ref) * self.res_ref
-            self.jac = self.mlp.jacobian(U, 0) * self.res_ref
-            if self.use_fnn and self.k * self.dt >= self.warmup:
-                self.w, self.P = ekf_step(self.w, self.P, self.jac * self.z, yn, self.R, self.Q)
+            U = np.concatenate([self.u_hist / self.u_ref_id, self.y_hist, [1.0]])
+            y0, y1, y2 = self.y_hist[:3]
+            y_ext = 3.0 * y0 - 3.0 * y1 + y2  # constant-acceleration extrapolation
+            target = (yn - y_ext) / self.res_ref
+            if self.clip_sign == 0.0:  # a clipped period hides the dither and the force's variation: no lesson
+                self.id_error = self.mlp.train(U, target, self.e_clip) * self.res_ref
+            else:
+                self.id_error = (target - self.mlp.predict(U)) * self.res_ref
+            self.jac = self.mlp.jacobian(U, 0) * self.res_ref / self.u_ref_id
+            self.jac_smooth += self.jac_alpha * (self.jac - self.jac_smooth)
+            consistent = self.jac * self.jac_smooth > 0.0  # the identifier agrees with its own recent past
+            if self.use_fnn and self.k * self.dt >= self.warmup and consistent:
+                theta, P = ekf_step(self.theta, self.P, self.jac_smooth * self.z_free, yn, self.R, self.Q)
+                # conditional anti-windup: while the force was clipped, only steps that pull it back are taken
+                if self.clip_sign == 0.0 or (theta - self.theta) @ self.z_free * self.clip_sign < 0:
+                    self.theta, self.P = theta, P
+                    self.w = self.S @ theta
             if not (np.all(np.isfinite(self.w)) and np.all(np.isfinite(self.mlp.W1)) and math.isfinite(self.jac)
                     and np.all(np.isfinite(self.P))):
                 raise Diverged("at2nf: non-finite identifier or fuzzy-network weights")
