@@ -2,35 +2,46 @@
 
 Sensors: the roof displacement and velocity relative to the ground (nothing else). Signals are normalised:
 y = x_roof / Y_REF (0.1 m), v = x'_roof / V_REF (0.5 m/s), forces as u / u_max. Periods:
-- the PID and the fuzzy network's output run every control period (1 ms);
-- the identifier, its Jacobian and the EKF run every identification period T_id (default 20 ms). Over one 1 ms
-  step the full force moves the roof by micrometres against decimetres of response, so a Jacobian identified at
-  1 kHz carries no information; over 20 ms the force's effect is a few millimetres, well above the identifier's
-  error.
+- the PID runs every control period (1 ms);
+- the identifier, its Jacobian, the EKF and the fuzzy network's (held) output run every identification period
+  T_id = 20 ms. Over one 1 ms step the full force moves the roof by ~3 micrometres against decimetres of response,
+  so a Jacobian identified at 1 kHz carries no information. Over 20 ms the full force moves it 1.1 mm, while the
+  constant-acceleration extrapolation of the roof leaves ~0.2 mm: the force is the largest thing left to learn.
+  Longer periods are worse, not better: at 50 ms the building's own dynamics in the residual swamp the force
+  (a least-squares fit of the same closed-loop data then gets even the sign of dy/du wrong).
 Parts (parameters in controllers/params/at2nf.yaml):
 1. Identifier: one-hidden-layer MLP predicting y(t + T_id) from the tapped delay lines U = [u(t), u(t - T_id), ...,
-   y(t), y(t - T_id), ..., 1] (n_u and n_y delays; u(t) the normalised force commanded at the start of the period,
-   decided from y(t) alone, so the input cannot leak the target through the feedback), plus a PRBS probing force
-   of +-dither u_max held over each period (closed-loop identifiability). Hidden g(net) = (1 - exp(-net)) /
-   (1 + exp(-net)), linear output; the MLP predicts the residual of the constant-velocity extrapolation, in units
-   of residual_ref (1 mm):  y_hat = 2 y(t) - y(t - T_id) + residual_ref (w2 . o). Over 20 ms the extrapolation
-   leaves about a millimetre, the size of the force's own effect, so the net learns the force and not the motion.
-   Online gradient descent on E = (y - y_hat)^2 / 2:  w2 += eta e o;  w1_i += eta e g'(net_i) w2_i U.
-   Weights start small and random (seeded).
-2. Jacobian: dy/du = residual_ref sum_i w1_{i,u} g'(net_i) w2_i, w1_{i,u} the weights from the newest force input.
-3. IT2FNN: inputs X = (y, v), N rules on a grid of centres c_k with widths [sigma_lower, sigma_upper];
-   f_upper_k = exp(-|X - c_k|^2 / sigma_upper^2), f_lower_k = exp(-|X - c_k|^2 / sigma_lower^2);
-   Nie-Tan type reduction z_k = (f_upper_k + f_lower_k) / sum_j (f_upper_j + f_lower_j);  u_c = w . z.
-   w starts at zero: the controller knows nothing of the building.
-4. EKF on w driving the roof displacement to zero: phi = (dy/du) z, gain K = P phi / (R + phi' P phi),
-   w -= K y, P = P - K phi' P + Q; z is the rule activation that produced the force of the period just ended
+   y(t), y(t - T_id), ..., 1] (n_u = n_y = 3 delays; forces in units of u_ref_id u_max; u(t) the force commanded
+   at the start of the period, decided from y(t) alone, so the input cannot leak the target through the feedback),
+   plus a PRBS probing force of +-dither u_max held over each period (closed-loop identifiability: the PID's force
+   is a function of y(t), which is also an input). Hidden g(net) = (1 - exp(-net)) / (1 + exp(-net)), linear
+   output; the MLP predicts the residual of the constant-acceleration extrapolation in units of residual_ref:
+   y_hat = 3 y(t) - 3 y(t - T) + y(t - 2T) + residual_ref (w2 . o).
+   Online gradient descent on E = (y - y_hat)^2 / 2:  w2 += eta e o;  w1_i += eta e g'(net_i) w2_i U, with e
+   clipped to +-id_error_clip in the step (a pulse's one violent sample must not saturate every hidden neuron),
+   and no step for a period whose force was clipped (the clip hides the dither and the force's variation: the
+   net would learn that the force does nothing). Weights start random (seeded).
+2. Jacobian: dy/du = (residual_ref / u_ref_id) sum_i w1_{i,u} g'(net_i) w2_i, w1_{i,u} the weights from the newest
+   force input. The EKF uses its low-pass J_s (time constant jacobian_tau_s) and takes no step while J and J_s
+   disagree in sign: a noisy sample of the Jacobian with the wrong sign would teach the network positive feedback.
+3. IT2FNN: inputs X = (y, x'_roof / V_REF_FNN), N = 9 rules on a 3 x 3 grid of centres c_k with widths
+   [sigma_lower, sigma_upper]; f_upper_k = exp(-|X - c_k|^2 / sigma_upper^2), f_lower_k = exp(-|X - c_k|^2 /
+   sigma_lower^2); Nie-Tan type reduction z_k = (f_upper_k + f_lower_k) / sum_j (f_upper_j + f_lower_j);
+   u_c = w . z. With odd_symmetric the rules at c and -c share one weight with opposite signs (w = S theta, the
+   centre rule has none): a shear building is symmetric in +-x, and without the tie the centre rule learns a
+   constant force offset. theta starts at zero: the controller knows nothing of the building.
+4. EKF on theta driving the roof displacement to zero: phi = J_s S' z, gain K = P phi / (R + phi' P phi),
+   theta -= K y, P = P - K phi' P + Q; z is the rule activation that produced the force of the period just ended
    (the fuzzy output is evaluated once per T_id and held, so that force and activation belong together). The EKF
-   starts after a warm-up (ekf_warmup_s) in which the identifier alone learns: before it has seen the building
-   respond, its Jacobian has no meaning, not even a sign.
+   starts after a warm-up (ekf_warmup_s) in which the identifier alone learns. Anti-windup: while the period's
+   force was clipped, only a step that moves u_c back from the clipped side is taken.
    PID in parallel: the roof force f = Kp e + Ki int e + Kd de/dt with e = -y, applied as u_PID = -f (the actuator
-   pulls the roof with -u). u = u_max (u_c + u_PID), clipped; the integral is not integrated while saturated.
+   pulls the roof with -u). u = u_max (u_c + u_PID + dither), clipped; the integral is not integrated while
+   saturated. The PID is deliberately soft (Kp = 0.5: full force at 0.2 m): it keeps the building safe while the
+   network learns, and the network supplies the rest.
 Non-finite weights, covariance or Jacobian raise Diverged: the loop falls back to the passive TMD.
-Ablation: `at2nf-pid` (the PID alone) and `at2nf-fnn` (the fuzzy network with its identifier and EKF, no PID).
+Ablation: `at2nf-pid` (the PID alone, dither included) and `at2nf-fnn` (the fuzzy network with its identifier and
+EKF, no PID).
 """
 from __future__ import annotations
 

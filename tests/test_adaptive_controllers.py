@@ -7,7 +7,7 @@ import pytest
 from atmd_mujoco.case import run_case
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
-from controllers.at2nf import AT2NF, MLPIdentifier, ekf_step, nie_tan
+from controllers.at2nf import AT2NF, MLPIdentifier, ekf_step, mirror_tying, nie_tan
 from controllers.base import ControlContext
 from controllers.osac import OSAC
 from controllers.params import load_params
@@ -48,6 +48,28 @@ def test_mlp_gradient_step_matches_the_rule():
     assert mlp.train(U, y) == pytest.approx(e)
     np.testing.assert_allclose(mlp.w2, w2 + 0.5 * e * o)
     np.testing.assert_allclose(mlp.W1, W1 + 0.5 * e * np.outer(gp * w2, U))
+
+
+def test_mlp_step_uses_the_clipped_error_and_reports_the_true_one():
+    a, b = (MLPIdentifier(2, 3, eta=0.5, rng=np.random.default_rng(4)) for _ in range(2))
+    U = np.array([0.4, 1.0])
+    y0 = a.predict(U)
+    assert a.train(U, y0 + 10.0, e_clip=1.0) == pytest.approx(10.0)  # the error reported is the true one
+    b.train(U, y0 + 1.0)  # the step taken is the one for an error of exactly the clip
+    np.testing.assert_allclose(a.W1, b.W1)
+    np.testing.assert_allclose(a.w2, b.w2)
+
+
+def test_mirror_tying_makes_the_fuzzy_output_odd():
+    grid = np.array([-1.0, 0.0, 1.0])
+    centres = np.array([(p, q) for p in grid for q in grid])
+    S = mirror_tying(centres)
+    assert S.shape == (9, 4)  # four mirror pairs, the centre rule tied to nothing
+    np.testing.assert_array_equal(S[4], 0.0)
+    w = S @ np.random.default_rng(5).normal(size=4)
+    for X in ([0.3, -0.7], [1.2, 0.4], [0.0, 0.0]):
+        X = np.array(X)
+        assert w @ nie_tan(X, centres, 0.5, 1.1) == pytest.approx(-(w @ nie_tan(-X, centres, 0.5, 1.1)), abs=1e-15)
 
 
 def test_nie_tan_hand_computed():
@@ -121,6 +143,40 @@ def test_adaptive_controllers_are_reproducible_and_start_fresh(spec, records):
     a = simulate(bm, records["kobe"], st, c).force
     b = simulate(bm, records["kobe"], st, c).force  # the same object, reset by the loop
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.fixture(scope="module")
+def nominal_runs(spec, records):
+    """Peak roof displacement and floor-average peak displacement of every record under the controllers that the
+    acceptance of issue #3 compares."""
+    st = SimSettings()
+    out = {}
+    for quake, rec in records.items():
+        for name in ("passive", "osac", "at2nf", "at2nf-pid"):
+            s = run_case(spec, rec, name, Plant(), st).summary
+            d = np.asarray(s["peak_displacement_m"][:spec.n_floors])
+            out[quake, name] = (d[-1], d.mean(), s)
+    return out
+
+
+@pytest.mark.parametrize("name", ["osac", "at2nf"])
+@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
+def test_adaptive_controllers_beat_the_passive_tmd(nominal_runs, spec, quake, name):
+    roof, average, s = nominal_runs[quake, name]
+    passive_roof, passive_average, _ = nominal_runs[quake, "passive"]
+    assert roof < 0.95 * passive_roof
+    assert average < 0.95 * passive_average
+    assert s["peak_control_force_N"] <= spec.force_limit_N * (1 + 1e-12)
+    assert s["fallback"] is None
+
+
+def test_at2nf_fuzzy_part_contributes(nominal_runs):
+    """The ablation: AT2NF against its PID alone (same dither, same seed). The network must improve the peak roof
+    displacement on most records (by 10 %) and cost no more than 5 % on any."""
+    ratios = {q: nominal_runs[q, "at2nf"][0] / nominal_runs[q, "at2nf-pid"][0]
+              for q in ("elcentro", "northridge", "kobe", "hachinohe")}
+    assert sum(r < 0.9 for r in ratios.values()) >= 3, ratios
+    assert max(ratios.values()) < 1.05, ratios
 
 
 @pytest.mark.parametrize("name", ["osac", "at2nf"])

@@ -12,16 +12,16 @@ parameters:
   sigma_lower: 0.5
   sigma_upper: 1.1
   ekf_P0: 2.0         # initial std of the rule weights (in units of u_max)
-  ekf_Q: 0.0015         # random-walk std per EKF step
+  ekf_Q: 0.0015       # random-walk std per EKF step
   ekf_R: 0.1          # std of the normalised roof displacement "measurement"
   ekf_warmup_s: 1.0   # s of identification before the EKF starts
-  Kp: 0.5             # PID on e = -x_roof / Y_REF, output in units of u_max
+  Kp: 0.5             # PID on e = -x_roof / Y_REF, output in units of u_max (soft: full force at 0.2 m)
   Ki: 0.0
   Kd: 0.0
   dither: 0.05        # PRBS probing force (units of u_max), held over each T_id: closed-loop identifiability
-  residual_ref: 0.0002 # m: the identifier's output unit (residual of the constant-velocity extrapolation)
+  residual_ref: 0.0002 # m: the identifier's output unit (residual of the constant-acceleration extrapolation)
   init_scale: 0.5     # std of the identifier's initial random weights
-  u_ref_id: 0.33       # force unit of the identifier's input (units of u_max)
-  id_error_clip: 1.0  # identifier's error clipped to +-5 residual units in its gradient step (pulses)
+  u_ref_id: 0.33      # force unit of the identifier's input (units of u_max)
+  id_error_clip: 1.0  # identifier's error clipped to +-1 residual unit in its gradient step (pulses)
   odd_symmetric: true # mirror rules share one weight with opposite signs: u_c(-X) = -u_c(X)
   jacobian_tau_s: 1.0 # s, time constant of the smoothed Jacobian the EKF uses
