@@ -236,6 +236,7 @@ class AT2NF:
     def signals(self) -> dict:
         return {"identifier_error_m": self.id_error * self.y_ref,
                 "jacobian_m_per_N": self.jac * self.y_ref / self.u_max,
+                "jacobian_smoothed_m_per_N": self.jac_smooth * self.y_ref / self.u_max,
                 "weights_norm": float(np.linalg.norm(self.w)),
                 "u_fuzzy_N": self.u_c * self.u_max, "u_pid_N": self.u_pid * self.u_max}
 
