@@ -178,11 +178,11 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
         fig.savefig(figs / f"{q}_profiles.png", dpi=110)
         plt.close(fig)
 
+        kept = [(t, h) for t in _nominal_tasks(tasks, summaries, q) if (h := _load_hist(out, t.key)) is not None]
+        if not kept:  # no time histories were kept for this record: no history figure
+            continue
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), sharex=True)
-        for t in _nominal_tasks(tasks, summaries, q):
-            h = _load_hist(out, t.key)
-            if h is None:
-                continue
+        for t, h in kept:
             ax1.plot(h["t"], 100 * h["disp"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
             ax2.plot(h["t"], h["abs_acc"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
         ax1.set(ylabel="roof displacement (cm)", title=f"{q}, nominal plant")
