@@ -34,7 +34,13 @@ Parts (parameters in controllers/params/at2nf.yaml):
    theta -= K y, P = P - K phi' P + Q; z is the rule activation that produced the force of the period just ended
    (the fuzzy output is evaluated once per T_id and held, so that force and activation belong together). The EKF
    starts after a warm-up (ekf_warmup_s) in which the identifier alone learns. Anti-windup: while the period's
-   force was clipped, only a step that moves u_c back from the clipped side is taken.
+   force was clipped, only a step that moves u_c back from the clipped side is taken. Projection: |theta| <=
+   weight_max. The one-step target always asks for more gain; unbounded, the network grows stiffer with every
+   second of shaking until, after a long record, it sustains a limit cycle in free vibration (measured: 12 mm RMS
+   after three Hachinohe records in a row, against 0.1 mm for the PID alone).
+   Dead zone: while the roof's recent peak (a peak-hold of |y| decaying with quiet_tau_s) stays below quiet_m,
+   there is no dither and neither the identifier nor the EKF learns: the quiet building carries no information,
+   and probing it forever would shake it for nothing.
    PID in parallel: the roof force f = Kp e + Ki int e + Kd de/dt with e = -y, applied as u_PID = -f (the actuator
    pulls the roof with -u). u = u_max (u_c + u_PID + dither), clipped; the integral is not integrated while
    saturated. The PID is deliberately soft (Kp = 0.5: full force at 0.2 m): it keeps the building safe while the
@@ -149,6 +155,7 @@ class AT2NF:
         self.S = mirror_tying(self.centres) if p["odd_symmetric"] else np.eye(N)
         M = self.S.shape[1]
         self.theta = np.zeros(M)  # the EKF's state: the free rule weights, w = S theta
+        self.theta_max = float(p["weight_max"])
         self.w = np.zeros(N)
         self.P = np.eye(M) * float(p["ekf_P0"]) ** 2
         self.Q = np.eye(M) * float(p["ekf_Q"]) ** 2
@@ -165,6 +172,9 @@ class AT2NF:
         self.u_ref_id = float(p["u_ref_id"])
         self.dither = 0.0
         self.dither_amp = float(p["dither"])
+        self.envelope = 0.0  # peak-hold of |y|, decaying with quiet_tau_s
+        self.envelope_decay = math.exp(-self.dt / float(p["quiet_tau_s"]))
+        self.quiet = float(p["quiet_m"]) / self.y_ref
         self.rng = np.random.default_rng(self.seed + context.seed + 1)
         self.integral = 0.0
         self.k = 0
@@ -178,10 +188,12 @@ class AT2NF:
     def update(self, y) -> float:
         yn = float(y[0]) / self.y_ref
         vn = float(y[1]) / self.v_ref
+        self.envelope = max(abs(yn), self.envelope * self.envelope_decay)
         new_period = self.k % self.every == 0
         if new_period:
             self._identify_and_train(yn)
-            self.dither = self.dither_amp * (1.0 if self.rng.random() < 0.5 else -1.0)
+            sign = 1.0 if self.rng.random() < 0.5 else -1.0  # drawn every period, so the sequence stays seeded
+            self.dither = self.dither_amp * sign if self.moving else 0.0
             if self.use_fnn:
                 self.z = nie_tan(np.array([yn, vn * self.v_ref / self.v_ref_fnn]), self.centres, self.sig_lo,
                                  self.sig_hi)
@@ -204,6 +216,11 @@ class AT2NF:
         self.k += 1
         return u * self.u_max
 
+    @property
+    def moving(self) -> bool:
+        """The building moves enough to learn from (dead zone): below it, no probing, no identifier or EKF step."""
+        return self.envelope > self.quiet
+
     def _identify_and_train(self, yn: float) -> None:
         """Every T_id, at time t: the identifier learns y(t) from the force held over [t - T_id, t) and the earlier
         samples; its Jacobian to that force weighs the EKF step on w for the activation z that produced it."""
@@ -214,15 +231,18 @@ class AT2NF:
             y0, y1, y2 = self.y_hist[:3]
             y_ext = 3.0 * y0 - 3.0 * y1 + y2  # constant-acceleration extrapolation
             target = (yn - y_ext) / self.res_ref
-            if self.clip_sign == 0.0:  # a clipped period hides the dither and the force's variation: no lesson
+            learn = self.moving
+            if learn and self.clip_sign == 0.0:  # a clipped period hides the dither and the force's variation
                 self.id_error = self.mlp.train(U, target, self.e_clip) * self.res_ref
             else:
                 self.id_error = (target - self.mlp.predict(U)) * self.res_ref
             self.jac = self.mlp.jacobian(U, 0) * self.res_ref / self.u_ref_id
-            self.jac_smooth += self.jac_alpha * (self.jac - self.jac_smooth)
+            if learn:
+                self.jac_smooth += self.jac_alpha * (self.jac - self.jac_smooth)
             consistent = self.jac * self.jac_smooth > 0.0  # the identifier agrees with its own recent past
-            if self.use_fnn and self.k * self.dt >= self.warmup and consistent:
+            if self.use_fnn and learn and self.k * self.dt >= self.warmup and consistent:
                 theta, P = ekf_step(self.theta, self.P, self.jac_smooth * self.z_free, yn, self.R, self.Q)
+                theta = np.clip(theta, -self.theta_max, self.theta_max)  # projection onto the weights' box
                 # conditional anti-windup: while the force was clipped, only steps that pull it back are taken
                 if self.clip_sign == 0.0 or (theta - self.theta) @ self.z_free * self.clip_sign < 0:
                     self.theta, self.P = theta, P

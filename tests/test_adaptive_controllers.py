@@ -1,4 +1,5 @@
 """OSAC and AT2NF, part by part, on small known cases, and closed loop."""
+import dataclasses
 import math
 
 import numpy as np
@@ -185,6 +186,23 @@ def test_at2nf_fuzzy_part_contributes(nominal_runs):
               for q in ("elcentro", "northridge", "kobe", "hachinohe")}
     assert sum(r < 0.9 for r in ratios.values()) >= 3, ratios
     assert max(ratios.values()) < 1.05, ratios
+
+
+def test_at2nf_stays_stable_when_it_learns_for_long(spec, records):
+    """Three Hachinohe records in a row (108 s of learning), then 20 s of free vibration: the network's weights stay
+    in their box, the peaks do not grow from one repetition to the next, and the building comes to rest (no limit
+    cycle from a greedy, ever-stiffer network)."""
+    rec = records["hachinohe"]
+    long = dataclasses.replace(rec, name="hachinohe-x3", accel=np.concatenate([rec.accel] * 3))
+    st = SimSettings(duration=long.duration + 20.0)
+    c = AT2NF()
+    hist = simulate(building_model(spec, Plant(), True, st), long, st, c)
+    assert hist.fallback is None
+    assert np.all(np.abs(c.theta) <= c.p["weight_max"])
+    x, t = hist.disp[:, spec.n_floors - 1], hist.t
+    peaks = [np.abs(x[(t >= a) & (t < a + rec.duration)]).max() for a in (0.0, rec.duration, 2 * rec.duration)]
+    assert peaks[1] < 1.05 * peaks[0] and peaks[2] < 1.05 * peaks[0]
+    assert np.sqrt(np.mean(x[t > t[-1] - 10.0] ** 2)) < 0.003  # m, against ~20 mm during the records
 
 
 @pytest.mark.parametrize("name", ["osac", "at2nf"])
