@@ -188,6 +188,27 @@ def test_at2nf_fuzzy_part_contributes(nominal_runs):
     assert max(ratios.values()) < 1.05, ratios
 
 
+class PoisonedAT2NF(AT2NF):
+    """AT2NF whose identifier weight turns non-finite at step `at` (a stand-in for an exploding weight)."""
+    at = 2000
+
+    def update(self, y):
+        if self.k == self.at:
+            self.mlp.W1[0, 0] = math.nan
+        return super().update(y)
+
+
+def test_at2nf_detects_non_finite_weights_and_falls_back(spec, records):
+    st = SimSettings(duration=4.0)
+    hist = simulate(building_model(spec, Plant(), True, st), records["elcentro"], st, PoisonedAT2NF())
+    # step 2000 begins an identification period (every 20 steps): the poisoned weight is used and caught at once
+    assert hist.fallback["time_s"] == pytest.approx(2.0)
+    assert "at2nf" in hist.fallback["reason"] and "passive" in hist.fallback["reason"]
+    after = hist.t > 2.001
+    assert np.all(hist.force[after] == 0.0)
+    assert np.all(np.isfinite(hist.disp))
+
+
 def test_at2nf_stays_stable_when_it_learns_for_long(spec, records):
     """Three Hachinohe records in a row (108 s of learning), then 20 s of free vibration: the network's weights stay
     in their box, the peaks do not grow from one repetition to the next, and the building comes to rest (no limit
