@@ -56,7 +56,19 @@ import math
 import numpy as np
 
 from .base import ControlContext, Diverged, register
-from .params import load_params
+from .params import flag, integer, load_params, number, numbers
+
+PARAMS = {  # what controllers/params/at2nf.yaml must hold (the values and their meaning are documented there)
+    "Y_REF": number(positive=True), "V_REF": number(positive=True), "V_REF_FNN": number(positive=True),
+    "T_id": number(positive=True), "n_u": integer(1), "n_y": integer(3),  # the extrapolation uses 3 samples
+    "q": integer(1), "eta": number(positive=True), "centres_1d": numbers(),
+    "sigma_lower": number(positive=True), "sigma_upper": number(positive=True),
+    "ekf_P0": number(positive=True), "ekf_Q": number(low=0.0), "ekf_R": number(positive=True),
+    "ekf_warmup_s": number(low=0.0), "Kp": number(), "Ki": number(), "Kd": number(), "dither": number(low=0.0),
+    "residual_ref": number(positive=True), "init_scale": number(positive=True), "u_ref_id": number(positive=True),
+    "id_error_clip": number(positive=True), "odd_symmetric": flag, "jacobian_tau_s": number(positive=True),
+    "quiet_m": number(low=0.0), "quiet_tau_s": number(positive=True), "weight_max": number(positive=True),
+}
 
 
 def g(net):
@@ -130,7 +142,7 @@ class AT2NF:
     name = "at2nf"
 
     def __init__(self, params: dict | None = None, use_pid: bool = True, use_fnn: bool = True):
-        self.p = params or load_params("at2nf")
+        self.p = params or load_params("at2nf", PARAMS)
         self.use_pid, self.use_fnn = use_pid, use_fnn
         self.sensors: tuple[str, ...] = ()
         self.seed = 0

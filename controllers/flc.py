@@ -14,7 +14,12 @@ evolution on El Centro, nominal plant).
 from __future__ import annotations
 
 from .base import ControlContext, register
-from .params import load_params
+from .params import load_params, number, numbers
+
+PARAMS = {  # what controllers/params/flc.yaml must hold (written by python -m atmd_mujoco.tune flc --install)
+    "S_d": number(positive=True), "S_v": number(positive=True), "S_u": number(positive=True),
+    "b_d": numbers(4, number(low=0.0)), "b_v": numbers(4, number(low=0.0)), "c": numbers(2, number(low=0.0)),
+}
 
 
 def input_memberships(x: float, b: tuple[float, float, float, float]) -> list[float]:
@@ -83,7 +88,7 @@ class FLC:
     name = "flc"
 
     def __init__(self, params: dict | None = None):
-        p = params or load_params("flc")
+        p = params or load_params("flc", PARAMS)
         self.S_d, self.S_v, self.S_u = p["S_d"], p["S_v"], p["S_u"]
         self.b_d, self.b_v = tuple(p["b_d"]), tuple(p["b_v"])
         self.centroids = output_centroids(*p["c"])

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from .base import ControlContext, register
-from .params import load_params
+from .params import load_params, number
+
+PARAMS = {"kp": number(), "ki": number(), "kd": number(), "lambda": number(positive=True), "mu": number(positive=True)}
 
 E_REF = 0.1
 MEMORY_S = 2.0
@@ -51,7 +53,7 @@ class FOPID:
 
     def __init__(self, kp=None, ki=None, kd=None, lam=None, mu=None):
         given = (kp, ki, kd, lam, mu)
-        p = load_params("fopid") if any(v is None for v in given) else {}
+        p = load_params("fopid", PARAMS) if any(v is None for v in given) else {}
         self.kp = p["kp"] if kp is None else kp
         self.ki = p["ki"] if ki is None else ki
         self.kd = p["kd"] if kd is None else kd

@@ -27,15 +27,27 @@ import math
 
 import numpy as np
 
+from atmd_mujoco import UserError
 from .base import ControlContext, Diverged, register
-from .params import load_params
+from .params import load_params, names, number, numbers, params_path
+
+PARAMS = {  # what controllers/params/osac.yaml must hold (documented there)
+    "sensors": names, "refs": numbers(item=number(positive=True)), "blend": numbers(), "Y_max": number(low=0.0),
+    "gamma_I": number(positive=True), "gamma_p": number(positive=True), "sigma": number(positive=True),
+    "theta_box": numbers(2, numbers(3, number(positive=True))), "ekf_dt": number(positive=True),
+    "ekf_P0": numbers(3, number(positive=True)), "ekf_Q": numbers(3, number(low=0.0)),
+    "ekf_R": number(positive=True), "b_hat": number(),
+}
 
 
 class OSAC:
     name = "osac"
 
     def __init__(self, params: dict | None = None, ekf: bool = True):
-        p = params or load_params("osac")
+        p = params or load_params("osac", PARAMS)
+        if not len(p["sensors"]) == len(p["refs"]) == len(p["blend"]):
+            raise UserError(f"controller 'osac': {params_path('osac')}: sensors, refs and blend must have the same "
+                            f"length, got {len(p['sensors'])}, {len(p['refs'])}, {len(p['blend'])}")
         self.p = p
         self.ekf_on = ekf
         self.sensors = tuple(p["sensors"])

@@ -10,8 +10,10 @@ from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 from atmd_mujoco.statespace import discretise, state_space
 from atmd_mujoco.structure import structural_matrices
+from controllers.at2nf import PARAMS as AT2NF_PARAMS
 from controllers.at2nf import AT2NF, MLPIdentifier, ekf_step, mirror_tying, nie_tan
 from controllers.base import ControlContext
+from controllers.osac import PARAMS as OSAC_PARAMS
 from controllers.osac import OSAC
 from controllers.params import load_params
 
@@ -99,7 +101,7 @@ def test_one_ekf_step_by_hand():
 
 
 def osac_params(**kw):
-    p = dict(load_params("osac"))
+    p = dict(load_params("osac", OSAC_PARAMS))
     p.update(kw)
     return p
 
@@ -137,7 +139,7 @@ def test_at2nf_jacobian_learns_the_physical_sign(spec, records):
     assert np.median(sig["jacobian_m_per_N"][late]) < 0
     # and its size: against the exact response of the roof to a force held over one identification period (the
     # nominal model, discretised), the identifier, trained on noisy closed-loop data, finds 25 to 90 % of it
-    T_id = load_params("at2nf")["T_id"]
+    T_id = load_params("at2nf", AT2NF_PARAMS)["T_id"]
     exact = discretise(state_space(structural_matrices(spec, Plant(), True)), T_id).Gu[spec.n_floors - 1]
     after = res.hist.signal_t > 3.0
     assert 0.15 < np.median(sig["jacobian_smoothed_m_per_N"][after]) / exact < 1.5
