@@ -7,8 +7,10 @@ Entities:
 - /ground/acceleration: the record as the table is driven, and /ground/table_acceleration, its accelerometer;
 - /series/<quantity>/<controller>: roof displacement, story-1 drift, roof absolute acceleration, control force,
   TMD stroke; one plot per quantity holds all controllers;
-- /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates), when it has any.
-Time is the timeline `time` (simulated seconds).
+- /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates), when it has any;
+- /events/<controller>: what happened to a run, at the time it happened (a fallback to the passive TMD, a stop).
+Time is the timeline `time` (simulated seconds). The blueprint puts the response plots, each adaptive controller's
+signals (one plot per signal: their scales differ by decades) and the events in tabs beside the 3D view.
 """
 from __future__ import annotations
 
@@ -48,7 +50,7 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
     path = Path(path)
     tmp = path.with_name(path.name + ".partial")
     rec = rr.RecordingStream("atmd_mujoco", recording_id=title)
-    rec.save(tmp, default_blueprint=_blueprint([name for name, _ in runs]))
+    rec.save(tmp, default_blueprint=blueprint({name: sorted(hist.signals or {}) for name, hist in runs}))
     n = spec.n_floors
     heights = np.cumsum(spec.story_height_m)
     first = runs[0][1]
@@ -70,10 +72,25 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
             rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=hist.signal_t)],
                              columns=rr.Scalars.columns(scalars=values))
         _log_building(rec, f"building/{name}", hist, heights, y_offset=16.0 * j)
+    for name, text, time_s in events_of(runs):
+        rec.set_time("time", duration=time_s)
+        rec.log(f"events/{name}", rr.TextLog(text, level="WARN"))
     rec.flush()
     rec.disconnect()
     os.replace(tmp, path)
     return path
+
+
+def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
+    """(controller, message, time in s) for every run that fell back to the passive TMD or was stopped."""
+    out = []
+    for name, hist in runs:
+        if hist.fallback:
+            out.append((name, f"{name} fell back to the passive TMD: {hist.fallback['reason']}",
+                        hist.fallback["time_s"]))
+        if hist.partial:
+            out.append((name, f"{name} stopped: {hist.partial['reason']}", hist.partial["time_s"]))
+    return out
 
 
 def _log_building(rec, root: str, hist, heights: np.ndarray, y_offset: float) -> None:
@@ -100,14 +117,19 @@ def _log_building(rec, root: str, hist, heights: np.ndarray, y_offset: float) ->
                          columns=rr.Transform3D.columns(translation=np.column_stack([x, zeros, zeros])))
 
 
-def _blueprint(names: list[str]) -> rrb.Blueprint:
+def blueprint(signals: dict[str, list[str]]) -> rrb.Blueprint:
+    """signals: controller -> the names of its internal signals."""
     plots = [rrb.TimeSeriesView(origin=f"/series/{key}", name=f"{label} ({unit})")
              for key, (label, unit) in SERIES.items()]
     plots.insert(0, rrb.TimeSeriesView(origin="/ground", name="ground acceleration (m/s^2)"))
+    tabs = [rrb.Vertical(*plots, name="response")]
+    tabs += [rrb.Vertical(*[rrb.TimeSeriesView(origin=f"/signals/{name}/{sig}", name=sig) for sig in sigs],
+                          name=f"{name} signals") for name, sigs in signals.items() if sigs]
+    tabs.append(rrb.TextLogView(origin="/events", name="events"))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="/building", name=f"building (motion x{DISPLAY_SCALE:g})"),
-            rrb.Vertical(*plots),
+            rrb.Tabs(*tabs),
             column_shares=[2, 3],
         ),
         collapse_panels=True,

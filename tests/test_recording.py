@@ -1,11 +1,14 @@
 """The Rerun recording holds the run's own arrays: read the .rrd back and compare one series numerically."""
+import math
+
 import numpy as np
 import pyarrow as pa
+import pytest
 import rerun.chunk
 
 from atmd_mujoco.case import run_case
-from atmd_mujoco.recording import write_recording
-from atmd_mujoco.sim import SimSettings
+from atmd_mujoco.recording import blueprint, write_recording
+from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 
 
@@ -34,3 +37,43 @@ def test_rrd_roundtrip(tmp_path, spec, records):
     np.testing.assert_array_equal(v, hist.disp[:, 10])
     t, v = read_series(path, "/series/tmd_stroke/passive")
     np.testing.assert_array_equal(v, hist.stroke)
+
+
+class Faulty:
+    """Roof feedback with one internal signal, whose force turns non-finite after `nan_at` updates."""
+    name = "faulty"
+    sensors = ("disp_11",)
+
+    def __init__(self, nan_at=1500):
+        self.nan_at, self.calls = nan_at, 0
+
+    def reset(self, context):
+        self.calls = 0
+
+    def update(self, y):
+        self.calls += 1
+        return math.nan if self.calls > self.nan_at else 1e6 * y[0]
+
+    def signals(self):
+        return {"calls": float(self.calls)}
+
+
+def test_fallback_is_an_event_and_signals_have_their_views(tmp_path, spec, records):
+    st = SimSettings(duration=3.0)
+    hist = simulate(building_model(spec, Plant(), True, st), records["elcentro"], st, Faulty())
+    assert hist.fallback is not None
+    path = write_recording(tmp_path / "r.rrd", spec, [("faulty", hist)], title="fault")
+    logs = []
+    for chunk in rerun.chunk.RrdReader(str(path)).stream():
+        if str(chunk.entity_path) == "/events/faulty":
+            rb = chunk.to_record_batch()
+            logs += list(zip(rb.column("time").cast(pa.int64()).to_numpy() * 1e-9,
+                             [v[0] for v in rb.column("TextLog:text").to_pylist()]))
+    assert len(logs) == 1
+    t, text = logs[0]
+    assert t == pytest.approx(hist.fallback["time_s"]) and "fell back to the passive TMD" in text
+    t, v = read_series(path, "/signals/faulty/calls")
+    np.testing.assert_array_equal(v, hist.signals["calls"])
+    views = blueprint({"faulty": ["calls"], "passive": []})
+    names = [str(tab.name) for tab in views.root_container.contents[1].contents]
+    assert names == ["response", "faulty signals", "events"]
