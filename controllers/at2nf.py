@@ -174,7 +174,7 @@ class AT2NF:
         self.R = float(p["ekf_R"]) ** 2
         self.Kp, self.Ki, self.Kd = float(p["Kp"]), float(p["Ki"]), float(p["Kd"])
         self.warmup = float(p["ekf_warmup_s"])
-        self.u_hist = np.zeros(self.n_u)  # mean force of the last n_u periods, newest first
+        self.u_hist = np.zeros(self.n_u)  # force at the start of each of the last n_u periods, newest first
         self.y_hist = np.zeros(self.n_y)
         self.z = np.zeros(N)
         self.z_free = np.zeros(M)
