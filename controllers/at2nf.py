@@ -67,7 +67,7 @@ PARAMS = {  # what controllers/params/at2nf.yaml must hold (the values and their
     "ekf_warmup_s": number(low=0.0), "Kp": number(), "Ki": number(), "Kd": number(), "dither": number(low=0.0),
     "residual_ref": number(positive=True), "init_scale": number(positive=True), "u_ref_id": number(positive=True),
     "id_error_clip": number(positive=True), "odd_symmetric": flag, "jacobian_tau_s": number(positive=True),
-    "quiet_m": number(low=0.0), "quiet_tau_s": number(positive=True), "weight_max": number(positive=True),
+    "quiet_m": number(low=0.0), "jacobian_sign": number(low=-1.0), "quiet_tau_s": number(positive=True), "weight_max": number(positive=True),
 }
 
 
@@ -194,6 +194,7 @@ class AT2NF:
         self.id_error = 0.0
         self.jac = 0.0
         self.jac_smooth = 0.0
+        self.jacobian_sign = float(p["jacobian_sign"])
         self.jac_alpha = 1.0 - math.exp(-self.every * self.dt / float(p["jacobian_tau_s"]))
         self.saturated = False
 
@@ -251,7 +252,8 @@ class AT2NF:
             self.jac = self.mlp.jacobian(U, 0) * self.res_ref / self.u_ref_id
             if learn:
                 self.jac_smooth += self.jac_alpha * (self.jac - self.jac_smooth)
-            consistent = self.jac * self.jac_smooth > 0.0  # the identifier agrees with its own recent past
+            # the identifier agrees with its own recent past, and with the actuator's sign (the one prior, see above)
+            consistent = self.jac * self.jac_smooth > 0.0 and self.jac * self.jacobian_sign >= 0.0
             if self.use_fnn and learn and self.k * self.dt >= self.warmup and consistent:
                 theta, P = ekf_step(self.theta, self.P, self.jac_smooth * self.z_free, yn, self.R, self.Q)
                 theta = np.clip(theta, -self.theta_max, self.theta_max)  # projection onto the weights' box

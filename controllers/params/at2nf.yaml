@@ -25,6 +25,7 @@ parameters:
   id_error_clip: 1.0  # identifier's error clipped to +-1 residual unit in its gradient step (pulses)
   odd_symmetric: true # mirror rules share one weight with opposite signs: u_c(-X) = -u_c(X)
   jacobian_tau_s: 1.0 # s, time constant of the smoothed Jacobian the EKF uses
+  jacobian_sign: -1   # the actuator's sign: pushing the TMD +x pulls the roof -x, so dy/du < 0; 0: no prior
   quiet_m: 0.005      # m: dead zone. While the roof's recent peak stays below it: no dither, no learning
   quiet_tau_s: 2.0    # s, decay of that recent peak
   weight_max: 2.0     # |rule weight| <= 2 u_max (projection): bounds the network's gain at small amplitudes
