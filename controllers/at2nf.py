@@ -23,7 +23,10 @@ Parts (parameters in controllers/params/at2nf.yaml):
    net would learn that the force does nothing). Weights start random (seeded).
 2. Jacobian: dy/du = (residual_ref / u_ref_id) sum_i w1_{i,u} g'(net_i) w2_i, w1_{i,u} the weights from the newest
    force input. The EKF uses its low-pass J_s (time constant jacobian_tau_s) and takes no step while J and J_s
-   disagree in sign: a noisy sample of the Jacobian with the wrong sign would teach the network positive feedback.
+   disagree in sign, or disagree with the actuator's sign (jacobian_sign = -1: the force that pushes the TMD +x
+   pulls the roof -x, so over 20 ms dy/du < 0 in any building; the PID's sign encodes the same fact, as SAC's
+   sign assumption does in OSAC). A Jacobian of the wrong sign teaches the network positive feedback: with 1 %
+   sensor noise the identifier can get there, and did (El Centro, 32.9 cm); the EKF now holds still instead.
 3. IT2FNN: inputs X = (y, x'_roof / V_REF_FNN), N = 9 rules on a 3 x 3 grid of centres c_k with widths
    [sigma_lower, sigma_upper]; f_upper_k = exp(-|X - c_k|^2 / sigma_upper^2), f_lower_k = exp(-|X - c_k|^2 /
    sigma_lower^2); Nie-Tan type reduction z_k = (f_upper_k + f_lower_k) / sum_j (f_upper_j + f_lower_j);

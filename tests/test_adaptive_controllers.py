@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from atmd_mujoco.case import run_case
+from atmd_mujoco.imperfections import Imperfections
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 from atmd_mujoco.statespace import discretise, state_space
@@ -189,6 +190,17 @@ def test_at2nf_fuzzy_part_contributes(nominal_runs):
               for q in ("elcentro", "northridge", "kobe", "hachinohe")}
     assert sum(r < 0.92 for r in ratios.values()) >= 3, ratios
     assert max(ratios.values()) < 1.05, ratios
+
+
+def test_at2nf_degrades_gracefully_with_noisy_sensors_and_a_slow_actuator(spec, records):
+    """The robustness study's "realistic" hardware (1 % sensor noise, 10 ms actuator lag, 5 ms delay, end stops).
+    The noise can fool the identifier about the Jacobian's sign; the EKF must then hold still rather than learn
+    positive feedback (it did: 32.9 cm on El Centro, against 14.7 cm for the bare building)."""
+    imp = Imperfections.from_dict({"sensors": {"noise_fraction": 0.01}, "actuator": {"lag_s": 0.01, "delay_s": 0.005},
+                                   "end_stops": True, "seed": 1})
+    roof = {name: run_case(spec, records["elcentro"], name, Plant(), SimSettings(), imperfections=imp)
+            .summary["peak_displacement_m"][-1] for name in ("at2nf", "at2nf-pid")}
+    assert roof["at2nf"] < 1.0 * roof["at2nf-pid"], roof
 
 
 class PoisonedAT2NF(AT2NF):
