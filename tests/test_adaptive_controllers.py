@@ -185,7 +185,7 @@ def test_adaptive_controllers_beat_the_passive_tmd(nominal_runs, spec, quake, na
 def test_at2nf_fuzzy_part_contributes(nominal_runs):
     """The ablation: AT2NF against its PID alone (same dither, same seed). The network must improve the peak roof
     displacement on most records (by 8 %) and cost no more than 5 % on any. Seed 0 gives 0.86, 0.97, 0.85, 0.80;
-    the bounds hold for each of the seeds 0-7 (El Centro's worst is 0.91, Northridge's 1.03)."""
+    the bounds hold for each of the seeds 0-7 (El Centro's worst is 0.87, Northridge's 1.03)."""
     ratios = {q: nominal_runs[q, "at2nf"][0] / nominal_runs[q, "at2nf-pid"][0]
               for q in ("elcentro", "northridge", "kobe", "hachinohe")}
     assert sum(r < 0.92 for r in ratios.values()) >= 3, ratios
