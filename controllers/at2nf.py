@@ -70,7 +70,8 @@ PARAMS = {  # what controllers/params/at2nf.yaml must hold (the values and their
     "ekf_warmup_s": number(low=0.0), "Kp": number(), "Ki": number(), "Kd": number(), "dither": number(low=0.0),
     "residual_ref": number(positive=True), "init_scale": number(positive=True), "u_ref_id": number(positive=True),
     "id_error_clip": number(positive=True), "odd_symmetric": flag, "jacobian_tau_s": number(positive=True),
-    "quiet_m": number(low=0.0), "jacobian_sign": number(low=-1.0), "quiet_tau_s": number(positive=True), "weight_max": number(positive=True),
+    "jacobian_sign": number(low=-1.0), "quiet_m": number(low=0.0), "quiet_tau_s": number(positive=True),
+    "weight_max": number(positive=True),
 }
 
 
