@@ -1,19 +1,40 @@
-"""The clairvoyant bound: the smallest peak roof displacement that any force history within the limit could reach
-if the whole earthquake were known in advance. A linear program over the exact discretised analytic model, solved
-with HiGHS (scipy.optimize.linprog).
+"""The clairvoyant bounds: the smallest peak roof displacement that any force history the device can apply could
+reach if the whole earthquake were known in advance, as a certified number.
 
-Formulation. The response is the free response (the record, zero force, simulated exactly at the physics step)
-plus the force-induced response. The force is held over a grid of GRID_S (default 20 ms); the force-induced
-state obeys, exactly at that grid,  y_{j+1} = Phi y_j + Gamma u_j,  written in the real modal basis of A (2x2
-blocks, so the equality constraints are sparse):  w = T^-1 y.  Then
+- `bound`, the device as built: the applied force is held over each control period, within +-u_max, within the
+  actuator's rate limit and first-order lag (the force sequences a_k the actuator can produce from any command
+  within +-u_max are exactly  |a_k - a_{k-1}| <= r dt,  a_k <= (1 - alpha) a_{k-1} + alpha u_max,
+  a_k >= (1 - alpha) a_{k-1} - alpha u_max,  a_{-1} = 0), and the stroke within +-s_max;
+- `bound-ideal`: the force limit only.
 
-    minimise  t   subject to  |roof_free(t_j) + c' T w_j| <= t,  |u_j| <= u_max   (and |stroke| <= s_max if asked)
+Step 1, the LP (an achievable design). The response is the free response (the record, zero force, exact at the
+physics step) plus the force-induced response, exact at a grid of GRID_S (20 ms) in the real modal basis of A
+(w = T^-1 y, 2x2 blocks, so the equality constraints are sparse):
 
-at every grid point t_j up to the run's end. The peak is taken on the grid, so the replayed force history peaks a
-little above t between grid points, and a causal controller with a 1 ms force could in principle do slightly better
-than any 20 ms-held one: the test allows for both (see tests/test_bound.py for the tolerance).
-With every mode kept and HiGHS's interior point method it takes 2 to 12 s per record here (20 ms grid; a 10 ms
-grid changes the optimum by under 0.1% and costs 2 to 4 times more). Results are cached per record, plant, building, stepping and grid in $ATMD_CACHE_DIR (default logs/cache/bound).
+    minimise  t   subject to  |roof_free(t_j) + r' w_j| <= t  at every grid point t_j,  w_{j+1} = Phi w_j + G f
+
+with, for `bound-ideal`, a force f_j held over each grid interval, |f_j| <= u_max; for `bound`, a force linear
+between grid nodes f_j (f_0 = 0) and held over each control period inside, w_{j+1} = Phi w_j + G0 f_j + G1 f_{j+1},
+with the rate and lag constraints above written for its per-period steps (linear in f: the lag constraint binds
+at an interval's ends), and |stroke(t_j)| <= s_max. Its optimum is the peak *on the grid* of a force the device
+can really apply: the MuJoCo replay of that force (not passed through the guard or the actuator: it already is
+a device force) peaks a little above it between grid points.
+
+Step 2, the certificate (weak duality). Let lambda_j^+-, mu_j^+- >= 0 be the LP's multipliers of the roof and
+stroke constraints (sum lambda = 1). For any force sequence a over *control periods* (free at every period, far
+finer than the LP's grid) that keeps |stroke(t_j)| <= s_max, and whose peak |roof| over the run is p:
+
+    p >= sum_j (lambda_j^+ - lambda_j^-) roof_j(a) + sum_j (mu_j^+ - mu_j^-) stroke_j(a) - s_max sum_j (mu_j^+ + mu_j^-)
+      =  c0 + sum_k g_k a_k  >=  c0 - u_max sum_k |g_k|          (|a_k| <= u_max)
+
+roof_j and stroke_j are affine in a; g_k = d(...)/d a_k comes from one backward (adjoint) pass at the control
+period. The last number, `certified_peak_roof_displacement_m`, is below the peak of every force history within the
+force limit (and, for `bound`, the stroke limit) at the control period, so no controller on that device can beat
+it; it is the number every table shows. The box |a_k| <= u_max relaxes the actuator's rate limit and lag (a valid
+lower bound, only looser); the gap to the LP optimum is reported. A controller whose damper hits the end stops
+gets the bumper's force on top of the actuator's and is outside the certificate (the acceptance asks for none).
+Results are cached per record, plant, building, device, stepping and grid in $ATMD_CACHE_DIR (default
+logs/cache/bound).
 """
 from __future__ import annotations
 
@@ -30,10 +51,11 @@ import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from . import UserError
+from .device import IDEAL, Device
 from .io import atomic_savez
 from .records import Record
 from .spec import BuildingSpec, Plant
-from .statespace import simulate, state_space
+from .statespace import discretise, simulate, state_space
 from .structure import structural_matrices
 
 GRID_S = 0.02
@@ -41,11 +63,19 @@ GRID_S = 0.02
 
 @dataclass
 class BoundResult:
-    force: np.ndarray        # (J,) force on the grid, held over each interval
+    force: np.ndarray        # (K,) the LP's force per control period (held over each)
     grid_s: float
     peak_roof_m: float       # the LP optimum: peak roof displacement on the grid
+    certified_m: float       # the weak-duality lower bound: no force history on the device does better
     solve_s: float
     cached: bool
+    device: str = "ideal device"
+
+    def summary(self) -> dict:
+        return {"grid_s": self.grid_s, "device": self.device, "lp_peak_roof_displacement_m": self.peak_roof_m,
+                "certified_peak_roof_displacement_m": self.certified_m,
+                "gap": (self.peak_roof_m - self.certified_m) / self.peak_roof_m if self.peak_roof_m > 0 else 0.0,
+                "solve_s": self.solve_s, "cached": self.cached}
 
 
 def real_modal_basis(A: np.ndarray) -> np.ndarray:
@@ -66,16 +96,25 @@ def real_modal_basis(A: np.ndarray) -> np.ndarray:
 
 
 def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float, n_steps: int,
-                      grid_s: float = GRID_S, stroke_limit: bool = False, cache_dir: Path | None = None) -> BoundResult:
-    m = int(round(grid_s / h))
-    if m < 1 or abs(m * h - grid_s) > 1e-9:
-        raise UserError(f"the bound's grid {grid_s} s must be a whole number of physics steps ({h} s)")
-    key = _cache_key(spec, plant, record, h, n_steps, grid_s, stroke_limit)
+                      grid_s: float = GRID_S, device: Device = IDEAL, control_dt: float | None = None,
+                      cache_dir: Path | None = None) -> BoundResult:
+    """The LP and its certificate (module docstring) for this device: stroke limit when the device has end stops or
+    a guard, the actuator's rate limit and lag when it has them."""
+    dt = h if control_dt is None else control_dt
+    n_c, m_c = int(round(dt / h)), int(round(grid_s / dt))
+    if n_c < 1 or abs(n_c * h - dt) > 1e-9 or m_c < 1 or abs(m_c * dt - grid_s) > 1e-9:
+        raise UserError(f"the bound's grid {grid_s} s must be a whole number of control periods ({dt} s), and the "
+                        f"control period a whole number of physics steps ({h} s)")
+    stroke_limit = device.end_stops or device.stroke_guard
+    lag, rate = device.lag(spec), device.rate_limit(spec)
+    shaped = lag > 0 or np.isfinite(rate)
+    key = _cache_key(spec, plant, record, h, n_steps, grid_s, dt, stroke_limit, lag, rate)
     cache_dir = Path(cache_dir or os.environ.get("ATMD_CACHE_DIR", "logs/cache")) / "bound"
     path = cache_dir / f"{key}.npz"
     if path.is_file():
         with np.load(path) as f:
-            return BoundResult(f["force"], grid_s, float(f["peak"]), float(f["solve_s"]), True)
+            return BoundResult(f["force"], grid_s, float(f["peak"]), float(f["certified"]), float(f["solve_s"]),
+                               True, device.label)
 
     t0 = time.perf_counter()
     mats = structural_matrices(spec, plant, with_tmd=True)
@@ -84,54 +123,79 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     nf = spec.n_floors
     ag = record.ground_acceleration(h, n_steps)
     free = simulate(ss, h, ag)
-    J = n_steps // m  # force intervals; the grid points are t_j = j m h, j = 1..J
+    m = n_c * m_c  # physics steps per grid interval
+    J = n_steps // m  # grid intervals; the grid points are t_j = j m h, j = 1..J
     roof_free = free.x[m::m, nf - 1][:J]
     stroke_free = (free.x[m::m, nf] - free.x[m::m, nf - 1])[:J]
-
-    T = real_modal_basis(ss.A)  # all modes: no truncation error
-    T = T / np.abs(T).max(axis=0) * np.abs(roof_free).max()  # modal coordinates of the size of the response
-    Tinv = np.linalg.inv(T)
-    E = scipy.linalg.expm(np.block([[ss.A, ss.B[:, None]], [np.zeros((1, 2 * n + 1))]]) * (m * h))
-    Phi_w = Tinv @ E[:2 * n, :2 * n] @ T
-    Phi_w[np.abs(Phi_w) < 1e-14 * np.abs(Phi_w).max()] = 0.0  # block diagonal up to round-off
-    G_w = Tinv @ E[:2 * n, 2 * n]
     c_roof = np.zeros(2 * n)
     c_roof[nf - 1] = 1.0
     c_stroke = np.zeros(2 * n)
     c_stroke[nf], c_stroke[nf - 1] = 1.0, -1.0
+
+    T = real_modal_basis(ss.A)  # all modes: no truncation error
+    T = T / np.abs(T).max(axis=0) * np.abs(roof_free).max()  # modal coordinates of the size of the response
+    Tinv = np.linalg.inv(T)
+    ctl = discretise(ss, dt)  # one control period, force held
+    Phi_c, Gam_c = ctl.Phi, ctl.Gu
+    # over one grid interval: the force held per control period i at f_j (1 - i/m_c) + f_{j+1} i/m_c
+    G0, G1 = np.zeros(2 * n), np.zeros(2 * n)
+    P = np.eye(2 * n)
+    for i in range(m_c - 1, -1, -1):  # P = Phi_c^(m_c - 1 - i)
+        G0 += P @ Gam_c * (1 - i / m_c)
+        G1 += P @ Gam_c * (i / m_c)
+        P = Phi_c @ P
+    Phi_w = Tinv @ P @ T  # P = Phi_c^m_c
+    Phi_w[np.abs(Phi_w) < 1e-14 * np.abs(Phi_w).max()] = 0.0  # block diagonal up to round-off
     r_w, s_w = c_roof @ T, c_stroke @ T
+    u_max = spec.force_limit_N
 
     nz = T.shape[1]
-    nw, nu = J * nz, J
-    nvar = nw + nu + 1  # [w_1..w_J, u_0..u_{J-1}, t]
-    # equalities: w_{j+1} - Phi w_j - G u_j = 0, w_0 = 0
+    nw = J * nz
+    # force variables, scaled to O(1): u = u_max v. Held per interval (J) or nodes f_1..f_J (f_0 = 0) when shaped.
+    nu = J
+    nvar = nw + nu + 1  # [w_1..w_J, f, t]
     I = sp.identity(nz, format="csr")
     eq_w = sp.kron(sp.identity(J), I) - sp.kron(sp.eye(J, k=-1), sp.csr_matrix(Phi_w))
-    eq_u = sp.kron(sp.identity(J), sp.csr_matrix(-G_w[:, None]))
-    A_eq = sp.hstack([eq_w, eq_u, sp.csr_matrix((nw, 1))], format="csr")
+    if shaped:  # w_j = Phi w_{j-1} + G0 f_{j-1} + G1 f_j, with f_0 = 0
+        eq_u = (sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ G1)[:, None]))
+                + sp.kron(sp.eye(J, k=-1), sp.csr_matrix(-(Tinv @ G0)[:, None])))
+    else:     # w_j = Phi w_{j-1} + G f_{j-1}, held over interval j-1 (variables f_0..f_{J-1})
+        eq_u = sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ (G0 + G1))[:, None]))
+    A_eq = sp.hstack([eq_w, eq_u * u_max, sp.csr_matrix((nw, 1))], format="csr")
     b_eq = np.zeros(nw)
-    # inequalities: +-(roof_free_j + r w_j) <= t
     R = sp.kron(sp.identity(J), sp.csr_matrix(r_w[None, :]))
     ones = sp.csr_matrix(np.ones((J, 1)))
-    blocks = [sp.hstack([R, sp.csr_matrix((J, nu)), -ones]), sp.hstack([-R, sp.csr_matrix((J, nu)), -ones])]
+    zu = sp.csr_matrix((J, nu))
+    blocks = [sp.hstack([R, zu, -ones]), sp.hstack([-R, zu, -ones])]
     rhs = [-roof_free, roof_free]
+    n_roof = 2 * J
+    s_max = spec.stroke_limit_m
     if stroke_limit:
         S = sp.kron(sp.identity(J), sp.csr_matrix(s_w[None, :]))
         zeros = sp.csr_matrix((J, nu + 1))
         blocks += [sp.hstack([S, zeros]), sp.hstack([-S, zeros])]
-        rhs += [spec.stroke_limit_m - stroke_free, spec.stroke_limit_m + stroke_free]
+        rhs += [s_max - stroke_free, s_max + stroke_free]
+    if shaped:  # per-period step d = (f_{j+1} - f_j) / m_c from the values f_j + i d, i = 0..m_c-1
+        r_step = rate * dt / u_max if np.isfinite(rate) else np.inf  # in units of u_max
+        alpha = 1.0 - np.exp(-dt / lag) if lag > 0 else 1.0
+        D = (sp.identity(J) - sp.eye(J, k=-1)) / m_c        # rows: d_j, j = 0..J-1, in the variables f_1..f_J
+        F0 = sp.eye(J, k=-1)                                 # f_j (f_0 = 0)
+        Fend = F0 + (m_c - 1) * D                            # f_j + (m_c - 1) d_j
+        wz, tz = sp.csr_matrix((J, nw)), sp.csr_matrix((J, 1))
+        rows = []
+        if np.isfinite(r_step):
+            rows += [(D, r_step), (-D, r_step)]
+        if lag > 0:  # d <= alpha (1 - a) and -d <= alpha (1 + a) at both ends a of the interval
+            for Fa in (F0, Fend):
+                rows += [(D + alpha * Fa, alpha), (-D - alpha * Fa, alpha)]
+        for Mx, b in rows:
+            blocks.append(sp.hstack([wz, Mx, tz]))
+            rhs.append(np.full(J, b))
     A_ub = sp.vstack(blocks, format="csr")
     b_ub = np.concatenate(rhs)
     c = np.zeros(nvar)
     c[-1] = 1.0
-    u_max = spec.force_limit_N
-    bounds = np.array([(-np.inf, np.inf)] * nw + [(-u_max, u_max)] * nu + [(0, np.inf)])
-    # scale the force variables to O(1) for the solver: u = u_max v
-    col_scale = np.ones(nvar)
-    col_scale[nw:nw + nu] = u_max
-    A_eq = A_eq @ sp.diags(col_scale)
-    A_ub = A_ub @ sp.diags(col_scale)
-    bounds[nw:nw + nu] = [(-1.0, 1.0)] * nu
+    bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
     res = None
     for method in ("highs-ipm", "highs-ds", "highs"):  # IPM (with crossover) is 10x faster here
         res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method)
@@ -140,35 +204,105 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     if res.status != 0:
         raise UserError(f"the bound's linear program failed on {record.name} ({res.message})"
                         + ("; the stroke limit may be infeasible" if stroke_limit else ""))
-    force = res.x[nw:nw + nu] * u_max
+    v = res.x[nw:nw + nu]
+    K = J * m_c  # control periods covered by the grid
+    if shaped:
+        nodes = np.concatenate([[0.0], v]) * u_max
+        frac = np.arange(m_c) / m_c
+        force = (nodes[:-1, None] * (1 - frac) + nodes[1:, None] * frac).ravel()
+    else:
+        force = np.repeat(v * u_max, m_c)
+    # the certificate: multipliers of the <= rows (HiGHS reports d objective / d b <= 0)
+    lam = -res.ineqlin.marginals
+    lam = np.maximum(lam, 0.0)
+    lam_roof = lam[:J] - lam[J:n_roof]
+    total = lam[:n_roof].sum()
+    if total > 1.0:
+        lam_roof /= total
+    weights_roof = lam_roof
+    const = float(weights_roof @ roof_free)
+    weights_stroke = np.zeros(J)
+    if stroke_limit:
+        mu = lam[n_roof:n_roof + 2 * J]
+        weights_stroke = mu[:J] - mu[J:]
+        const += float(weights_stroke @ stroke_free) - s_max * float(mu.sum())
+    g = _adjoint(Phi_c, Gam_c, c_roof, c_stroke, weights_roof, weights_stroke, m_c, K)
+    certified = const + u_max * _least_force_term(g, rate * dt / u_max if np.isfinite(rate) else np.inf,
+                                                  1.0 - np.exp(-dt / lag) if lag > 0 else 1.0)
     solve_s = time.perf_counter() - t0
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_savez(path, {"force": force, "peak": np.array(res.x[-1]), "solve_s": np.array(solve_s)})
-    return BoundResult(force, grid_s, float(res.x[-1]), solve_s, False)
+    atomic_savez(path, {"force": force, "peak": np.array(res.x[-1]), "certified": np.array(certified),
+                        "solve_s": np.array(solve_s)})
+    return BoundResult(force, grid_s, float(res.x[-1]), certified, solve_s, False, device.label)
 
 
-def _cache_key(spec, plant, record, h, n_steps, grid_s, stroke_limit) -> str:
+def _adjoint(Phi, Gam, c_roof, c_stroke, w_roof, w_stroke, m_c, K) -> np.ndarray:
+    """g_k = d/d a_k of sum_j w_roof_j roof(t_j) + w_stroke_j stroke(t_j), for a force a_k held over control
+    period k, t_j = j m_c periods: psi_K = 0; psi_k = Phi' psi_{k+1} (+ the weights at a grid point);
+    g_k = Gam' psi_{k+1}."""
+    g = np.zeros(K)
+    psi = np.zeros(len(Gam))
+    PhiT = Phi.T.copy()
+    for k in range(K - 1, -1, -1):
+        if (k + 1) % m_c == 0:
+            j = (k + 1) // m_c - 1
+            psi = psi + w_roof[j] * c_roof + w_stroke[j] * c_stroke
+        g[k] = Gam @ psi
+        psi = PhiT @ psi
+    return g
+
+
+LP_MARGIN = 1e-6  # of sum |g|: covers HiGHS's feasibility tolerance (1e-7) in the inner minimum
+
+
+def _least_force_term(g: np.ndarray, r_step: float, alpha: float) -> float:
+    """min sum_k g_k a_k over the force sequences the actuator can produce (units of u_max): |a_k| <= 1 and, when
+    shaped, |a_k - a_{k-1}| <= r_step, a_k <= (1 - alpha) a_{k-1} + alpha, a_k >= (1 - alpha) a_{k-1} - alpha,
+    a_{-1} = 0. Without shaping it is -sum |g_k| exactly; with it an LP (HiGHS), less LP_MARGIN sum |g| so that
+    the solver's tolerance cannot lift the certificate."""
+    total = float(np.abs(g).sum())
+    if not np.isfinite(r_step) and alpha >= 1.0:
+        return -total
+    K = len(g)
+    scale = total / K if total > 0 else 1.0
+    Dm = sp.identity(K, format="csr") - sp.eye(K, k=-1, format="csr")   # a_k - a_{k-1}
+    Lm = sp.identity(K, format="csr") - (1 - alpha) * sp.eye(K, k=-1, format="csr")
+    blocks, rhs = [], []
+    if np.isfinite(r_step):
+        blocks += [Dm, -Dm]
+        rhs += [np.full(K, r_step)] * 2
+    if alpha < 1.0:
+        blocks += [Lm, -Lm]
+        rhs += [np.full(K, alpha)] * 2
+    res = linprog(g / scale, A_ub=sp.vstack(blocks, format="csr"), b_ub=np.concatenate(rhs),
+                  bounds=[(-1.0, 1.0)] * K, method="highs-ds")
+    if res.status != 0:
+        return -total  # the box alone: valid, only looser
+    return max(-total, float(res.fun) * scale - LP_MARGIN * total)
+
+
+def _cache_key(spec, plant, record, h, n_steps, grid_s, dt, stroke_limit, lag, rate) -> str:
     blob = json.dumps({"spec": spec.to_dict(), "plant": plant.params(), "record": record.sha256,
                        "accel": hashlib.sha256(record.accel.tobytes()).hexdigest(), "dt": record.dt, "h": h,
-                       "n": n_steps, "grid": grid_s, "stroke": stroke_limit, "v": 1}, sort_keys=True, default=str)
+                       "n": n_steps, "grid": grid_s, "control_dt": dt, "stroke": stroke_limit, "lag": lag,
+                       "rate": rate, "v": 2}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
 class Replay:
-    """Plays a precomputed force history (held over grid intervals) through the control callback."""
+    """Plays a precomputed force history (one value per control period) through the control callback."""
     name = "bound"
     sensors: tuple[str, ...] = ()
 
-    def __init__(self, force: np.ndarray, grid_s: float):
-        self.force, self.grid_s = force, grid_s
+    def __init__(self, force: np.ndarray, control_dt: float):
+        self.force, self.control_dt = force, control_dt
 
     def reset(self, context) -> None:
-        self.per = int(round(self.grid_s / context.control_dt))
-        if self.per < 1 or abs(self.per * context.control_dt - self.grid_s) > 1e-9:
-            raise UserError(f"the bound's grid {self.grid_s} s must be a whole number of control periods")
+        if abs(context.control_dt - self.control_dt) > 1e-12:
+            raise UserError(f"the bound was computed for a control period of {self.control_dt} s")
         self.k = 0
 
     def update(self, y) -> float:
-        j = self.k // self.per
+        k = self.k
         self.k += 1
-        return float(self.force[j]) if j < len(self.force) else 0.0
+        return float(self.force[k]) if k < len(self.force) else 0.0

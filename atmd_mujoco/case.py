@@ -10,6 +10,7 @@ import numpy as np
 from controllers.base import lookup
 from .bound import Replay, clairvoyant_bound
 from .crossval import cross_validate
+from .device import IDEAL, Device, DeviceController
 from .metrics import response_metrics
 from .records import Record
 from .imperfections import Imperfections, ImperfectController
@@ -35,29 +36,41 @@ def channel(hist: Histories, name: str, n_floors: int) -> np.ndarray:
 
 
 def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings,
-             seed: int = 0, imperfections: Imperfections | None = None) -> CaseResult:
+             seed: int = 0, imperfections: Imperfections | None = None, device: Device = Device()) -> CaseResult:
+    """One run on the device given (default: as built). A controller's force passes the device's stroke guard and
+    actuator (device.py), then the imperfections; references (uncontrolled, passive, the bounds) pass neither."""
     entry = lookup(controller)
     imp = imperfections or Imperfections()
-    bm = building_model(spec, plant, entry.with_tmd, settings, end_stops=imp.end_stops)
+    if imp.actuator is not None:
+        device = device.with_actuator(imp.actuator.lag_s, imp.actuator.rate_limit_N_per_s)
+    if entry.clairvoyant:
+        device = IDEAL if entry.name == "bound-ideal" else device
+    end_stops = (device.end_stops or imp.end_stops) and not entry.clairvoyant  # the replay is checked bare
+    bm = building_model(spec, plant, entry.with_tmd, settings, end_stops=end_stops)
     ctl = entry.factory() if entry.factory is not None else None
     extra = {}
+    guarded = None
     t0 = time.perf_counter()
     if entry.clairvoyant:
-        b = clairvoyant_bound(spec, plant, record, settings.physics_dt, settings.n_steps(record))
-        ctl = Replay(b.force, b.grid_s)
-        extra["bound"] = {"grid_s": b.grid_s, "lp_peak_roof_displacement_m": b.peak_roof_m,
-                          "solve_s": b.solve_s, "cached": b.cached}
+        b = clairvoyant_bound(spec, plant, record, settings.physics_dt, settings.n_steps(record),
+                              device=device, control_dt=settings.control_dt)
+        ctl = Replay(b.force, settings.control_dt)
+        extra["bound"] = b.summary()
     elif ctl is not None and hasattr(ctl, "seed"):
         ctl.seed = seed
+    if ctl is not None and not entry.clairvoyant:
+        ctl = guarded = DeviceController(ctl, spec, device)
     if ctl is not None and imp.any_signal_model:
         peaks = None
         if imp.sensors is not None and imp.sensors.noise_fraction > 0:  # sigma relative to the ideal run's peaks
-            ideal = run_case(spec, record, controller, plant, settings, seed).hist
+            ideal = run_case(spec, record, controller, plant, settings, seed, device=device).hist
             ctl.reset(controller_context(spec, settings))
             peaks = np.array([np.max(np.abs(channel(ideal, s, spec.n_floors))) for s in ctl.sensors])
-            ctl = entry.factory() if not entry.clairvoyant else ctl
-            if hasattr(ctl, "seed"):
-                ctl.seed = seed
+            if not entry.clairvoyant:
+                inner = entry.factory()
+                if hasattr(inner, "seed"):
+                    inner.seed = seed
+                ctl = guarded = DeviceController(inner, spec, device)
         ctl = ImperfectController(ctl, imp, peaks)
     hist = simulate(bm, record, settings, ctl)
     wall = time.perf_counter() - t0
@@ -78,12 +91,18 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         "settings": {"physics_dt": settings.physics_dt, "control_dt": settings.control_dt,
                      "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": seed},
         "sim_wall_s": wall,
+        "device": device.to_dict(spec) | {"end_stops": end_stops} if entry.with_tmd else None,
+        "stroke_guard": ({"on": guarded.device.stroke_guard, **(guarded.device.guard_params(spec) or {})}
+                         if guarded is not None else None),
+        "stroke_guard_active_s": guarded.active_updates * settings.control_dt if guarded is not None else 0.0,
         "imperfections": imp.to_dict() if imp != Imperfections() else None,
         "partial": hist.partial is not None,
         **({"partial_reason": hist.partial["reason"], "stopped_at_s": hist.partial["time_s"]} if hist.partial else {}),
         **end_stop_metrics(hist),
         **extra,
     }
+    if entry.clairvoyant:
+        summary["bound_peak_roof_displacement_m"] = extra["bound"]["certified_peak_roof_displacement_m"]
     return CaseResult(summary, hist)
 
 
@@ -93,8 +112,4 @@ def end_stop_metrics(hist: Histories) -> dict:
         return {}
     engaged = np.abs(hist.bumper_force) > 0.0
     impacts = int(np.count_nonzero(engaged[1:] & ~engaged[:-1]) + int(engaged[0]))
-    out = {"stroke_impacts": impacts, "peak_bumper_force_N": float(np.max(np.abs(hist.bumper_force)))}
-    if impacts:
-        out["crossval_note"] = ("the end stops engaged: the analytic model has no stops, so the cross-validation "
-                                "deviation during and after the impacts is expected")
-    return out
+    return {"stroke_impacts": impacts, "peak_bumper_force_N": float(np.max(np.abs(hist.bumper_force)))}

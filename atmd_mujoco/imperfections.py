@@ -10,19 +10,21 @@ Configured as a mapping (YAML in a study, or `run --imperfections FILE`), each p
       delay_periods: 0          # sampling delay, whole control periods
       dropout: {t1: 5.0, t2: 6.0, mode: zero}     # or mode: hold (the last good reading)
     actuator:
-      lag_s: 0.0                # first-order lag time constant: u' = (u_cmd - u) / lag
+      lag_s: 0.02               # replaces the device's first-order lag time constant (default: the spec's)
       delay_s: 0.0              # pure delay (rounded to control periods)
-      rate_limit_N_per_s: .inf  # |du/dt| limit
+      rate_limit_N_per_s: 1e7   # replaces the device's |du/dt| limit (default: the spec's)
       failure: {t1: 10.0, mode: zero}             # or mode: hold (stuck at its last value)
     end_stops: true             # stroke limited to +-s_max by a stiff damped bumper (MuJoCo tendon limit)
     seed: 0                     # noise seed
 
-Sensor models act on what the controller reads; actuator models on the force it asks for, once per control
-period, so the force MuJoCo applies is still held over each period and the cross-validation still replays it
-exactly. End stops are physics: a tendon limit in the MJCF (solref BUMPER_SOLREF), which the analytic model
-cannot express; while engaged the cross-validation reports the deviation, as expected.
+The actuator's lag and rate limit, and the end stops, are part of the device as built (atmd_mujoco/device.py): here
+`lag_s` and `rate_limit_N_per_s` replace the device's values (a slower or a worn actuator), and `end_stops: true`
+adds the stops to a run whose device has none. Sensor models act on everything the controller and the stroke
+guard read; the delay and the failure act on the force the device delivers, once per control period, so the force
+MuJoCo applies is still held over each period and the cross-validation still replays it exactly. End stops are
+physics: a tendon limit in the MJCF (solref BUMPER_SOLREF); see crossval.py for how an impact is cross-checked.
 Order: noise, bias, quantisation, then the delay line (a delayed reading carries its own noise), then dropout;
-actuator: delay, then rate limit, then lag, then failure.
+force: controller, guard, actuator (device.py), then delay, then failure.
 """
 from __future__ import annotations
 
@@ -57,9 +59,9 @@ class SensorModel:
 
 @dataclass(frozen=True)
 class ActuatorModel:
-    lag_s: float = 0.0
+    lag_s: float | None = None               # None: the device's
     delay_s: float = 0.0
-    rate_limit_N_per_s: float = math.inf
+    rate_limit_N_per_s: float | None = None  # None: the device's
     failure: Window | None = None
 
 
@@ -95,8 +97,10 @@ class Imperfections:
         if raw.get("actuator") is not None:
             r = _mapping(raw["actuator"], f"{where}.actuator")
             _keys(r, {"lag_s", "delay_s", "rate_limit_N_per_s", "failure"}, f"{where}.actuator")
-            a = ActuatorModel(_num(r, "lag_s", where, 0.0, lo=0), _num(r, "delay_s", where, 0.0, lo=0),
-                              _num(r, "rate_limit_N_per_s", where, math.inf, lo=0, allow_inf=True),
+            a = ActuatorModel(_num(r, "lag_s", where, 0.0, lo=0) if "lag_s" in r else None,
+                              _num(r, "delay_s", where, 0.0, lo=0),
+                              _num(r, "rate_limit_N_per_s", where, math.inf, lo=0, allow_inf=True)
+                              if "rate_limit_N_per_s" in r else None,
                               _window(r.get("failure"), f"{where}.actuator.failure", two_sided=False))
         stops = raw.get("end_stops", False)
         if not isinstance(stops, bool):
@@ -136,7 +140,6 @@ class ImperfectController:
         if a is not None:
             self.delay_n = int(round(a.delay_s / self.dt))
             self.u_queue = deque([0.0] * self.delay_n)
-            self.alpha = 1.0 - math.exp(-self.dt / a.lag_s) if a.lag_s > 0 else 1.0
 
     def _read(self, y: np.ndarray, t: float) -> np.ndarray:
         s = self.imp.sensors
@@ -159,13 +162,10 @@ class ImperfectController:
         a = self.imp.actuator
         if a is None:
             return u_cmd
-        u_cmd = max(-self.u_max, min(self.u_max, u_cmd))  # the actuator saturates before its dynamics
+        u = max(-self.u_max, min(self.u_max, u_cmd))
         if self.delay_n:
-            self.u_queue.append(u_cmd)
-            u_cmd = self.u_queue.popleft()
-        target = self.u + self.alpha * (u_cmd - self.u)
-        step = a.rate_limit_N_per_s * self.dt
-        u = self.u + max(-step, min(step, target - self.u))
+            self.u_queue.append(u)
+            u = self.u_queue.popleft()
         f = a.failure
         if f is not None and t >= f.t1:
             u = 0.0 if f.mode == "zero" else self.u

@@ -36,6 +36,14 @@ class TMDSpec:
 
 
 @dataclass(frozen=True)
+class GuardSpec:
+    """The stroke guard's design values (see atmd_mujoco/device.py)."""
+    design_roof_acceleration_mps2: float = 20.0  # worst roof (absolute) acceleration the braking must overcome
+    margin_m: float = 0.05                       # the guard stops the mass by s_max - margin
+    zone_m: float = 0.3                          # braking ramps in over this much stopping capacity
+
+
+@dataclass(frozen=True)
 class BuildingSpec:
     """A shear building on a shaking table, floor 1 first, with an optional roof TMD and its actuator."""
 
@@ -53,6 +61,9 @@ class BuildingSpec:
     gravity_mps2: float
     description: str = ""
     source: str = ""
+    actuator_lag_s: float = 0.0                  # first-order lag time constant of the actuator as built
+    actuator_rate_limit_N_per_s: float = math.inf  # |du/dt| of the actuator as built
+    guard: GuardSpec = GuardSpec()
 
     @property
     def n_floors(self) -> int:
@@ -103,9 +114,18 @@ class BuildingSpec:
         act = _mapping(raw, "actuator", where)
         frac = _positive(act.get("force_limit_weight_fraction", 0.05), "actuator.force_limit_weight_fraction", where)
         s_max = _positive(act.get("stroke_limit_m", 1.5), "actuator.stroke_limit_m", where)
+        lag = _positive(act.get("lag_s", 0.02), "actuator.lag_s", where, allow_zero=True)
+        rate = _positive(act.get("rate_limit_per_s", 10.0), "actuator.rate_limit_per_s", where)
+        _known(act, {"force_limit_weight_fraction", "stroke_limit_m", "lag_s", "rate_limit_per_s"}, "actuator", where)
+        g_raw = _mapping(raw, "stroke_guard", where)
+        _known(g_raw, {"design_roof_acceleration_mps2", "margin_m", "zone_m"}, "stroke_guard", where)
+        guard = GuardSpec(*(_positive(g_raw.get(k, getattr(GuardSpec, k)), f"stroke_guard.{k}", where)
+                            for k in ("design_roof_acceleration_mps2", "margin_m", "zone_m")))
+        if guard.margin_m >= s_max:
+            raise UserError(f"{where}: stroke_guard.margin_m {guard.margin_m} must be below actuator.stroke_limit_m {s_max}")
         g = _positive(raw.get("gravity_mps2", 9.81), "gravity_mps2", where)
         unknown = set(raw) - {"name", "description", "floor_mass_kg", "story_stiffness_N_per_m", "story_height_m",
-                              "damping", "tmd", "actuator", "gravity_mps2"}
+                              "damping", "tmd", "actuator", "stroke_guard", "gravity_mps2"}
         if unknown:
             raise UserError(f"{where}: unknown key(s) {sorted(unknown)}; see models/{DEFAULT_BUILDING}.yaml for the keys")
 
@@ -121,11 +141,13 @@ class BuildingSpec:
         name = raw.get("name", Path(source).stem)
         if not isinstance(name, str) or not name:
             raise UserError(f"{where}: name must be a non-empty string")
+        u_max = float(frac * (m_b.sum() + m_t) * g)
         return cls(name=name, floor_mass_kg=tuple(masses), story_stiffness_N_per_m=tuple(stiff),
                    story_height_m=tuple(heights), damping_ratio=xi, damping_modes=(modes[0], modes[1]),
                    rayleigh_a0=float(a0), rayleigh_a1=float(a1), tmd=tmd,
-                   force_limit_N=float(frac * (m_b.sum() + m_t) * g), stroke_limit_m=s_max, gravity_mps2=g,
-                   description=str(raw.get("description", "")), source=source)
+                   force_limit_N=u_max, stroke_limit_m=s_max, gravity_mps2=g,
+                   description=str(raw.get("description", "")), source=source,
+                   actuator_lag_s=lag, actuator_rate_limit_N_per_s=rate * u_max, guard=guard)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -225,6 +247,12 @@ def _positive_list(raw: dict, key: str, where: str) -> list[float]:
     if not isinstance(value, list) or not value:
         raise UserError(f"{where}: {key} must be a non-empty list of numbers (floor 1 first), got {value!r}")
     return [_positive(v, f"{key}[{i}]", where) for i, v in enumerate(value)]
+
+
+def _known(raw: dict, allowed: set, section: str, where: str) -> None:
+    unknown = set(raw) - allowed
+    if unknown:
+        raise UserError(f"{where}: unknown key(s) {sorted(unknown)} in {section}; allowed: {', '.join(sorted(allowed))}")
 
 
 def _mapping(raw: dict, key: str, where: str) -> dict:

@@ -61,8 +61,11 @@ def register(name: str, factory: Callable[[], Controller] | None, description: s
 
 register("uncontrolled", None, "the bare building, no TMD", with_tmd=False)
 register("passive", None, "the TMD with zero actuator force")
-register("bound", None, "clairvoyant bound: the LP's least peak roof displacement with the whole record known "
-         "(not a controller)", clairvoyant=True)
+register("bound", None, "clairvoyant bound on the device as built (force, rate and stroke limits, lag): the "
+         "least peak roof displacement any force history could reach with the whole record known (not a controller)",
+         clairvoyant=True)
+register("bound-ideal", None, "clairvoyant bound on the ideal device (force limit only; not a controller)",
+         clairvoyant=True)
 
 
 def registered() -> dict[str, Entry]:

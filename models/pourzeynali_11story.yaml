@@ -17,5 +17,19 @@ tmd:
   damping_ratio: 0.07       # c_T = 2 zeta_T m_T w_T
 actuator:
   force_limit_weight_fraction: 0.05   # u_max = 5% of the weight of building plus TMD
-  stroke_limit_m: 1.5                 # s_max, |x_TMD - x_roof|
+  stroke_limit_m: 1.5                 # s_max, |x_TMD - x_roof|; the damper's end stops are there
+  # The actuator as built (atmd_mujoco/device.py): a first-order lag and a force-rate limit, applied once per
+  # control period. lag: the 1000 kN hydraulic actuator model of the ASCE benchmark on the cable-stayed bridge
+  # (Dyke et al. 2003, J. Eng. Mech. 129(1)), a first-order system with its pole at 50 rad/s, i.e. 20 ms.
+  # rate: assumed servo-valve flow limit of this actuator class, the full force in 0.1 s (10 u_max per second);
+  # a force of full amplitude at the building's first frequency (6.6 rad/s) needs 6.6 u_max per second.
+  lag_s: 0.02
+  rate_limit_per_s: 10.0
+stroke_guard:
+  # The stroke guard (atmd_mujoco/device.py) brakes the damper mass so that it stops by s_max - margin_m even when
+  # the roof accelerates at design_roof_acceleration_mps2 against the braking (the elastic building's roof peaks
+  # at 25.7 m/s^2 on Kobe without its TMD, 14-22 m/s^2 with it); braking ramps in over zone_m of stopping capacity.
+  design_roof_acceleration_mps2: 20.0
+  margin_m: 0.05
+  zone_m: 0.3
 gravity_mps2: 9.81

@@ -1,0 +1,193 @@
+"""The device as built: every active controller's force passes a stroke guard and a real actuator.
+
+Force path, once per control period (the applied force is then held over the period, so the cross-validation
+replays it exactly):
+
+    controller -> clip to +-u_max -> stroke guard -> actuator (lag, rate limit) -> imperfections -> MuJoCo
+
+and the damper has end stops at +-s_max (a stiff, damped bumper in the MJCF). `Device()` is the device as built
+(all three on); `IDEAL` is the ideal device of the earlier comparisons (no guard, no stops, an instantaneous
+actuator), always labelled as such.
+
+Stroke guard. The damper mass m_T moves relative to the roof by s (the stroke, rate v):
+
+    m_T s'' = u - k_T s - c_T v - m_T a_roof          (a_roof: the roof's absolute acceleration)
+
+Moving towards +L (L = s_max - margin), the least deceleration the device can count on when it brakes with -u_max
+is (u_max + k_T s) / m_T - A, with A the design roof acceleration (the roof pushing the mass outwards, worst
+case; the dashpot also brakes and is left out, on the safe side). Its work from s to L is the stopping capacity
+
+    W(s) = (u_max / m_T - A) (L - s) + w_T^2 (L^2 - s^2) / 2,        w_T^2 = k_T / m_T,
+
+and the mass can be stopped by L when v^2 / 2 <= W(s). Braking is not instantaneous: the actuator first has to
+slew from its present force u_a to -u_max, at most T_r = lag + (u_a + u_max) / rate, during which the mass may
+still accelerate outwards at a_out = max(0, (u_a - k_T s - c_T v) / m_T + A). The guard therefore judges the
+state predicted after T_r, s_p = s + v T_r + a_out T_r^2 / 2, v_p = v + a_out T_r, by its headroom
+h = W(s_p) - v_p |v_p| / 2, and caps the force that pushes the mass outwards:
+
+    u <= u_hi = -u_max + 2 u_max clip(h / h_zone, 0, 1),      h_zone = (u_max / m_T) zone,
+
+so far from the limit (h >= h_zone) the controller's force passes untouched, and as the headroom runs out the cap
+falls through zero to full braking, a force that opposes the outward velocity and dissipates the mass's energy
+(the dissipative layer of Venanzi et al., here sized from the stopping capacity instead of a fixed gain). The
+mirror image caps the force towards -L. The guard reads the stroke and its rate (the damper's own sensors) and
+knows the device it protects (m_T, k_T, c_T, u_max, the actuator); it never reads the plant.
+
+Actuator: u_a <- u_a + clip(alpha (u_g - u_a), -rate dt, +rate dt),  alpha = 1 - exp(-dt / lag): a first-order
+lag of the commanded force, limited in rate, evaluated once per control period.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+
+from .spec import BuildingSpec
+
+def guard_sensors(n_floors: int) -> tuple[str, ...]:
+    """What the guard reads: the damper's stroke and stroke rate, the roof's accelerometer."""
+    return ("stroke", "stroke_rate", f"acc_{n_floors}")
+
+
+@dataclass(frozen=True)
+class Device:
+    """What a run's damper is: stroke guard on, end stops, the actuator as built (or `lag_s`, `rate_limit` given)."""
+    stroke_guard: bool = True
+    end_stops: bool = True
+    actuator: str = "built"                   # "built": the spec's lag and rate limit; "ideal": instantaneous
+    lag_s: float | None = None                # overrides of the built actuator (None: the spec's)
+    rate_limit_N_per_s: float | None = None
+
+    def __post_init__(self):
+        if self.actuator not in ("built", "ideal"):
+            raise ValueError(f"actuator must be 'built' or 'ideal', got {self.actuator!r}")
+
+    @property
+    def label(self) -> str:
+        if self == Device():
+            return "as built"
+        if self == IDEAL:
+            return "ideal device"
+        return "custom device"
+
+    def lag(self, spec: BuildingSpec) -> float:
+        if self.lag_s is not None:
+            return self.lag_s
+        return spec.actuator_lag_s if self.actuator == "built" else 0.0
+
+    def rate_limit(self, spec: BuildingSpec) -> float:
+        if self.rate_limit_N_per_s is not None:
+            return self.rate_limit_N_per_s
+        return spec.actuator_rate_limit_N_per_s if self.actuator == "built" else math.inf
+
+    def with_actuator(self, lag_s: float | None = None, rate_limit_N_per_s: float | None = None) -> "Device":
+        """The same device with the actuator's lag or rate limit changed (None keeps them)."""
+        return replace(self, lag_s=self.lag_s if lag_s is None else lag_s,
+                       rate_limit_N_per_s=self.rate_limit_N_per_s if rate_limit_N_per_s is None else rate_limit_N_per_s)
+
+    def to_dict(self, spec: BuildingSpec) -> dict:
+        """The device as recorded in a summary: its label, its parts and the values in force."""
+        return {"label": self.label, "stroke_guard": self.stroke_guard, "end_stops": self.end_stops,
+                "actuator_lag_s": self.lag(spec), "actuator_rate_limit_N_per_s": self.rate_limit(spec),
+                "force_limit_N": spec.force_limit_N, "stroke_limit_m": spec.stroke_limit_m}
+
+    def guard_params(self, spec: BuildingSpec) -> dict | None:
+        return asdict(spec.guard) if self.stroke_guard else None
+
+
+IDEAL = Device(stroke_guard=False, end_stops=False, actuator="ideal")
+
+
+class StrokeGuard:
+    """The force cap of the module docstring, in plain floats (it runs every control period)."""
+
+    def __init__(self, spec: BuildingSpec, lag_s: float, rate_limit: float):
+        t, g = spec.tmd, spec.guard
+        self.m, self.k, self.c = t.mass_kg, t.stiffness_N_per_m, t.damping_Ns_per_m
+        self.w2 = self.k / self.m
+        self.F = spec.force_limit_N
+        self.A = g.design_roof_acceleration_mps2
+        self.L = spec.stroke_limit_m - g.margin_m
+        self.decel = self.F / self.m - self.A
+        self.h_zone = self.F / self.m * g.zone_m
+        self.lag, self.rate = lag_s, rate_limit
+
+    def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
+        """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""
+        F, m = self.F, self.m
+        a0 = (u_a - self.k * s - self.c * v) / m - a_roof  # the stroke's acceleration now
+        # reaction: the force holds for the lag, then ramps from u_a to -F at the rate limit
+        tau = self.lag
+        s1 = s + v * tau + 0.5 * a0 * tau * tau
+        v1 = v + a0 * tau
+        T = (u_a + F) / self.rate if self.rate < math.inf else 0.0
+        j = self.rate / m if self.rate < math.inf else 0.0
+        s_p = s1 + v1 * T + 0.5 * a0 * T * T - j * T * T * T / 6.0
+        v_p = v1 + a0 * T - 0.5 * j * T * T
+        L = self.L
+        if v_p <= 0.0 and s_p <= L and s1 <= L:
+            return F
+        h = self.decel * (L - s_p) + 0.5 * self.w2 * (L * L - s_p * s_p) - 0.5 * v_p * abs(v_p)
+        r = h / self.h_zone
+        return F if r >= 1.0 else (-F if r <= 0.0 else F * (2.0 * r - 1.0))
+
+    def limit(self, u: float, s: float, v: float, u_a: float, a_roof: float) -> float:
+        hi = self.ceiling(s, v, u_a, a_roof)
+        if u > hi:
+            u = hi
+        lo = -self.ceiling(-s, -v, -u_a, -a_roof)
+        return lo if u < lo else u
+
+
+
+class DeviceController:
+    """Wraps a controller: its force is clipped, guarded and shaped by the actuator, as the device as built does.
+
+    `sensors` are the controller's followed by the guard's (guard_sensors); the controller sees its own only.
+    `active_updates` counts the control periods in which the guard changed the force.
+    """
+
+    def __init__(self, inner, spec: BuildingSpec, device: Device):
+        self.inner, self.spec, self.device = inner, spec, device
+        self.name = getattr(inner, "name", "controller")
+
+    @property
+    def sensors(self):
+        return tuple(self.inner.sensors) + (guard_sensors(self.spec.n_floors) if self.device.stroke_guard else ())
+
+    def reset(self, context) -> None:
+        self.inner.reset(context)
+        self.n_inner = len(self.inner.sensors)
+        dt = context.control_dt
+        lag, rate = self.device.lag(self.spec), self.device.rate_limit(self.spec)
+        self.alpha = 1.0 - math.exp(-dt / lag) if lag > 0 else 1.0
+        self.step = rate * dt
+        self.u_max = context.force_limit_N
+        self.guard = StrokeGuard(self.spec, lag, rate) if self.device.stroke_guard else None
+        self.u_a = 0.0
+        self.correction = 0.0
+        self.active_updates = 0
+        self.has_signals = hasattr(self.inner, "signals")
+
+    def update(self, y) -> float:
+        n = self.n_inner
+        u = float(self.inner.update(y[:n] if n < len(y) else y))
+        if not math.isfinite(u):
+            return u  # the loop falls back to the passive TMD
+        u_max = self.u_max
+        u = u_max if u > u_max else (-u_max if u < -u_max else u)
+        if self.guard is not None:
+            u_g = self.guard.limit(u, float(y[n]), float(y[n + 1]), self.u_a, float(y[n + 2]))
+            self.correction = u_g - u
+            if u_g != u:
+                self.active_updates += 1
+            u = u_g
+        du = self.alpha * (u - self.u_a)
+        step = self.step
+        self.u_a += step if du > step else (-step if du < -step else du)
+        return self.u_a
+
+    def signals(self) -> dict:
+        out = dict(self.inner.signals()) if self.has_signals else {}
+        if self.guard is not None:
+            out["guard_correction_N"] = self.correction
+        return out
