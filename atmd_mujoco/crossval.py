@@ -1,4 +1,10 @@
-"""Cross-validation: the force history MuJoCo applied, replayed through the exact analytic model of the same plant."""
+"""Cross-validation: the force history MuJoCo applied, replayed through the exact analytic model of the same plant.
+
+The actuator's force is held over each step, so its replay is exact (1e-9 at the defaults). When the damper hits an
+end stop, the bumper's force (a soft constraint that MuJoCo recomputes in every RK4 stage) is known only at the
+samples: it is replayed as the average of each step's two samples on top of the actuator's, and the deviation that
+remains (about 1 % of the peak roof during an impact) is the sampling of the bumper, reported in `crossval_note`.
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -13,10 +19,20 @@ def cross_validate(hist: Histories, spec: BuildingSpec, plant: Plant, with_tmd: 
     """Largest deviation of any floor's displacement over the run, absolute (m) and relative to the analytic
     peak roof displacement."""
     ss = state_space(structural_matrices(spec, plant, with_tmd))
-    lin = simulate(ss, h, hist.ground_acc, hist.force)
+    force = hist.force
+    impacts = hist.bumper_force is not None and bool(np.any(hist.bumper_force != 0.0))
+    if impacts:
+        b = hist.bumper_force
+        force = force + np.append(0.5 * (b[:-1] + b[1:]), b[-1])
+    lin = simulate(ss, h, hist.ground_acc, force)
     n = spec.n_floors
     err = float(np.max(np.abs(lin.x[:, :n] - hist.disp[:, :n])))
     peak_roof = float(np.max(np.abs(lin.x[:, n - 1])))
-    return {"crossval_max_abs_error_m": err,
-            "crossval_max_rel_error": err / peak_roof if peak_roof > 0 else 0.0,
-            "analytic_peak_roof_displacement_m": peak_roof}
+    out = {"crossval_max_abs_error_m": err,
+           "crossval_max_rel_error": err / peak_roof if peak_roof > 0 else 0.0,
+           "analytic_peak_roof_displacement_m": peak_roof}
+    if impacts:
+        out["crossval_note"] = ("the damper hit its end stops: the bumper's force, sampled every step, is replayed "
+                                "with the actuator's; the deviation is that sampling's (the actuator's own replay "
+                                "is exact)")
+    return out

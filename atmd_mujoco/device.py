@@ -139,11 +139,42 @@ class StrokeGuard:
 
 
 
+class DeviceForce:
+    """The device's force path after the controller: clip, stroke guard, actuator; one call per control period.
+
+    `shape(u, stroke, stroke_rate, roof_acc)` returns the force the actuator applies over the coming period.
+    `active_updates` counts the periods in which the guard changed the force, `correction` is its last change (N).
+    """
+
+    def __init__(self, spec: BuildingSpec, device: Device, control_dt: float):
+        lag, rate = device.lag(spec), device.rate_limit(spec)
+        self.alpha = 1.0 - math.exp(-control_dt / lag) if lag > 0 else 1.0
+        self.step = rate * control_dt
+        self.u_max = spec.force_limit_N
+        self.guard = StrokeGuard(spec, lag, rate) if device.stroke_guard else None
+        self.u_a = 0.0
+        self.correction = 0.0
+        self.active_updates = 0
+
+    def shape(self, u: float, stroke: float, stroke_rate: float, roof_acc: float) -> float:
+        u_max = self.u_max
+        u = u_max if u > u_max else (-u_max if u < -u_max else u)
+        if self.guard is not None:
+            u_g = self.guard.limit(u, stroke, stroke_rate, self.u_a, roof_acc)
+            self.correction = u_g - u
+            if u_g != u:
+                self.active_updates += 1
+            u = u_g
+        du = self.alpha * (u - self.u_a)
+        step = self.step
+        self.u_a += step if du > step else (-step if du < -step else du)
+        return self.u_a
+
+
 class DeviceController:
-    """Wraps a controller: its force is clipped, guarded and shaped by the actuator, as the device as built does.
+    """Wraps a controller: its force passes the device (`DeviceForce`), as on the device as built.
 
     `sensors` are the controller's followed by the guard's (guard_sensors); the controller sees its own only.
-    `active_updates` counts the control periods in which the guard changed the force.
     """
 
     def __init__(self, inner, spec: BuildingSpec, device: Device):
@@ -157,37 +188,24 @@ class DeviceController:
     def reset(self, context) -> None:
         self.inner.reset(context)
         self.n_inner = len(self.inner.sensors)
-        dt = context.control_dt
-        lag, rate = self.device.lag(self.spec), self.device.rate_limit(self.spec)
-        self.alpha = 1.0 - math.exp(-dt / lag) if lag > 0 else 1.0
-        self.step = rate * dt
-        self.u_max = context.force_limit_N
-        self.guard = StrokeGuard(self.spec, lag, rate) if self.device.stroke_guard else None
-        self.u_a = 0.0
-        self.correction = 0.0
-        self.active_updates = 0
+        self.force = DeviceForce(self.spec, self.device, context.control_dt)
         self.has_signals = hasattr(self.inner, "signals")
+
+    @property
+    def active_updates(self) -> int:
+        return self.force.active_updates
 
     def update(self, y) -> float:
         n = self.n_inner
         u = float(self.inner.update(y[:n] if n < len(y) else y))
         if not math.isfinite(u):
             return u  # the loop falls back to the passive TMD
-        u_max = self.u_max
-        u = u_max if u > u_max else (-u_max if u < -u_max else u)
-        if self.guard is not None:
-            u_g = self.guard.limit(u, float(y[n]), float(y[n + 1]), self.u_a, float(y[n + 2]))
-            self.correction = u_g - u
-            if u_g != u:
-                self.active_updates += 1
-            u = u_g
-        du = self.alpha * (u - self.u_a)
-        step = self.step
-        self.u_a += step if du > step else (-step if du < -step else du)
-        return self.u_a
+        if self.device.stroke_guard:
+            return self.force.shape(u, float(y[n]), float(y[n + 1]), float(y[n + 2]))
+        return self.force.shape(u, 0.0, 0.0, 0.0)
 
     def signals(self) -> dict:
         out = dict(self.inner.signals()) if self.has_signals else {}
-        if self.guard is not None:
-            out["guard_correction_N"] = self.correction
+        if self.device.stroke_guard:
+            out["guard_correction_N"] = self.force.correction
         return out

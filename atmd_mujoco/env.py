@@ -10,7 +10,9 @@
   distribution {"dM": (lo, hi), "dK": (lo, hi)} drawn per episode (the model is rebuilt). All draws are seeded.
 - Observations (what a real controller may read, relative to the ground): roof_displacement (m), roof_velocity
   (m/s), stroke (m), stroke_rate (m/s), each shape (1,). Action: the normalised actuator force in [-1, 1]
-  (times u_max, the same force limit as the testbed).
+  (times u_max, the same force limit as the testbed), commanded to the device as built (`device=Device()`, as
+  in `run`): the stroke guard, the actuator's lag and rate limit, and the end stops (device.py); `device=IDEAL`
+  applies the action as it is.
 - Reward:  r = -( |x_roof| / 0.1 m  +  0.5 max_i |d_i| / 0.01 m  +  0.1 |a| ),  a the action: normalised roof
   displacement, story drift and control effort.
 - Episode: the record and its ramp to zero (time limit); it ends early, with discount 0, if the roof passes 5% of
@@ -28,6 +30,7 @@ from dm_control.suite import base
 from dm_env import specs
 
 from . import UserError
+from .device import Device, DeviceForce
 from .mjcf import mjcf_xml
 from .records import Record, load_record
 from .sim import SimSettings
@@ -75,6 +78,10 @@ class ATMDPhysics(dm_mujoco.Physics):
     def set_force(self, force_N: float) -> None:
         self.data.ptr.ctrl[self._damper] = force_N
 
+    def roof_acceleration(self) -> float:
+        """The roof accelerometer (absolute, x), as of the last physics step."""
+        return float(self.data.ptr.sensordata[self.model.ptr.sensor(f"acc_{self.n}").adr[0]])
+
     def floor_displacements(self) -> np.ndarray:
         return self.data.ptr.qpos[self._floor_q].copy()
 
@@ -99,9 +106,10 @@ class ATMDPhysics(dm_mujoco.Physics):
 
 class EarthquakeTask(base.Task):
     def __init__(self, spec: BuildingSpec, records: list[Record], plant, settings: SimSettings,
-                 scale_range: tuple[float, float] | None = None, random=None):
+                 scale_range: tuple[float, float] | None = None, random=None, device: Device = Device()):
         super().__init__(random=random)
         self.spec, self.records, self.plant_def, self.settings = spec, records, plant, settings
+        self.device = device
         self.scale_range = scale_range
         self.u_max = spec.force_limit_N
         self.roof_bound = ROOF_BOUND_FRACTION * spec.height_m
@@ -126,10 +134,11 @@ class EarthquakeTask(base.Task):
         plant = self.draw_plant()
         if plant != self.plant:
             physics.reload_from_xml_string(mjcf_xml(self.spec, plant, True, self.settings.physics_dt,
-                                                    self.settings.integrator))
+                                                    self.settings.integrator, self.device.end_stops))
         self.record, self.plant = rec, plant
         physics.configure(self.spec, rec.ground_acceleration(self.settings.physics_dt, self.settings.n_steps(rec)))
         self._action = 0.0
+        self.force = DeviceForce(self.spec, self.device, self.settings.control_dt)
 
     def action_spec(self, physics):
         return specs.BoundedArray((1,), np.float64, -1.0, 1.0, name="normalised_force")
@@ -141,7 +150,8 @@ class EarthquakeTask(base.Task):
     def before_step(self, action, physics: ATMDPhysics) -> None:
         a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
         self._action = a
-        physics.set_force(a * self.u_max)
+        physics.set_force(self.force.shape(a * self.u_max, physics.stroke(), physics.stroke_rate(),
+                                           physics.roof_acceleration()))
 
     def get_observation(self, physics: ATMDPhysics):
         return {"roof_displacement": np.array([physics.roof_displacement()]),
@@ -165,16 +175,17 @@ class EarthquakeTask(base.Task):
 
 def load(quake="elcentro", plant="nominal", seed: int | None = 0, *, records_dir=None, building=None,
          physics_dt: float = 1e-3, control_dt: float = 1e-3, integrator: str = "RK4",
-         scale_range: tuple[float, float] | None = None) -> control.Environment:
+         scale_range: tuple[float, float] | None = None, device: Device = Device()) -> control.Environment:
     spec = load_spec(building)
     settings = SimSettings(physics_dt, control_dt, integrator)
     names = [quake] if isinstance(quake, str) else list(quake)
     if not names:
         raise UserError("env.load: quake must name at least one record")
     records = [load_record(q, records_dir) for q in names]
-    task = EarthquakeTask(spec, records, plant, settings, scale_range, random=np.random.RandomState(seed))
+    task = EarthquakeTask(spec, records, plant, settings, scale_range, random=np.random.RandomState(seed),
+                          device=device)
     first_plant = task.draw_plant() if isinstance(plant, (str, Plant)) or plant is None else make_plant(None)
-    physics = ATMDPhysics.from_xml_string(mjcf_xml(spec, first_plant, True, physics_dt, integrator))
+    physics = ATMDPhysics.from_xml_string(mjcf_xml(spec, first_plant, True, physics_dt, integrator, device.end_stops))
     task.plant = first_plant
     # no time limit: the task ends the episode when its record (of whatever length) is over
     return control.Environment(physics, task, time_limit=float("inf"), n_sub_steps=settings.steps_per_control,

@@ -57,6 +57,23 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", help="output folder (default a new folder under logs/)")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
     p.add_argument("--json", action="store_true", help="print summary.json to standard output (the rest to stderr)")
+    g = p.add_argument_group("the device (default: as built, with the stroke guard, the end stops and the real "
+                             "actuator)")
+    g.add_argument("--stroke-guard", choices=["on", "off"], default="on",
+                   help="the stroke guard around every active controller (default on)")
+    g.add_argument("--no-end-stops", action="store_true", help="no end stops at +-s_max (an ideal damper)")
+    g.add_argument("--ideal-actuator", action="store_true", help="an instantaneous actuator: no lag, no rate limit")
+    g.add_argument("--ideal-device", action="store_true",
+                   help="all three: no guard, no end stops, an ideal actuator (the force limit stays)")
+
+
+def device_from_args(args):
+    """The device of a command's options: as built unless switched off part by part."""
+    from .device import IDEAL, Device
+    if args.ideal_device:
+        return IDEAL
+    return Device(stroke_guard=args.stroke_guard == "on", end_stops=not args.no_end_stops,
+                  actuator="ideal" if args.ideal_actuator else "built")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -74,9 +91,11 @@ def parser() -> argparse.ArgumentParser:
                                            "(see atmd_mujoco/imperfections.py); the options below add to it")
     p.add_argument("--sensor-noise", type=_float, help="sensor noise std as a fraction of each sensor's ideal peak")
     p.add_argument("--sensor-delay", type=int, help="sensor sampling delay, control periods")
-    p.add_argument("--actuator-lag", type=_float, help="actuator first-order lag time constant, s")
+    p.add_argument("--actuator-lag", type=_float, help="replaces the actuator's first-order lag time constant, s "
+                                                         "(default: the building spec's, 0.02 s)")
     p.add_argument("--actuator-delay", type=_float, help="actuator pure delay, s")
-    p.add_argument("--end-stops", action="store_true", help="model the damper's end stops at +-s_max (a bumper)")
+    p.add_argument("--end-stops", action="store_true", help="the damper's end stops at +-s_max (a bumper; on by "
+                                                            "default, this adds them to --ideal-device)")
     p.add_argument("--scale", type=_float, help="scale the record by this factor")
     p.add_argument("--pga", type=_float, help="scale the record to this peak ground acceleration, in g")
     add_common_options(p)
@@ -118,7 +137,26 @@ def comparison_table(runs: list[dict]) -> str:
                  "   peak stroke, m (! beyond s_max)")
     lines.append(footer("xval", lambda r: f"{r['crossval_max_rel_error']:.1e}", "") +
                  "   MuJoCo vs analytic, max rel. error")
+    for r in runs:
+        if "bound" in r:
+            b = r["bound"]
+            lines.append(f"{r['controller']} ({b['device']}): certified peak roof "
+                         f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm, no force history on this device "
+                         f"does better (LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap "
+                         f"{100 * b['gap']:.1f} %); its column is the LP force's replay")
     return "\n".join(lines)
+
+
+def device_line(device, spec) -> str:
+    d = device.to_dict(spec)
+    parts = [f"force limit {spec.force_limit_N / 1e3:.0f} kN"]
+    if d["stroke_guard"]:
+        parts.append(f"stroke guard to {spec.stroke_limit_m - spec.guard.margin_m:g} m")
+    parts.append(f"end stops at +-{spec.stroke_limit_m:g} m" if d["end_stops"] else "no end stops")
+    lag, rate = d["actuator_lag_s"], d["actuator_rate_limit_N_per_s"]
+    parts.append("ideal actuator" if lag == 0 and rate == math.inf else
+                 f"actuator lag {lag * 1e3:g} ms, rate limit {rate / 1e6:.1f} MN/s")
+    return f"device: {d['label']} ({', '.join(parts)})"
 
 
 def imperfections_from_args(args):
@@ -153,6 +191,7 @@ def run(args: argparse.Namespace) -> dict:
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga)
     imp = imperfections_from_args(args)
+    device = device_from_args(args)
     names = args.controller or default_comparison()
     for name in names:
         lookup(name)
@@ -168,13 +207,14 @@ def run(args: argparse.Namespace) -> dict:
               disable=not sys.stderr.isatty()) as bar:
         for name in bar:
             bar.set_postfix_str(name)
-            results.append(run_case(spec, record, name, plant, settings, args.seed, imp))
+            results.append(run_case(spec, record, name, plant, settings, args.seed, imp, device))
     unc = results[0].summary
     runs = []
     for res in results:
         res.summary["reduction"] = reductions(res.summary, unc)
         runs.append(res.summary)
-    summary = {"runs": runs, "building": spec.name, "out_dir": str(out), "partial": any(r["partial"] for r in runs)}
+    summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
+               "partial": any(r["partial"] for r in runs)}
     arrays = {}
     for res in results:
         name = res.summary["controller"]
@@ -199,6 +239,7 @@ def run(args: argparse.Namespace) -> dict:
     p(f"{record.name}: {rp['station']}, {rp['component']}; dt {rp['dt']} s, {rp['npts']} points, "
       f"PGA {rp['pga_g']:.3f} g; plant {plant.name} {plant.params()}; {settings.integrator} at "
       f"{settings.physics_dt * 1e3:g} ms, control every {settings.control_dt * 1e3:g} ms")
+    p(device_line(device, spec))
     p("Peak floor displacement relative to the ground (cm) and its reduction (%) against the uncontrolled building:")
     p(comparison_table(runs))
     for r in runs:

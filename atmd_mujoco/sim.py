@@ -127,7 +127,7 @@ class Histories:
     signal_t: np.ndarray | None = None
     fallback: dict | None = None
     partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
-    bumper_force: np.ndarray | None = None  # end stops' constraint force, when modelled
+    bumper_force: np.ndarray | None = None  # end stops' force on the stroke (the actuator's sign), when modelled
 
 
 class _ControlCallback:
@@ -266,8 +266,8 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
         stroke_rate=sens[:, ch["stroke_rate"]] if bm.with_tmd else None)
     if stop is not None:
         hist.partial = {"time_s": (stop + 1) * h, "reason": reason}
-    if bm.end_stops:
-        hist.bumper_force = sens[:, ch["bumper_force"]]
+    if bm.end_stops:  # the limit's force is >= 0; on the stroke tendon it pushes back towards the middle
+        hist.bumper_force = -np.sign(hist.stroke) * np.abs(sens[:, ch["bumper_force"]])
     if cb is not None:
         hist.fallback = cb.fallback
         if cb.signal_rows:
