@@ -31,6 +31,7 @@ import numpy as np
 from mujoco import rollout
 
 from . import UserError
+from .device import Device, DeviceController
 from .io import atomic_write_text
 from .records import load_record
 from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate
@@ -225,11 +226,15 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     N = st.n_steps(record)
     out: dict = {"quake": record.name, "steps": N, "physics_dt": st.physics_dt, "integrator": st.integrator,
                  "repeat": repeat, "simulated_s": N * st.physics_dt}
-    bm_tmd = building_model(spec, Plant(), True, st)
+    device = Device()  # the device as built: end stops in the model, guard and actuator around every controller
+    bm_tmd = building_model(spec, Plant(), True, st, end_stops=device.end_stops)
+    bm_free = building_model(spec, Plant(), True, st, end_stops=False)
     bm_bare = building_model(spec, Plant(), False, st)
-    limit_tmd, _ = engine_limit(bm_tmd, record, st)
+    limit_tmd, _ = engine_limit(bm_free, record, st)
+    limit_stops, _ = engine_limit(bm_tmd, record, st)
     limit_bare, _ = engine_limit(bm_bare, record, st)
     out["engine_limit_s"] = median_time(limit_tmd, repeat)
+    out["engine_limit_with_end_stops_s"] = median_time(limit_stops, repeat)
     out["engine_limit_bare_s"] = median_time(limit_bare, repeat)
     ss = state_space(structural_matrices(spec))
     ag = record.ground_acceleration(st.physics_dt, N)
@@ -243,19 +248,22 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
         make = entry.factory
         try:
-            timed = Timed(make()) if make else None
+            inner = Timed(make()) if make else None
         except UserError as exc:
             cases[name] = {"error": str(exc)}
             continue
+        timed = Timed(DeviceController(inner, spec, device)) if inner is not None else None
         hist = simulate(bm, record, st, timed)
         wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
         row = {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
                "real_time_factor": N * st.physics_dt / wall,
-               "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, Timed(make()) if make else None)),
+               "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, DeviceController(make(), spec, device)
+                                                                 if make else None)),
                # against the analytic model driven by the force this run applied (the cross-validation)
                "peak_roof_rel_error": crossval_peak_error(hist, spec, entry.with_tmd, st.physics_dt)}
         if timed is not None:
-            row["controller_us_per_step"] = 1e6 * timed.total / max(1, timed.calls)
+            row["controller_us_per_step"] = 1e6 * inner.total / max(1, inner.calls)
+            row["device_us_per_step"] = 1e6 * (timed.total - inner.total) / max(1, timed.calls)  # guard + actuator
         cases[name] = row
     zero = Zero()
     dispatch = median_time(lambda: simulate(bm_tmd, record, st, zero), repeat)
@@ -264,7 +272,8 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     for name, row in cases.items():
         if "controller_us_per_step" in row and "wall_s" in row:
             # controlled runs against the target: engine x 1.6 + the controller's own time
-            row["ratio_to_engine_without_controller"] = (row["wall_s"] - row["controller_us_per_step"] * 1e-6 * N) / out["engine_limit_s"]
+            own = row["controller_us_per_step"] + row["device_us_per_step"]
+            row["ratio_to_engine_without_controller"] = (row["wall_s"] - own * 1e-6 * N) / out["engine_limit_s"]
     out["cases"] = cases
     save(out)
     if not skip_opensees:
@@ -279,11 +288,12 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
 
 
 def study_wall(records_dir: str | None) -> dict:
+    from controllers.base import lookup
     from .study import execute, load_study, plan, run_study
     study = load_study("paper")
     with tempfile.TemporaryDirectory() as tmp:
         tasks = plan(study, records_dir)
-        bounds = [t for t in tasks if t.controller == "bound"]
+        bounds = [t for t in tasks if lookup(t.controller).clairvoyant]
         t0 = time.perf_counter()
         execute(bounds, Path(tmp) / "warm", study, records_dir, os.cpu_count() or 1, None)  # fills the LP cache
         bound_s = time.perf_counter() - t0
@@ -311,6 +321,13 @@ def table(res: dict) -> str:
                      f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
                      f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}")
     lines.append(f"callback dispatch: {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    if "engine_limit_with_end_stops_s" in res:
+        lines.append(f"end stops in the model: engine limit x {res['engine_limit_with_end_stops_s'] / lim:.2f}; passive run "
+                     f"(with them) x {res['cases']['passive']['wall_s'] / lim:.2f} of the engine limit without them")
+    dev = [r["device_us_per_step"] for r in res["cases"].values() if "device_us_per_step" in r]
+    if dev:
+        lines.append(f"stroke guard + actuator: median {float(np.median(dev)):.2f} us per control step "
+                     f"(max {max(dev):.2f})")
     o = res.get("opensees")
     if o and "error" not in o:
         lines.append(f"OpenSeesPy at h = {o['h'] * 1e3:g} ms: {o['wall_s']:.3f} s, peak roof rel. error "

@@ -186,7 +186,8 @@ class DeviceController:
         return tuple(self.inner.sensors) + (guard_sensors(self.spec.n_floors) if self.device.stroke_guard else ())
 
     def reset(self, context) -> None:
-        self.inner.reset(context)
+        # the controller's designer knows the actuator it commands (a model-based design may include it)
+        self.inner.reset(replace(context, actuator_lag_s=self.device.lag(self.spec)))
         self.n_inner = len(self.inner.sensors)
         self.force = DeviceForce(self.spec, self.device, context.control_dt)
         self.has_signals = hasattr(self.inner, "signals")

@@ -132,9 +132,46 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                              b["fallback"]["reason"] if b["fallback"] else "", "yes" if b["partial"] else ""])
         t.add(f"degradation_{scenario}", f"Degradation under the scenario '{scenario}' (nominal plant): each "
                                          f"controller against its own ideal run", header, rows)
+    header, rows = device_price_rows(summaries, ctls)
+    if rows:
+        t.add("device_price", "The device as built against the ideal device (nominal plant): peak roof displacement "
+                              "(cm), the price of the device (built / ideal - 1, %), peak stroke and impacts on the "
+                              "device as built; the bounds are certified values", header, rows)
     text = f"# Study {study.name}\n\n" + "\n".join(t.md)
     atomic_write_text(out / "tables.md", text)
     return text
+
+
+def device_price_rows(summaries: list[dict], ctls: list[str]) -> tuple[list[str], list[list]]:
+    """Per record and controller: peak roof on the device as built and on the ideal device, the price of the
+    device, the built device's peak stroke and impacts, the guard's intervention time; the bound rows show the
+    certified values (`bound` on the built device, `bound-ideal` on the ideal one)."""
+    built, ideal = index(summaries), index(summaries, "ideal-device")
+    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    header = ["record", "controller", "built roof (cm)", "ideal roof (cm)", "price %", "built stroke (m)",
+              "impacts", "guard active (s)"]
+    rows = []
+    for q in quakes:
+        bounds = {c: by_c for c in ("bound", "bound-ideal") if (by_c := built.get((q, "nominal", c)))}
+        for c in ctls:
+            if c in ("bound", "bound-ideal", "uncontrolled"):
+                continue
+            a = built.get((q, "nominal", c))
+            if a is None:
+                continue
+            b = ideal.get((q, "nominal", c), a if c == "passive" else None)
+            ra = 100 * a["peak_displacement_m"][-1]
+            rb = None if b is None else 100 * b["peak_displacement_m"][-1]
+            rows.append([q, c, ra, "" if rb is None else rb, "" if rb is None else 100 * (ra / rb - 1),
+                         a["peak_tmd_stroke_m"], a.get("stroke_impacts", ""), a.get("stroke_guard_active_s", 0.0)])
+        if bounds:
+            cb = bounds.get("bound")
+            ci = bounds.get("bound-ideal")
+            vb = None if cb is None else 100 * cb["bound"]["certified_peak_roof_displacement_m"]
+            vi = None if ci is None else 100 * ci["bound"]["certified_peak_roof_displacement_m"]
+            rows.append([q, "bound (certified)", "" if vb is None else vb, "" if vi is None else vi,
+                         "" if vb is None or vi is None else 100 * (vb / vi - 1), "", "", ""])
+    return header, rows
 
 
 def _nominal_tasks(tasks, summaries: list[dict], quake: str):

@@ -5,7 +5,10 @@ A study YAML (models/studies/<name>.yaml, or a path) names `records` (named reco
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
 included), `plants` (names or {name, dM, dK, dC}), optional `settings` (physics_dt, control_dt, integrator),
 `monte_carlo` ({n, seed, dM: [low, high], dK: [low, high]}: n random plants drawn uniformly, seeded) and
-`histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings).
+`histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
+(`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
+`ideal_device: nominal` (every nominal run again on the ideal device, variant "ideal-device", for the price of the
+device).
 
 Every run is independent and stored atomically in <out>/runs/<key>.json, keyed by a hash of everything that
 determines it (building, record data, controller, plant, stepping, imperfections, and the code and parameter
@@ -33,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from . import UserError, __version__
+from .device import IDEAL, Device
 from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
@@ -56,6 +60,8 @@ class Study:
     mc_plants: list[Plant] = field(default_factory=list)
     # scenario name -> imperfections: every nominal run again under each, beside the ideal one
     scenarios: dict[str, Imperfections] = field(default_factory=dict)
+    device: Device = Device()
+    ideal_device: str = "none"  # "nominal": the nominal plant's runs again on the ideal device
 
 
 def load_study(name_or_path: str) -> Study:
@@ -69,7 +75,8 @@ def load_study(name_or_path: str) -> Study:
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
-                          "building", "description", "imperfections"}
+                          "building", "description", "imperfections", "stroke_guard", "end_stops", "actuator",
+                          "ideal_device"}
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
     from controllers.base import default_comparison, lookup
@@ -120,6 +127,15 @@ def load_study(name_or_path: str) -> Study:
                   str(raw.get("histories", "nominal")), mc)
     if mc:
         study.mc_plants = monte_carlo_plants(mc, path)
+    for key in ("stroke_guard", "end_stops"):
+        if not isinstance(raw.get(key, True), bool):
+            raise UserError(f"study {path}: {key} must be true or false")
+    if raw.get("actuator", "built") not in ("built", "ideal"):
+        raise UserError(f"study {path}: actuator must be built or ideal")
+    if raw.get("ideal_device", "none") not in ("none", "nominal"):
+        raise UserError(f"study {path}: ideal_device must be none or nominal")
+    study.device = Device(raw.get("stroke_guard", True), raw.get("end_stops", True), raw.get("actuator", "built"))
+    study.ideal_device = raw.get("ideal_device", "none")
     imp = raw.get("imperfections")
     if imp:
         # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
@@ -156,6 +172,7 @@ class Task:
     key: str
     imperfections: Imperfections | None = None
     scenario: str = "ideal"
+    device: Device = Device()
 
 
 @lru_cache(maxsize=1)
@@ -170,8 +187,9 @@ def code_fingerprint() -> str:
 
 
 def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings,
-            imperfections: Imperfections | None = None) -> str:
+            imperfections: Imperfections | None = None, device: Device = Device()) -> str:
     blob = json.dumps({"spec": spec_dict, "record": record_fingerprint, "controller": controller,
+                       "device": str(device),
                        "code": code_fingerprint(), "plant": plant.params(),
                        "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
                        "imperfections": imperfections.to_dict() if imperfections else None,
@@ -194,7 +212,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     from .case import run_case
     runs = Path(out) / "runs"
     result = run_case(_spec(building), _record(task.record, records_dir), task.controller, task.plant, settings,
-                      imperfections=task.imperfections)
+                      imperfections=task.imperfections, device=task.device)
     summary = result.summary
     summary["key"] = task.key
     summary["variant"] = task.scenario
@@ -213,6 +231,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
 # --- the grid ---------------------------------------------------------------------------------------------------
 
 def plan(study: Study, records_dir: str | None) -> list[Task]:
+    from controllers.base import lookup
     spec = _spec(study.building)
     spec_dict = spec.to_dict()
     tasks = []
@@ -221,14 +240,22 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
         fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
         for plant in study.plants + study.mc_plants:
             keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
+            dev = study.device
             for c in study.controllers:
-                if plant in study.mc_plants and c == "bound":
+                reference = lookup(c).clairvoyant or c == "uncontrolled"
+                if plant in study.mc_plants and lookup(c).clairvoyant:
                     continue  # the bound is a reference per named plant, not a robustness statistic
-                tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings)))
-                if plant.name == "nominal" and c not in ("bound", "uncontrolled"):
+                tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings,
+                                                                 device=dev), device=dev))
+                if plant.name == "nominal" and not reference:
                     for scenario, imp in study.scenarios.items():
                         tasks.append(Task(rname, c, plant, False,
-                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp), imp, scenario))
+                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp, dev), imp,
+                                          scenario, dev))
+                    if study.ideal_device == "nominal" and c != "passive":
+                        tasks.append(Task(rname, c, plant, False,
+                                          run_key(spec_dict, fingerprint, c, plant, study.settings, device=IDEAL),
+                                          None, "ideal-device", IDEAL))
     return tasks
 
 
@@ -239,7 +266,7 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
     runs.mkdir(parents=True, exist_ok=True)
     todo = [t for t in tasks if not (runs / f"{t.key}.json").is_file()]
     # bounds first and alone per (record, plant): their LP is cached on disk, so a second run reuses it
-    todo.sort(key=lambda t: t.controller != "bound")
+    todo.sort(key=lambda t: not t.controller.startswith("bound"))
     from tqdm import tqdm
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run",
                file=sys.stderr, disable=not sys.stderr.isatty())

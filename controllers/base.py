@@ -28,6 +28,7 @@ class ControlContext:
     force_limit_N: float       # the actuator's saturation
     nominal: BuildingSpec      # the designer's model (model-based designs only); never the simulated plant
     seed: int = 0
+    actuator_lag_s: float = 0.0  # the device's actuator (a first-order lag of the command, per control period)
 
 
 class Controller(Protocol):

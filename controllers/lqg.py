@@ -1,4 +1,7 @@
-"""`lqg`: the `lqr` gain on the state estimated by a steady-state Kalman filter, both on the nominal model.
+"""`lqg`: the `lqr` gain on the state estimated by a steady-state Kalman filter, both on the nominal model (with
+the device's actuator lag in the model, as the `lqr` design has it: without it, the filter predicted with the force
+it commanded while the actuator applied a lagged one, and the loop sustained a 2 mm, near-full-force cycle after
+every record).
 
 Sensors: roof displacement and velocity relative to the ground and the TMD stroke (vel_n, disp_n, stroke): what
 a real building can run. The filter's model is the nominal building at the control period (zero-order hold), with
@@ -37,17 +40,17 @@ class LQG:
         n_f = context.nominal.n_floors
         n = n_f + 1
         self.sensors = (f"disp_{n_f}", f"vel_{n_f}", "stroke")
-        C = np.zeros((3, 2 * n))
+        nx = len(design.Gu)  # 2 n, plus the actuator's force when the device has a lag
+        C = np.zeros((3, nx))
         C[0, n_f - 1] = 1.0
         C[1, n + n_f - 1] = 1.0
         C[2, n_f], C[2, n_f - 1] = 1.0, -1.0
-        d = design.disc
-        Qn = SIGMA_GROUND**2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(2 * n)
+        Qn = SIGMA_GROUND**2 * np.outer(design.Ga, design.Ga) + 1e-12 * np.eye(nx)
         Rn = np.diag(np.square(SIGMA_SENSORS))
-        L = kalman_gain(d.Phi, C, Qn, Rn)
-        self.K, self.L, self.C, self.Phi, self.Gu = design.K, L, C, d.Phi, d.Gu
+        L = kalman_gain(design.Phi, C, Qn, Rn)
+        self.K, self.L, self.C, self.Phi, self.Gu = design.K, L, C, design.Phi, design.Gu
         self.u_max = context.force_limit_N
-        self.z_pred = np.zeros(2 * n)
+        self.z_pred = np.zeros(nx)
         self.z_hat = self.z_pred
 
     def update(self, y) -> float:

@@ -42,31 +42,50 @@ def state_sensors(n_floors: int) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class NominalDesign:
-    ss: object      # continuous state space of the nominal building with its TMD
-    disc: object    # its zero-order-hold discretisation at the control period
-    K: np.ndarray   # LQR gain, u = -K z
-    P: np.ndarray   # Riccati solution
+    ss: object        # continuous state space of the nominal building with its TMD
+    disc: object      # its zero-order-hold discretisation at the control period
+    K: np.ndarray     # LQR gain, u = -K xi
+    P: np.ndarray     # Riccati solution
+    Phi: np.ndarray   # the design model xi_{k+1} = Phi xi_k + Gu u_k + Ga a_k: xi = z, or [z; f_{k-1}] with the
+    Gu: np.ndarray    # actuator's lag (f_k = (1 - alpha) f_{k-1} + alpha u_k is the force applied over period k)
+    Ga: np.ndarray
+    alpha: float      # 1 without a lag
 
 
 X_REF = 0.01  # m
+STROKE_WEIGHT = 0.0  # weight of (stroke / s_max)^2 against (x_roof / X_REF)^2 (see the module docstring)
 
 
-def lqr_weights(mats, context: ControlContext, rho: float) -> tuple[np.ndarray, float]:
-    """Q = e_roof e_roof' / X_REF^2 on z = [x; x'], r = 1 / (rho u_max)^2: the documented weights."""
+def lqr_weights(mats, context: ControlContext, rho: float, stroke_weight: float = STROKE_WEIGHT
+                ) -> tuple[np.ndarray, float]:
+    """Q = e_roof e_roof' / X_REF^2 + w e_s e_s' / s_max^2 on z = [x; x'], r = 1 / (rho u_max)^2."""
     Q = np.zeros((2 * mats.n_dof, 2 * mats.n_dof))
     roof = context.nominal.n_floors - 1
     Q[roof, roof] = 1.0 / X_REF**2
+    if mats.with_tmd and stroke_weight > 0:
+        e_s = np.zeros(2 * mats.n_dof)
+        e_s[roof + 1], e_s[roof] = 1.0, -1.0
+        Q += stroke_weight * np.outer(e_s, e_s) / context.nominal.stroke_limit_m**2
     return Q, 1.0 / (rho * context.force_limit_N) ** 2
 
 
-def nominal_design(context: ControlContext, rho: float = 0.5) -> NominalDesign:
-    """The nominal discrete model at the control period and the LQR gain with the documented weights."""
+def nominal_design(context: ControlContext, rho: float = 0.5, stroke_weight: float = STROKE_WEIGHT) -> NominalDesign:
+    """The nominal discrete model at the control period, with the actuator's lag when the device has one, and the
+    LQR gain with the documented weights."""
     mats = structural_matrices(context.nominal)
     ss = state_space(mats)
     d = discretise(ss, context.control_dt)
-    Q, R = lqr_weights(mats, context, rho)
-    K, P = lqr_gain(d.Phi, d.Gu, Q, R)
-    return NominalDesign(ss, d, K, P)
+    Q, R = lqr_weights(mats, context, rho, stroke_weight)
+    Phi, Gu, Ga, alpha = d.Phi, d.Gu, d.Ga, 1.0
+    if context.actuator_lag_s > 0:
+        alpha = 1.0 - np.exp(-context.control_dt / context.actuator_lag_s)
+        nz = len(Gu)
+        Phi = np.block([[d.Phi, (1 - alpha) * d.Gu[:, None]], [np.zeros((1, nz)), np.array([[1 - alpha]])]])
+        Gu = np.append(alpha * d.Gu, alpha)
+        Ga = np.append(d.Ga, 0.0)
+        Q = np.block([[Q, np.zeros((nz, 1))], [np.zeros((1, nz)), np.zeros((1, 1))]])
+    K, P = lqr_gain(Phi, Gu, Q, R)
+    return NominalDesign(ss, d, K, P, Phi, Gu, Ga, alpha)
 
 
 class LQR:
@@ -77,11 +96,20 @@ class LQR:
         self.sensors: tuple[str, ...] = ()
 
     def reset(self, context: ControlContext) -> None:
-        self.K = nominal_design(context, self.rho).K
+        design = nominal_design(context, self.rho)
         self.sensors = state_sensors(context.nominal.n_floors)
+        nz = len(self.sensors)
+        self.K, self.K_f, self.alpha = design.K[:nz], design.K[nz:], design.alpha
+        self.u_max = context.force_limit_N
+        self.f = 0.0  # the actuator's force as the design model predicts it (f_{k-1})
 
     def update(self, y) -> float:
-        return -float(self.K @ y)
+        u = -float(self.K @ y)
+        if len(self.K_f):
+            u -= float(self.K_f[0]) * self.f
+            u = min(max(u, -self.u_max), self.u_max)
+            self.f += self.alpha * (u - self.f)
+        return u
 
 
 register("lqr", LQR, "full-state LQR on the nominal model (all floors' displacements and velocities)")

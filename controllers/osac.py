@@ -8,6 +8,12 @@ Error e_y = y_m - y_p;  r = [e_y; x_m];  control  u = u_max (K_I + K_p) r,  with
 integrated once per control period (explicit Euler). With the default Y_max = 0, y_m = x_m = 0, so u = K(t) e_y
 with e_y = -y_p: a gain that grows with the error energy and leaks back with sigma.
 Anti-windup: while the force saturates, K_I is not integrated further (conditional integration).
+Gain projection: K_I is kept within +-K_max and the total gain K_I + K_p within K_max (`K_max` in the YAML). Why:
+the EKF's one-step target always asks for more gain, and without a cap K_I grew for the whole record (El Centro:
+16.6 at 60 s, gamma_I at its box, sigma falling to 0.008); the nominal loop's slowest decay rate falls with the gain
+(-0.27 1/s at K = 1, -0.07 at K = 30, with the actuator's 20 ms lag), and with the force saturated the high-gain
+loop acts as a relay and sustained a +-5 cm limit cycle after the quake (RMS 3.4 cm over the last 10 s of a 30 s
+free-vibration tail). K_max is the largest gain that leaves no such cycle (measured: see osac.yaml).
 
 "Online": theta = (log Gamma_I, log Gamma_p, log sigma) is tuned during the record by an extended Kalman filter
 whose state is theta (random walk, covariance Q_theta per step) and whose measurement is the plant output one
@@ -36,7 +42,7 @@ PARAMS = {  # what controllers/params/osac.yaml must hold (documented there)
     "gamma_I": number(positive=True), "gamma_p": number(positive=True), "sigma": number(positive=True),
     "theta_box": numbers(2, numbers(3, number(positive=True))), "ekf_dt": number(positive=True),
     "ekf_P0": numbers(3, number(positive=True)), "ekf_Q": numbers(3, number(low=0.0)),
-    "ekf_R": number(positive=True), "b_hat": number(),
+    "ekf_R": number(positive=True), "b_hat": number(), "K_max": number(positive=True),
 }
 
 
@@ -68,6 +74,7 @@ class OSAC:
         self.Qt = np.diag(np.square(p["ekf_Q"])).astype(float)
         self.R = float(p["ekf_R"]) ** 2
         self.b_hat = float(p["b_hat"])
+        self.K_max = float(p["K_max"])
         self.ekf_every = max(1, int(round(p["ekf_dt"] / self.dt)))
         self.gains = tuple(float(v) for v in np.exp(self.theta))
         self.K_I = [0.0, 0.0, 0.0]
@@ -96,7 +103,10 @@ class OSAC:
             g_I, g_p, sigma = self.gains
         K_I = self.K_I
         er = (e * r[0], e * r[1], e * r[2])
-        u_norm = sum((K_I[i] + er[i] * g_p) * r[i] for i in range(3))
+        K_max = self.K_max
+        gains = [K_I[i] + er[i] * g_p for i in range(3)]
+        capped = [g if -K_max <= g <= K_max else math.copysign(K_max, g) for g in gains]
+        u_norm = sum(capped[i] * r[i] for i in range(3))
         u = u_norm * self.u_max
         self.saturated = abs(u) >= self.u_max
         u = max(-self.u_max, min(self.u_max, u))
@@ -114,7 +124,12 @@ class OSAC:
                 S[i][0] += dt * (er[i] * g_I - sigma * S[i][0])
                 S[i][1] += dt * (-sigma * S[i][1])
                 S[i][2] += dt * (-sigma * S[i][2] - sigma * K_I[i])
-            self.K_I = [K_I[i] + dt * (er[i] * g_I - sigma * K_I[i]) for i in range(3)]
+            K_I = [K_I[i] + dt * (er[i] * g_I - sigma * K_I[i]) for i in range(3)]
+            for i in range(3):  # projection: at the cap K_I stops, and so does its sensitivity
+                if abs(K_I[i]) > K_max:
+                    K_I[i] = math.copysign(K_max, K_I[i])
+                    S[i][0] = S[i][1] = S[i][2] = 0.0
+            self.K_I = K_I
         self.e = e
         self.u = u
         self.k += 1

@@ -1,10 +1,7 @@
-"""The clairvoyant bound: its LP optimum holds when replayed through MuJoCo, and no controller beats it.
-
-Grid tolerance: the LP sees the roof only at its 20 ms grid points and holds the force over 20 ms, while a
-controller acts every 1 ms and is measured every 1 ms. Halving the grid to 10 ms moves the optimum by under 0.1% on
-all four records (measured: Kobe 0.07991 -> 0.07992 m, Northridge 0.08914 -> 0.08907 m, Hachinohe 0.00793 m both),
-so a finer force barely helps; we allow 2%: a controller that beats the bound by more is a bug in one of them.
-The replayed history peaks above the LP's grid optimum between grid points, by at most 1/cos(w_max Delta / 2) - 1.
+"""The clairvoyant bounds: the LP optimum holds when replayed through MuJoCo, the certificate lies below it, and no
+controller beats the certified value on its device (no tolerance: the certificate covers forces free at every
+control period). The replayed history peaks above the LP's grid optimum between grid points, by at most
+1/cos(w_max Delta / 2) - 1; its stroke may pass s_max between grid points by at most STROKE_OVERSHOOT.
 """
 import math
 
@@ -13,11 +10,14 @@ import pytest
 
 from atmd_mujoco.bound import clairvoyant_bound, real_modal_basis
 from atmd_mujoco.case import run_case
+from atmd_mujoco.device import IDEAL, Device
+from atmd_mujoco.records import load_record
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
 from controllers.base import default_comparison
+from test_device import sine_record
 
-GRID_TOLERANCE = 0.02
+STROKE_OVERSHOOT = 0.01
 
 
 def test_real_modal_basis_block_diagonalises(spec):
@@ -37,7 +37,7 @@ def test_lp_optimum_verified_by_mujoco_replay(small_spec, records, tmp_path):
     st = SimSettings(duration=10.0)
     b = clairvoyant_bound(small_spec, Plant(), rec, st.physics_dt, st.n_steps(rec), cache_dir=tmp_path)
     assert not b.cached
-    res = run_case(small_spec, rec, "bound", Plant(), st)
+    res = run_case(small_spec, rec, "bound-ideal", Plant(), st)
     assert res.summary["crossval_max_rel_error"] < 1e-6
     roof = res.hist.disp[:, small_spec.n_floors - 1]
     np.testing.assert_allclose(np.abs(roof[20::20]).max(), b.peak_roof_m, rtol=1e-6)  # on the grid: the optimum
@@ -53,20 +53,49 @@ def test_lp_optimum_verified_by_mujoco_replay(small_spec, records, tmp_path):
     assert again.cached and again.peak_roof_m == b.peak_roof_m
 
 
-def test_stroke_limited_bound(small_spec, records, tmp_path):
-    rec = records["elcentro"].scaled(pga_g=0.2)
-    st = SimSettings(duration=10.0)
-    free = clairvoyant_bound(small_spec, Plant(), rec, 1e-3, st.n_steps(rec), cache_dir=tmp_path)
-    tight = clairvoyant_bound(small_spec, Plant(), rec, 1e-3, st.n_steps(rec), stroke_limit=True, cache_dir=tmp_path)
-    assert tight.peak_roof_m >= free.peak_roof_m - 1e-12
+def test_certificate_below_the_optimum_below_the_replay(spec, records, tmp_path):
+    """certified <= LP optimum <= the replay's peak, on both devices; the device's bound is the larger; the replay of
+    the device's LP force keeps its stroke within s_max (1 + STROKE_OVERSHOOT) and is a force the actuator can
+    produce (rate limit)."""
+    rec = records["elcentro"]
+    st = SimSettings(duration=12.0)
+    out = {}
+    for name in ("bound-ideal", "bound"):
+        s = run_case(spec, rec, name, Plant(), st).summary
+        b = s["bound"]
+        assert b["certified_peak_roof_displacement_m"] <= b["lp_peak_roof_displacement_m"] <= s["peak_displacement_m"][-1]
+        assert b["gap"] < 0.05
+        assert s["crossval_max_rel_error"] < 1e-6
+        out[name] = (b["certified_peak_roof_displacement_m"], s)
+    assert out["bound"][0] >= out["bound-ideal"][0]
+    built = out["bound"][1]
+    assert built["peak_tmd_stroke_m"] <= spec.stroke_limit_m * (1 + STROKE_OVERSHOOT)
+    res = run_case(spec, rec, "bound", Plant(), st)
+    dF = np.abs(np.diff(res.hist.force[:-1]))
+    assert dF.max() <= spec.actuator_rate_limit_N_per_s * 1e-3 * (1 + 1e-9)
 
 
+def _causal():
+    return [c for c in default_comparison() if c not in ("uncontrolled", "passive", "bound", "bound-ideal")]
+
+
+def _no_controller_beats(spec, rec, st):
+    for device, bound in ((Device(), "bound"), (IDEAL, "bound-ideal")):
+        b = run_case(spec, rec, bound, Plant(), st).summary["bound"]["certified_peak_roof_displacement_m"]
+        for name in _causal():
+            s = run_case(spec, rec, name, Plant(), st, device=device).summary
+            assert s.get("stroke_impacts", 0) == 0 or device == IDEAL
+            assert s["peak_displacement_m"][-1] >= b, (device.label, name, s["peak_displacement_m"][-1], b)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
 def test_no_controller_beats_the_bound(spec, settings, records, quake):
-    bound = run_case(spec, records[quake], "bound", Plant(), settings).summary
-    lp = bound["bound"]["lp_peak_roof_displacement_m"]
-    for name in default_comparison():
-        if name in ("bound", "uncontrolled"):
-            continue
-        s = run_case(spec, records[quake], name, Plant(), settings).summary
-        assert s["peak_displacement_m"][-1] >= (1 - GRID_TOLERANCE) * lp, name
+    _no_controller_beats(spec, records[quake], settings)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quake", ["sine", "fema:farfield:1:a", "fema:nearfield:1:a"])
+def test_no_controller_beats_the_bound_on_other_records(spec, quake):
+    rec = sine_record() if quake == "sine" else load_record(quake)
+    _no_controller_beats(spec, rec, SimSettings(duration=min(15.0, rec.npts * rec.dt)))

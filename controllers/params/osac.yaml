@@ -12,4 +12,5 @@ parameters:
   ekf_P0: [1.0, 1.0, 1.0]            # initial std of log(gamma_I), log(gamma_p), log(sigma)
   ekf_Q: [0.02, 0.02, 0.02]          # random-walk std per EKF step
   ekf_R: 0.05                        # std of the output prediction error (normalised output)
+  K_max: 4.0                         # cap of K_I and of the total gain (see osac.py: no limit cycle after the quake)
   b_hat: 1.0                         # assumed sign/size of d y_p / d u (per u_max, per s)

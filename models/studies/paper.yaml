@@ -5,3 +5,4 @@ records: [elcentro, northridge, kobe, hachinohe]
 controllers: all
 plants: [nominal, model1, model2, model3, model4, stiffness-20]
 histories: nominal
+ideal_device: nominal    # the nominal runs again on the ideal device: the price of the device as built

@@ -1,0 +1,116 @@
+"""The device as built: the stroke guard's guarantee and its force, the actuator, the default device in every run,
+and controllers that do not shake the building after the quake."""
+import math
+
+import numpy as np
+import pytest
+
+from atmd_mujoco.case import run_case
+from atmd_mujoco.device import IDEAL, Device, DeviceForce
+from atmd_mujoco.records import Record
+from atmd_mujoco.sim import SimSettings
+from atmd_mujoco.spec import Plant
+from controllers.base import default_comparison
+
+CAUSAL = [c for c in default_comparison() if c not in ("uncontrolled", "passive", "bound", "bound-ideal")]
+
+
+def test_guard_and_actuator_stay_within_the_force_and_rate_limits(spec):
+    dev = DeviceForce(spec, Device(), 1e-3)
+    F, step = spec.force_limit_N, spec.actuator_rate_limit_N_per_s * 1e-3
+    rng = np.random.default_rng(0)
+    u_prev = 0.0
+    for _ in range(20000):
+        s, v = rng.uniform(-2, 2), rng.uniform(-5, 5)
+        u = dev.shape(rng.uniform(-3, 3) * F, s, v, rng.uniform(-30, 30))
+        assert abs(u) <= F * (1 + 1e-12)
+        assert abs(u - u_prev) <= step * (1 + 1e-9)
+        u_prev = u
+
+
+def test_actuator_is_a_first_order_lag_with_a_rate_limit(spec):
+    dev = DeviceForce(spec, Device(stroke_guard=False), 1e-3)
+    F = spec.force_limit_N
+    u = [dev.shape(0.1 * F, 0.0, 0.0, 0.0) for _ in range(200)]
+    alpha = 1 - math.exp(-1e-3 / spec.actuator_lag_s)
+    np.testing.assert_allclose(u, 0.1 * F * (1 - (1 - alpha) ** np.arange(1, 201)), rtol=1e-12)  # below the rate
+    dev = DeviceForce(spec, Device(stroke_guard=False), 1e-3)
+    u = [dev.shape(F, 0.0, 0.0, 0.0) for _ in range(5)]
+    np.testing.assert_allclose(np.diff([0.0] + u), spec.actuator_rate_limit_N_per_s * 1e-3, rtol=1e-12)
+
+
+@pytest.mark.parametrize("a_roof_sign", [+1, -1])
+def test_guard_stops_the_mass_before_the_end_stop(spec, a_roof_sign):
+    """The damper mass alone, a controller that always pushes it outwards with the full force, and the roof
+    accelerating against the braking at the design value: the stroke stays within s_max."""
+    t, F = spec.tmd, spec.force_limit_N
+    A = spec.guard.design_roof_acceleration_mps2
+    for side in (+1, -1):
+        dev = DeviceForce(spec, Device(), 1e-3)
+        s, v, peak = 0.0, 0.0, 0.0
+        a_roof = -side * A * a_roof_sign
+        h = 1e-4
+        for k in range(20000):  # 2 s, force updated every 1 ms
+            if k % 10 == 0:
+                u = dev.shape(side * F, s, v, a_roof)
+            acc = (u - t.stiffness_N_per_m * s - t.damping_Ns_per_m * v) / t.mass_kg - a_roof
+            v += acc * h
+            s += v * h
+            peak = max(peak, side * s)
+        assert peak <= spec.stroke_limit_m, (side, a_roof_sign, peak)
+        assert peak > 0.5 * spec.stroke_limit_m  # the guard lets the mass use its stroke
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quake", ["northridge", "kobe"])
+def test_every_controller_within_the_stroke_on_the_device_as_built(spec, records, quake):
+    for name in CAUSAL:
+        s = run_case(spec, records[quake], name, Plant(), SimSettings()).summary
+        assert s["device"]["label"] == "as built" and s["device"]["end_stops"]
+        assert s["peak_tmd_stroke_m"] <= spec.stroke_limit_m, name
+        assert s["stroke_impacts"] == 0, name
+        assert s["crossval_max_rel_error"] <= 1e-6, name
+
+
+def test_ideal_device_is_labelled_and_unguarded(spec, records):
+    st = SimSettings(duration=3.0)
+    s = run_case(spec, records["kobe"], "lqr", Plant(), st, device=IDEAL).summary
+    assert s["device"]["label"] == "ideal device" and not s["device"]["end_stops"]
+    assert s["stroke_guard"] == {"on": False} and s["stroke_guard_active_s"] == 0.0
+    assert "stroke_impacts" not in s
+
+
+def test_impact_cross_check_replays_the_bumper(spec, records):
+    """Without the guard the damper hits its stops on Kobe; replaying the bumper's force with the actuator's keeps
+    the analytic model within 2 % of the peak roof (without it: 76 %), and the note says why."""
+    s = run_case(spec, records["kobe"], "lqr", Plant(), SimSettings(),
+                 device=Device(stroke_guard=False, actuator="ideal")).summary
+    assert s["stroke_impacts"] > 0 and s["peak_bumper_force_N"] > 1e6
+    assert s["crossval_max_rel_error"] < 0.02
+    assert "end stops" in s["crossval_note"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
+def test_no_controller_shakes_the_building_after_the_quake(spec, records, quake):
+    """30 s of free vibration after the record: the roof RMS over the last 10 s is at most max(2 x the passive
+    TMD's, 1 mm), and no controller's peak absolute roof acceleration exceeds the bare building's by 10 %."""
+    rec = records[quake]
+    st = SimSettings(duration=rec.npts * rec.dt + 30.0)
+
+    def tail_and_acc(name):
+        h = run_case(spec, rec, name, Plant(), st).hist
+        last = h.disp[h.t > h.t[-1] - 10.0, spec.n_floors - 1]
+        return float(np.sqrt(np.mean(last**2))), float(np.abs(h.abs_acc[:, spec.n_floors - 1]).max())
+
+    passive, _ = tail_and_acc("passive")
+    _, acc_bare = tail_and_acc("uncontrolled")
+    for name in CAUSAL:
+        rms, acc = tail_and_acc(name)
+        assert rms <= max(2 * passive, 1e-3), (name, rms)
+        assert acc <= 1.1 * acc_bare, (name, acc, acc_bare)
+
+
+def sine_record(freq=2.0, pga_g=0.3, duration=10.0, dt=0.005) -> Record:
+    t = np.arange(int(duration / dt)) * dt
+    return Record("sine2hz", pga_g * 9.81 * np.sin(2 * np.pi * freq * t), dt, "test", "sine", "x", "0")
