@@ -207,12 +207,13 @@ def test_at2nf_fuzzy_part_contributes(ideal_device_runs):
 def test_at2nf_degrades_gracefully_with_noisy_sensors_and_a_slow_actuator(spec, records):
     """The robustness study's "realistic" hardware (1 % sensor noise, 10 ms actuator lag, 5 ms delay, end stops).
     The noise can fool the identifier about the Jacobian's sign; the EKF must then hold still rather than learn
-    positive feedback (it did: 32.9 cm on El Centro, against 14.7 cm for the bare building)."""
+    positive feedback (it did: 32.9 cm on El Centro, against 14.7 cm for the bare building). On the device as built
+    (20 ms lag, rate limit, guard) the network holds still and AT2NF is its PID (8.532 against 8.531 cm)."""
     imp = Imperfections.from_dict({"sensors": {"noise_fraction": 0.01}, "actuator": {"lag_s": 0.01, "delay_s": 0.005},
                                    "end_stops": True, "seed": 1})
     roof = {name: run_case(spec, records["elcentro"], name, Plant(), SimSettings(), imperfections=imp)
             .summary["peak_displacement_m"][-1] for name in ("at2nf", "at2nf-pid")}
-    assert roof["at2nf"] < 1.0 * roof["at2nf-pid"], roof
+    assert roof["at2nf"] < 1.01 * roof["at2nf-pid"], roof
 
 
 class PoisonedAT2NF(AT2NF):

@@ -37,7 +37,7 @@ def test_zero_action_equals_the_passive_run(spec, records):
 
 
 def test_lqg_as_a_policy_equals_the_testbed_lqg(spec, records):
-    policy = lqg_policy(ControlContext(1e-3, spec.force_limit_N, spec))
+    policy = lqg_policy(ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=spec.actuator_lag_s))
     roof, _ = rollout(load("elcentro", seed=0), policy)
     hist = run_case(spec, records["elcentro"], "lqg", Plant(), SimSettings()).hist
     np.testing.assert_allclose(roof, hist.disp[:, 10], atol=1e-9 * np.abs(hist.disp[:, 10]).max())

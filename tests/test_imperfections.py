@@ -6,6 +6,7 @@ import pytest
 
 from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
+from atmd_mujoco.device import Device
 from atmd_mujoco.imperfections import Imperfections, ImperfectController
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
@@ -33,11 +34,13 @@ def wrapped(spec, raw, inner=None, peaks=None):
     return c
 
 
-def test_first_order_lag_step_response(spec):
-    c = wrapped(spec, {"actuator": {"lag_s": 0.01}})
-    u = [c.update([0.0, 0.0]) for _ in range(50)]
-    k = np.arange(1, 51)
-    np.testing.assert_allclose(u, 1e5 * (1 - np.exp(-k * 1e-3 / 0.01)), rtol=1e-12)
+def test_actuator_lag_and_rate_replace_the_devices(spec, records):
+    """The lag and rate limit are the device's (test_device.py); in an imperfections mapping they replace its
+    values, and the run records the device it had."""
+    imp = Imperfections.from_dict({"actuator": {"lag_s": 0.05, "rate_limit_N_per_s": 1e6}})
+    s = run_case(spec, records["elcentro"], "lqr", Plant(), SimSettings(duration=2.0), imperfections=imp).summary
+    assert s["device"]["actuator_lag_s"] == 0.05 and s["device"]["actuator_rate_limit_N_per_s"] == 1e6
+    assert s["device"]["label"] == "custom device"
 
 
 def test_actuator_delay_shifts_the_force(spec):
@@ -46,10 +49,10 @@ def test_actuator_delay_shifts_the_force(spec):
     assert u == [0.0] * 5 + [1e5] * 3
 
 
-def test_rate_limit_and_failure(spec):
-    c = wrapped(spec, {"actuator": {"rate_limit_N_per_s": 1e7, "failure": {"t1": 0.005, "mode": "hold"}}})
+def test_actuator_failure(spec):
+    c = wrapped(spec, {"actuator": {"failure": {"t1": 0.005, "mode": "hold"}}})
     u = [c.update([0.0, 0.0]) for _ in range(8)]
-    np.testing.assert_allclose(u, [1e4, 2e4, 3e4, 4e4, 5e4, 5e4, 5e4, 5e4])
+    np.testing.assert_allclose(u, [1e5] * 8)
     c = wrapped(spec, {"actuator": {"failure": {"t1": 0.002, "mode": "zero"}}})
     assert [c.update([0.0, 0.0]) for _ in range(4)] == [1e5, 1e5, 0.0, 0.0]
 
@@ -80,16 +83,18 @@ def test_noise_is_seeded_and_scaled_by_the_ideal_peak(spec):
 
 
 def test_end_stops_impact(spec, settings, records):
-    """A strong drive hits the stops: the stroke stays near s_max, impacts are counted, the bumper pushes back."""
+    """Without the stroke guard a strong drive hits the stops: the stroke stays near s_max, impacts are counted, the
+    bumper pushes back; `end_stops: true` adds the stops to a device without them."""
     imp = Imperfections.from_dict({"end_stops": True})
-    s = run_case(spec, records["kobe"], "lqr", Plant(), settings, imperfections=imp).summary
-    free = run_case(spec, records["kobe"], "lqr", Plant(), settings).summary
+    bare = Device(stroke_guard=False, end_stops=False)
+    s = run_case(spec, records["kobe"], "lqr", Plant(), settings, imperfections=imp, device=bare).summary
+    free = run_case(spec, records["kobe"], "lqr", Plant(), settings, device=bare).summary
     assert free["peak_tmd_stroke_m"] > 1.6 * 1.0 and free["peak_tmd_stroke_m"] > spec.stroke_limit_m
     assert s["stroke_impacts"] >= 1 and s["peak_bumper_force_N"] > 1e6
     assert s["peak_tmd_stroke_m"] < spec.stroke_limit_m * 1.1
     assert "crossval_note" in s
     # never engaged: still the analytic model
-    p = run_case(spec, records["elcentro"], "passive", Plant(), settings, imperfections=imp).summary
+    p = run_case(spec, records["elcentro"], "passive", Plant(), settings, imperfections=imp, device=bare).summary
     assert p["stroke_impacts"] == 0 and p["crossval_max_rel_error"] < 1e-6
 
 
