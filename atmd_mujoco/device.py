@@ -198,11 +198,12 @@ class DeviceController:
 
     def update(self, y) -> float:
         n = self.n_inner
-        u = float(self.inner.update(y[:n] if n < len(y) else y))
+        u = float(self.inner.update(y[:n]))
         if not math.isfinite(u):
             return u  # the loop falls back to the passive TMD
-        if self.device.stroke_guard:
-            return self.force.shape(u, float(y[n]), float(y[n + 1]), float(y[n + 2]))
+        if self.force.guard is not None:
+            s, v, a = y[n:].tolist()  # plain floats: numpy scalars would slow the guard's arithmetic
+            return self.force.shape(u, s, v, a)
         return self.force.shape(u, 0.0, 0.0, 0.0)
 
     def signals(self) -> dict:
