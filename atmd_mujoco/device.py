@@ -19,11 +19,13 @@ case; the dashpot also brakes and is left out, on the safe side). Its work from 
 
     W(s) = (u_max / m_T - A) (L - s) + w_T^2 (L^2 - s^2) / 2,        w_T^2 = k_T / m_T,
 
-and the mass can be stopped by L when v^2 / 2 <= W(s). Braking is not instantaneous: the actuator first has to
-slew from its present force u_a to -u_max, at most T_r = lag + (u_a + u_max) / rate, during which the mass may
-still accelerate outwards at a_out = max(0, (u_a - k_T s - c_T v) / m_T + A). The guard therefore judges the
-state predicted after T_r, s_p = s + v T_r + a_out T_r^2 / 2, v_p = v + a_out T_r, by its headroom
-h = W(s_p) - v_p |v_p| / 2, and caps the force that pushes the mass outwards:
+and the mass can be stopped by L when v^2 / 2 <= W(s). Braking is not instantaneous: the actuator holds its
+present force u_a for about its lag, then slews to -u_max at its rate limit R, over T = (u_a + u_max) / R. The
+guard predicts the stroke through that reaction with the stroke's present acceleration
+a0 = (u_a - k_T s - c_T v) / m_T - a_roof (a_roof from the roof's accelerometer) and the ramp's jerk R / m_T:
+s1 = s + v lag + a0 lag^2 / 2, v1 = v + a0 lag; s_p = s1 + v1 T + a0 T^2 / 2 - R T^3 / (6 m_T),
+v_p = v1 + a0 T - R T^2 / (2 m_T); judges it by its headroom h = W(s_p) - v_p |v_p| / 2, and caps the force that
+pushes the mass outwards:
 
     u <= u_hi = -u_max + 2 u_max clip(h / h_zone, 0, 1),      h_zone = (u_max / m_T) zone,
 
