@@ -108,6 +108,9 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     stroke_limit = device.end_stops or device.stroke_guard
     lag, rate = device.lag(spec), device.rate_limit(spec)
     shaped = lag > 0 or np.isfinite(rate)
+    u_max = spec.force_limit_N
+    r_step = rate * dt / u_max if np.isfinite(rate) else np.inf  # the actuator per control period, in u_max
+    alpha = 1.0 - np.exp(-dt / lag) if lag > 0 else 1.0
     key = _cache_key(spec, plant, record, h, n_steps, grid_s, dt, stroke_limit, lag, rate)
     cache_dir = Path(cache_dir or os.environ.get("ATMD_CACHE_DIR", "logs/cache")) / "bound"
     path = cache_dir / f"{key}.npz"
@@ -147,7 +150,6 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     Phi_w = Tinv @ P @ T  # P = Phi_c^m_c
     Phi_w[np.abs(Phi_w) < 1e-14 * np.abs(Phi_w).max()] = 0.0  # block diagonal up to round-off
     r_w, s_w = c_roof @ T, c_stroke @ T
-    u_max = spec.force_limit_N
 
     nz = T.shape[1]
     nw = J * nz
@@ -176,8 +178,6 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
         blocks += [sp.hstack([S, zeros]), sp.hstack([-S, zeros])]
         rhs += [s_max - stroke_free, s_max + stroke_free]
     if shaped:  # per-period step d = (f_{j+1} - f_j) / m_c from the values f_j + i d, i = 0..m_c-1
-        r_step = rate * dt / u_max if np.isfinite(rate) else np.inf  # in units of u_max
-        alpha = 1.0 - np.exp(-dt / lag) if lag > 0 else 1.0
         D = (sp.identity(J) - sp.eye(J, k=-1)) / m_c        # rows: d_j, j = 0..J-1, in the variables f_1..f_J
         F0 = sp.eye(J, k=-1)                                 # f_j (f_0 = 0)
         Fend = F0 + (m_c - 1) * D                            # f_j + (m_c - 1) d_j
@@ -215,11 +215,10 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     # the certificate: multipliers of the <= rows (HiGHS reports d objective / d b <= 0)
     lam = -res.ineqlin.marginals
     lam = np.maximum(lam, 0.0)
-    lam_roof = lam[:J] - lam[J:n_roof]
+    weights_roof = lam[:J] - lam[J:n_roof]
     total = lam[:n_roof].sum()
-    if total > 1.0:
-        lam_roof /= total
-    weights_roof = lam_roof
+    if total > 1.0:  # sum lambda <= 1 keeps the bound valid (the LP's dual has it = 1 up to round-off)
+        weights_roof /= total
     const = float(weights_roof @ roof_free)
     weights_stroke = np.zeros(J)
     if stroke_limit:
@@ -227,8 +226,7 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
         weights_stroke = mu[:J] - mu[J:]
         const += float(weights_stroke @ stroke_free) - s_max * float(mu.sum())
     g = _adjoint(Phi_c, Gam_c, c_roof, c_stroke, weights_roof, weights_stroke, m_c, K)
-    certified = const + u_max * _least_force_term(g, rate * dt / u_max if np.isfinite(rate) else np.inf,
-                                                  1.0 - np.exp(-dt / lag) if lag > 0 else 1.0)
+    certified = const + u_max * _least_force_term(g, r_step, alpha)
     solve_s = time.perf_counter() - t0
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_savez(path, {"force": force, "peak": np.array(res.x[-1]), "certified": np.array(certified),

@@ -47,30 +47,32 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         device = IDEAL if entry.name == "bound-ideal" else device
     end_stops = (device.end_stops or imp.end_stops) and not entry.clairvoyant  # the replay is checked bare
     bm = building_model(spec, plant, entry.with_tmd, settings, end_stops=end_stops)
-    ctl = entry.factory() if entry.factory is not None else None
     extra = {}
-    guarded = None
+
+    def device_controller():
+        """A fresh controller, seeded, inside the device's force path."""
+        inner = entry.factory()
+        if hasattr(inner, "seed"):
+            inner.seed = seed
+        return DeviceController(inner, spec, device)
+
+    ctl = guarded = None
     t0 = time.perf_counter()
     if entry.clairvoyant:
         b = clairvoyant_bound(spec, plant, record, settings.physics_dt, settings.n_steps(record),
                               device=device, control_dt=settings.control_dt)
         ctl = Replay(b.force, settings.control_dt)
         extra["bound"] = b.summary()
-    elif ctl is not None and hasattr(ctl, "seed"):
-        ctl.seed = seed
-    if ctl is not None and not entry.clairvoyant:
-        ctl = guarded = DeviceController(ctl, spec, device)
+    elif entry.factory is not None:
+        ctl = guarded = device_controller()
     if ctl is not None and imp.any_signal_model:
         peaks = None
         if imp.sensors is not None and imp.sensors.noise_fraction > 0:  # sigma relative to the ideal run's peaks
             ideal = run_case(spec, record, controller, plant, settings, seed, device=device).hist
             ctl.reset(controller_context(spec, settings))
             peaks = np.array([np.max(np.abs(channel(ideal, s, spec.n_floors))) for s in ctl.sensors])
-            if not entry.clairvoyant:
-                inner = entry.factory()
-                if hasattr(inner, "seed"):
-                    inner.seed = seed
-                ctl = guarded = DeviceController(inner, spec, device)
+            if guarded is not None:
+                ctl = guarded = device_controller()
         ctl = ImperfectController(ctl, imp, peaks)
     hist = simulate(bm, record, settings, ctl)
     wall = time.perf_counter() - t0
@@ -101,8 +103,6 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         **end_stop_metrics(hist),
         **extra,
     }
-    if entry.clairvoyant:
-        summary["bound_peak_roof_displacement_m"] = extra["bound"]["certified_peak_roof_displacement_m"]
     return CaseResult(summary, hist)
 
 

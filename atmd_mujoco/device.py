@@ -111,7 +111,10 @@ class StrokeGuard:
         self.L = spec.stroke_limit_m - g.margin_m
         self.decel = self.F / self.m - self.A
         self.h_zone = self.F / self.m * g.zone_m
-        self.lag, self.rate = lag_s, rate_limit
+        self.lag = lag_s
+        limited = rate_limit < math.inf
+        self.per_rate = 1.0 / rate_limit if limited else 0.0  # T = (u_a + F) / rate: the slew to -F
+        self.jerk = rate_limit / self.m if limited else 0.0    # the ramp's jerk on the stroke
 
     def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
         """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""
@@ -121,8 +124,8 @@ class StrokeGuard:
         tau = self.lag
         s1 = s + v * tau + 0.5 * a0 * tau * tau
         v1 = v + a0 * tau
-        T = (u_a + F) / self.rate if self.rate < math.inf else 0.0
-        j = self.rate / m if self.rate < math.inf else 0.0
+        T = (u_a + F) * self.per_rate
+        j = self.jerk
         s_p = s1 + v1 * T + 0.5 * a0 * T * T - j * T * T * T / 6.0
         v_p = v1 + a0 * T - 0.5 * j * T * T
         L = self.L

@@ -152,7 +152,6 @@ def device_price_rows(summaries: list[dict], ctls: list[str]) -> tuple[list[str]
               "impacts", "guard active (s)"]
     rows = []
     for q in quakes:
-        bounds = {c: by_c for c in ("bound", "bound-ideal") if (by_c := built.get((q, "nominal", c)))}
         for c in ctls:
             if c in ("bound", "bound-ideal", "uncontrolled"):
                 continue
@@ -164,9 +163,8 @@ def device_price_rows(summaries: list[dict], ctls: list[str]) -> tuple[list[str]
             rb = None if b is None else 100 * b["peak_displacement_m"][-1]
             rows.append([q, c, ra, "" if rb is None else rb, "" if rb is None else 100 * (ra / rb - 1),
                          a["peak_tmd_stroke_m"], a.get("stroke_impacts", ""), a.get("stroke_guard_active_s", 0.0)])
-        if bounds:
-            cb = bounds.get("bound")
-            ci = bounds.get("bound-ideal")
+        cb, ci = built.get((q, "nominal", "bound")), built.get((q, "nominal", "bound-ideal"))
+        if cb or ci:
             vb = None if cb is None else 100 * cb["bound"]["certified_peak_roof_displacement_m"]
             vi = None if ci is None else 100 * ci["bound"]["certified_peak_roof_displacement_m"]
             rows.append([q, "bound (certified)", "" if vb is None else vb, "" if vi is None else vi,

@@ -242,8 +242,9 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
             keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
             dev = study.device
             for c in study.controllers:
-                reference = lookup(c).clairvoyant or c == "uncontrolled"
-                if plant in study.mc_plants and lookup(c).clairvoyant:
+                clairvoyant = lookup(c).clairvoyant
+                reference = clairvoyant or c == "uncontrolled"
+                if plant in study.mc_plants and clairvoyant:
                     continue  # the bound is a reference per named plant, not a robustness statistic
                 tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings,
                                                                  device=dev), device=dev))
