@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import lookup
+from controllers.base import Entry, lookup
 from .bound import Replay, clairvoyant_bound
 from .crossval import cross_validate
 from .device import IDEAL, Device, DeviceController
@@ -36,10 +36,13 @@ def channel(hist: Histories, name: str, n_floors: int) -> np.ndarray:
 
 
 def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings,
-             seed: int = 0, imperfections: Imperfections | None = None, device: Device = Device()) -> CaseResult:
+             seed: int = 0, imperfections: Imperfections | None = None, device: Device = Device(),
+             controller_object=None) -> CaseResult:
     """One run on the device given (default: as built). A controller's force passes the device's stroke guard and
-    actuator (device.py), then the imperfections; references (uncontrolled, passive, the bounds) pass neither."""
-    entry = lookup(controller)
+    actuator (device.py), then the imperfections; references (uncontrolled, passive, the bounds) pass neither.
+    `controller_object`: run this controller (named `controller`) instead of a registered one (the tuner's)."""
+    entry = lookup(controller) if controller_object is None else \
+        Entry(controller, lambda: controller_object, True, "a controller object", in_default=False)
     imp = imperfections or Imperfections()
     if imp.actuator is not None:
         device = device.with_actuator(imp.actuator.lag_s, imp.actuator.rate_limit_N_per_s)
@@ -68,7 +71,8 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
     if ctl is not None and imp.any_signal_model:
         peaks = None
         if imp.sensors is not None and imp.sensors.noise_fraction > 0:  # sigma relative to the ideal run's peaks
-            ideal = run_case(spec, record, controller, plant, settings, seed, device=device).hist
+            ideal = run_case(spec, record, controller, plant, settings, seed, device=device,
+                             controller_object=controller_object).hist
             ctl.reset(controller_context(spec, settings))
             peaks = np.array([np.max(np.abs(channel(ideal, s, spec.n_floors))) for s in ctl.sensors])
             if guarded is not None:

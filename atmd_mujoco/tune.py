@@ -1,10 +1,16 @@
 """`python -m atmd_mujoco.tune flc|fopid`: optimise a controller's parameters by differential evolution.
 
-Objective: the average over the floors of the peak displacement on El Centro, nominal plant, with the testbed's
-default stepping and the force limit (the loop clips the force). scipy's differential_evolution runs the
-population's simulations in worker processes on all cores (the control callback is process-global: never threads).
-The budget is population x (generations + 1) simulations, at least 2000 by default; convergence is never declared
-early (tol = 0) so the whole budget is spent. Writes `<name>.yaml` (the parameters and how they were found) and
+Objective, on the device as built (stroke guard, end stops, the real actuator: the controller is tuned for the
+device it will drive), nominal plant, the testbed's default stepping:
+
+    J = sum over RECORDS of  mean_floors(peak displacement) / mean_floors(peak displacement of the passive TMD)
+
+over El Centro (far field, where the stroke binds nothing) and the first 15 s of Kobe (near fault, where it binds).
+scipy's differential_evolution runs the population's simulations in worker processes on all cores (the control
+callback is process-global: never threads); convergence is never declared early (tol = 0) so the whole budget is
+spent. By default the search is warm-started from the installed parameters: the population is the installed vector
+and copies of it perturbed by WARM_SPREAD of each bound's width, a few hundred simulations
+(`--from-scratch`: a Latin hypercube over the bounds and the full budget of >= 2000). Writes `<name>.yaml` (the parameters and how they were found) and
 `<name>_convergence.csv` (one row a generation) to --out, and with --install also to controllers/params/, where the
 controller reads them.
 """
@@ -39,7 +45,9 @@ PROBLEMS = {
         "popsize": 25, "generations": 16,
     },
 }
-RECORD = "elcentro"
+RECORDS = (("elcentro", None), ("kobe", 15.0))  # (record, duration in s: None = the whole record)
+WARM_SPREAD = 0.1
+WARM = {"flc": {"popsize": 2, "generations": 6}, "fopid": {"popsize": 6, "generations": 6}}
 
 _worker_cache: dict = {}
 
@@ -59,49 +67,89 @@ def parameters(name: str, p) -> dict:
     return {"kp": float(p[0]), "ki": float(p[1]), "kd": float(p[2]), "lambda": float(p[3]), "mu": float(p[4])}
 
 
+def _cases():
+    """(record, settings, passive floor-average peak) per objective record, once per worker process."""
+    if "cases" not in _worker_cache:
+        from .case import run_case
+        from .records import load_record
+        from .sim import SimSettings
+        from .spec import Plant, load_spec
+        spec = load_spec()
+        cases = []
+        for rec_name, duration in RECORDS:
+            record, settings = load_record(rec_name), SimSettings(duration=duration)
+            passive = run_case(spec, record, "passive", Plant(), settings).summary
+            cases.append((record, settings, float(np.mean(passive["peak_displacement_m"][:spec.n_floors]))))
+        _worker_cache["spec"], _worker_cache["cases"] = spec, cases
+    return _worker_cache["spec"], _worker_cache["cases"]
+
+
 def objective(p, name: str) -> float:
-    """Average over floors of the peak displacement (m) on El Centro, nominal plant."""
-    from .records import load_record
-    from .sim import SimSettings, building_model, simulate
-    from .spec import Plant, load_spec
-    if "ctx" not in _worker_cache:
-        spec, settings = load_spec(), SimSettings()
-        _worker_cache["ctx"] = (spec, settings, load_record(RECORD), building_model(spec, Plant(), True, settings))
-    spec, settings, record, bm = _worker_cache["ctx"]
+    """J of the module docstring: floor-average peak displacement against the passive TMD's, summed over RECORDS,
+    on the device as built."""
+    from .case import run_case
+    from .spec import Plant
+    spec, cases = _cases()
+    total = 0.0
+    for record, settings, passive in cases:
+        try:
+            s = run_case(spec, record, "tuning", Plant(), settings, controller_object=make_controller(name, p)).summary
+        except UserError:
+            return 1e3  # an unstable candidate
+        if s["fallback"] is not None or s["partial"]:
+            return 1e3
+        total += float(np.mean(s["peak_displacement_m"][:spec.n_floors])) / passive
+    return total
+
+
+def installed_vector(name: str) -> np.ndarray:
+    """The installed parameters as the optimiser's vector (controllers/params/<name>.yaml, key `vector`)."""
+    from controllers.params import params_path
+    from .io import read_yaml
+    raw = read_yaml(params_path(name), "tuned parameters")
     try:
-        hist = simulate(bm, record, settings, make_controller(name, p))
-    except UserError:
-        return 1e3  # an unstable candidate
-    if hist.fallback is not None:
-        return 1e3
-    return float(np.mean(np.max(np.abs(hist.disp[:, :spec.n_floors]), axis=0)))
+        return np.array([float(raw["vector"][k]) for k in PROBLEMS[name]["names"]])
+    except (KeyError, TypeError, ValueError):
+        raise UserError(f"{params_path(name)}: no vector {PROBLEMS[name]['names']} to warm-start from; "
+                        f"use --from-scratch") from None
 
 
-def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.0, install: bool = False) -> dict:
+def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.0, install: bool = False,
+         warm: bool = True) -> dict:
     prob = PROBLEMS[name]
     dims = len(prob["bounds"])
-    gens = max(1, int(round(prob["generations"] * budget_scale)))
-    pop = prob["popsize"] * dims
+    sizes = WARM[name] if warm else prob
+    gens = max(1, int(round(sizes["generations"] * budget_scale)))
+    pop = sizes["popsize"] * dims
+    init = "latinhypercube"
+    if warm:
+        lo, hi = np.array(prob["bounds"]).T
+        x0 = np.clip(installed_vector(name), lo, hi)
+        rng = np.random.default_rng(seed)
+        init = np.clip(x0 + WARM_SPREAD * (hi - lo) * rng.standard_normal((pop, dims)), lo, hi)
+        init[0] = x0
     out.mkdir(parents=True, exist_ok=True)
     log: list[dict] = []
     t0 = time.perf_counter()
 
     def callback(intermediate_result):
         log.append({"generation": len(log) + 1, "nfev": int(intermediate_result.nfev),
-                    "best_objective_m": float(intermediate_result.fun),
-                    "population_mean_m": float(np.mean(intermediate_result.population_energies)),
+                    "best_objective": float(intermediate_result.fun),
+                    "population_mean": float(np.mean(intermediate_result.population_energies)),
                     "wall_s": round(time.perf_counter() - t0, 1)})
-        print(f"generation {len(log)}/{gens}: best {intermediate_result.fun:.5f} m after "
+        print(f"generation {len(log)}/{gens}: best J {intermediate_result.fun:.5f} after "
               f"{intermediate_result.nfev} simulations", file=sys.stderr, flush=True)
 
-    res = differential_evolution(objective, prob["bounds"], args=(name,), popsize=prob["popsize"], maxiter=gens,
+    res = differential_evolution(objective, prob["bounds"], args=(name,), popsize=sizes["popsize"], maxiter=gens,
                                  tol=0.0, atol=0.0, seed=seed, workers=workers, updating="deferred",
-                                 polish=False, callback=callback, init="latinhypercube")
+                                 polish=False, callback=callback, init=init)
     result = {
         "controller": name,
         "parameters": parameters(name, res.x),
         "vector": {n: float(v) for n, v in zip(prob["names"], res.x)},
-        "objective": {"average_peak_floor_displacement_m": float(res.fun), "record": RECORD, "plant": "nominal"},
+        "objective": {"sum_of_floor_average_peak_ratio_to_passive": float(res.fun),
+                      "records": [f"{r} (first {d:g} s)" if d else r for r, d in RECORDS], "plant": "nominal",
+                      "device": "as built", "start": "installed parameters" if warm else "latin hypercube"},
         "optimiser": {"method": "scipy.optimize.differential_evolution", "scipy": scipy.__version__,
                       "population": pop, "generations": gens, "simulations": int(res.nfev), "seed": seed,
                       "workers": workers, "wall_s": round(time.perf_counter() - t0, 1)},
@@ -130,7 +178,9 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--budget-scale", type=float, default=1.0,
-                   help="scale the number of generations (1 = the documented budget of >= 2000 simulations)")
+                   help="scale the number of generations (1 = the documented budget)")
+    p.add_argument("--from-scratch", action="store_true",
+                   help="a Latin hypercube over the bounds and the full budget instead of the warm start")
     p.add_argument("--install", action="store_true", help="also copy the result to controllers/params/")
     args = p.parse_args(argv)
     from .run import guarded
@@ -139,9 +189,9 @@ def main(argv=None) -> int:
 
 def _main(args) -> int:
     out = Path(args.out or f"logs/tune-{args.controller}-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
-    r = tune(args.controller, out, args.seed, args.workers, args.budget_scale, args.install)
+    r = tune(args.controller, out, args.seed, args.workers, args.budget_scale, args.install, not args.from_scratch)
     o = r["optimiser"]
-    print(f"{args.controller}: average peak floor displacement {r['objective']['average_peak_floor_displacement_m']:.5f} m "
+    print(f"{args.controller}: J {r['objective']['sum_of_floor_average_peak_ratio_to_passive']:.5f} "
           f"after {o['simulations']} simulations in {o['wall_s']} s; wrote {out}/{args.controller}.yaml")
     return 0
 

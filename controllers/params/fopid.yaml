@@ -1,27 +1,31 @@
 controller: fopid
 parameters:
-  kp: -1.4894436698980995
-  ki: -2.824134529274692
-  kd: -0.3198167127692303
-  lambda: 0.7023890893416815
-  mu: 0.990458107617465
+  kp: -1.0688433958948846
+  ki: -2.9885143719255436
+  kd: -0.3284508729567477
+  lambda: 0.7413157265227719
+  mu: 1.0
 vector:
-  kp: -1.4894436698980995
-  ki: -2.824134529274692
-  kd: -0.3198167127692303
-  lambda: 0.7023890893416815
-  mu: 0.990458107617465
+  kp: -1.0688433958948846
+  ki: -2.9885143719255436
+  kd: -0.3284508729567477
+  lambda: 0.7413157265227719
+  mu: 1.0
 objective:
-  average_peak_floor_displacement_m: 0.03824651827531652
-  record: elcentro
+  sum_of_floor_average_peak_ratio_to_passive: 1.4576683785353195
+  records:
+  - elcentro
+  - kobe (first 15 s)
   plant: nominal
+  device: as built
+  start: installed parameters
 optimiser:
   method: scipy.optimize.differential_evolution
   scipy: 1.17.1
-  population: 125
-  generations: 16
-  simulations: 2125
+  population: 30
+  generations: 6
+  simulations: 210
   seed: 1
   workers: 2
-  wall_s: 1333.3
-date: '2026-12-12'
+  wall_s: 264.2
+date: '2026-12-14'
