@@ -197,8 +197,11 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     c[-1] = 1.0
     bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
     res = None
-    for method in ("highs-ipm", "highs-ds", "highs"):  # IPM (with crossover) is 10x faster here
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method)
+    # IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve error
+    # (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
+    # simplex took more than 10 minutes: simplex is the last resort
+    for method, options in (("highs-ipm", {}), ("highs-ipm", {"presolve": False}), ("highs-ds", {}), ("highs", {})):
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
         if res.status == 0:
             break
     if res.status != 0:

@@ -62,6 +62,7 @@ class Study:
     scenarios: dict[str, Imperfections] = field(default_factory=dict)
     device: Device = Device()
     ideal_device: str = "none"  # "nominal": the nominal plant's runs again on the ideal device
+    compare_with: str | None = None  # "sabetahd2022": write paper_comparison.md (atmd_mujoco/paper.py)
 
 
 def load_study(name_or_path: str) -> Study:
@@ -76,7 +77,7 @@ def load_study(name_or_path: str) -> Study:
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
                           "building", "description", "imperfections", "stroke_guard", "end_stops", "actuator",
-                          "ideal_device"}
+                          "ideal_device", "compare_with"}
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
     from controllers.base import default_comparison, lookup
@@ -136,6 +137,10 @@ def load_study(name_or_path: str) -> Study:
         raise UserError(f"study {path}: ideal_device must be none or nominal")
     study.device = Device(raw.get("stroke_guard", True), raw.get("end_stops", True), raw.get("actuator", "built"))
     study.ideal_device = raw.get("ideal_device", "none")
+    if raw.get("compare_with") not in (None, "sabetahd2022"):
+        raise UserError(f"study {path}: compare_with must be sabetahd2022 (the reference study), got "
+                        f"{raw.get('compare_with')!r}")
+    study.compare_with = raw.get("compare_with")
     imp = raw.get("imperfections")
     if imp:
         # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
@@ -316,9 +321,13 @@ def collect(tasks: list[Task], out: Path, spec) -> list[dict]:
 
 
 def run_study(study: Study, out: Path, records_dir: str | None, workers: int, scheduler: str | None,
-              recordings: bool = True) -> dict:
+              recordings: bool = True, paper_dir: str | None = None) -> dict:
     t0 = time.perf_counter()
     spec = _spec(study.building)
+    reference = None
+    if study.compare_with:  # found before the runs: a missing file is an error now, not after an hour
+        from .paper import load_reference
+        reference = load_reference(paper_dir)
     tasks = plan(study, records_dir)
     computed, reused = execute(tasks, out, study, records_dir, workers, scheduler)
     summaries = collect(tasks, out, spec)
@@ -327,6 +336,9 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     write_figures(summaries, tasks, study, spec, out)
     if recordings:
         write_recordings(summaries, tasks, spec, out)
+    if reference is not None:
+        from .paper import write_comparison
+        write_comparison(reference, summaries, out)
     wall = time.perf_counter() - t0
     summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
@@ -343,6 +355,8 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
+    p.add_argument("--paper-dir", help="folder of the reference study's sabetahd2022_results.json (default "
+                                       "$ATMD_PAPER_DIR, ./paper or ../shared/paper)")
     args = p.parse_args(argv)
     from .run import default_out_dir, guarded
     return guarded(lambda: _main(args, default_out_dir),
@@ -352,12 +366,13 @@ def main(argv=None) -> int:
 def _main(args, default_out_dir) -> int:
     study = load_study(args.study)
     out = Path(args.out) if args.out else default_out_dir("study", study.name)
-    res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun)
+    res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun,
+                    args.paper_dir)
     s = res["summary"]
     print(res["tables"])
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "
           f"{s['wall_s']:.1f} s; wrote {out}/tables.md, tables/*.csv, figures/*.png, summary.json"
-          + ("" if args.no_rerun else ", recordings/*.rrd"))
+          + ("" if args.no_rerun else ", recordings/*.rrd") + (", paper_comparison.md" if study.compare_with else ""))
     return 0
 
 

@@ -6,3 +6,4 @@ controllers: all
 plants: [nominal, model1, model2, model3, model4, stiffness-20]
 histories: nominal
 ideal_device: nominal    # the nominal runs again on the ideal device: the price of the device as built
+compare_with: sabetahd2022   # paper_comparison.md: the reference study's claims beside the testbed and the bounds
