@@ -1,11 +1,13 @@
 """`python -m atmd_mujoco.tune flc|fopid`: optimise a controller's parameters by differential evolution.
 
-Objective, on the device as built (stroke guard, end stops, the real actuator: the controller is tuned for the
-device it will drive), nominal plant, the testbed's default stepping:
+Objective, nominal plant, the testbed's default stepping:
 
-    J = sum over RECORDS of  mean_floors(peak displacement) / mean_floors(peak displacement of the passive TMD)
+    J = sum over CASES of  mean_floors(peak displacement) / mean_floors(peak displacement of the passive TMD)
 
-over El Centro (far field, where the stroke binds nothing) and the first 15 s of Kobe (near fault, where it binds).
+over El Centro (far field, where the stroke binds nothing) and the first 15 s of Kobe (near fault, where it binds)
+on the device as built (stroke guard, end stops, the real actuator: the controller is tuned for the device it will
+drive), and El Centro on the ideal device: without that case the search found an FLC that relied on the actuator's
+lag for its stability (El Centro 6.0 cm as built, 19.8 cm on the ideal device, worse than the bare building).
 scipy's differential_evolution runs the population's simulations in worker processes on all cores (the control
 callback is process-global: never threads); convergence is never declared early (tol = 0) so the whole budget is
 spent. By default the search is warm-started from the installed parameters: the population is the installed vector
@@ -45,7 +47,8 @@ PROBLEMS = {
         "popsize": 25, "generations": 16,
     },
 }
-RECORDS = (("elcentro", None), ("kobe", 15.0))  # (record, duration in s: None = the whole record)
+CASES = (("elcentro", None, "built"), ("kobe", 15.0, "built"), ("elcentro", None, "ideal"))  # (record, duration
+# in s or None for the whole record, device)
 WARM_SPREAD = 0.1
 WARM = {"flc": {"popsize": 2, "generations": 6}, "fopid": {"popsize": 6, "generations": 6}}
 
@@ -68,32 +71,34 @@ def parameters(name: str, p) -> dict:
 
 
 def _cases():
-    """(record, settings, passive floor-average peak) per objective record, once per worker process."""
+    """(record, settings, device, passive floor-average peak) per objective case, once per worker process."""
     if "cases" not in _worker_cache:
         from .case import run_case
+        from .device import IDEAL, Device
         from .records import load_record
         from .sim import SimSettings
         from .spec import Plant, load_spec
         spec = load_spec()
         cases = []
-        for rec_name, duration in RECORDS:
+        for rec_name, duration, device in CASES:
             record, settings = load_record(rec_name), SimSettings(duration=duration)
-            passive = run_case(spec, record, "passive", Plant(), settings).summary
-            cases.append((record, settings, float(np.mean(passive["peak_displacement_m"][:spec.n_floors]))))
+            dev = Device() if device == "built" else IDEAL
+            passive = run_case(spec, record, "passive", Plant(), settings, device=dev).summary
+            cases.append((record, settings, dev, float(np.mean(passive["peak_displacement_m"][:spec.n_floors]))))
         _worker_cache["spec"], _worker_cache["cases"] = spec, cases
     return _worker_cache["spec"], _worker_cache["cases"]
 
 
 def objective(p, name: str) -> float:
-    """J of the module docstring: floor-average peak displacement against the passive TMD's, summed over RECORDS,
-    on the device as built."""
+    """J of the module docstring: floor-average peak displacement against the passive TMD's, summed over CASES."""
     from .case import run_case
     from .spec import Plant
     spec, cases = _cases()
     total = 0.0
-    for record, settings, passive in cases:
+    for record, settings, device, passive in cases:
         try:
-            s = run_case(spec, record, "tuning", Plant(), settings, controller_object=make_controller(name, p)).summary
+            s = run_case(spec, record, "tuning", Plant(), settings, device=device,
+                         controller_object=make_controller(name, p)).summary
         except UserError:
             return 1e3  # an unstable candidate
         if s["fallback"] is not None or s["partial"]:
@@ -148,8 +153,9 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
         "parameters": parameters(name, res.x),
         "vector": {n: float(v) for n, v in zip(prob["names"], res.x)},
         "objective": {"sum_of_floor_average_peak_ratio_to_passive": float(res.fun),
-                      "records": [f"{r} (first {d:g} s)" if d else r for r, d in RECORDS], "plant": "nominal",
-                      "device": "as built", "start": "installed parameters" if warm else "latin hypercube"},
+                      "cases": [f"{r}{f' (first {d:g} s)' if d else ''}, {'device as built' if v == 'built' else 'ideal device'}"
+                                for r, d, v in CASES], "plant": "nominal",
+                      "start": "installed parameters" if warm else "latin hypercube"},
         "optimiser": {"method": "scipy.optimize.differential_evolution", "scipy": scipy.__version__,
                       "population": pop, "generations": gens, "simulations": int(res.nfev), "seed": seed,
                       "workers": workers, "wall_s": round(time.perf_counter() - t0, 1)},

@@ -1,23 +1,23 @@
 controller: fopid
 parameters:
-  kp: -1.0688433958948846
-  ki: -2.9885143719255436
-  kd: -0.3284508729567477
-  lambda: 0.7413157265227719
-  mu: 1.0
+  kp: -1.5691515429670762
+  ki: -2.981981983373059
+  kd: -0.36304292060556664
+  lambda: 0.7080919966934133
+  mu: 0.9953143624794845
 vector:
-  kp: -1.0688433958948846
-  ki: -2.9885143719255436
-  kd: -0.3284508729567477
-  lambda: 0.7413157265227719
-  mu: 1.0
+  kp: -1.5691515429670762
+  ki: -2.981981983373059
+  kd: -0.36304292060556664
+  lambda: 0.7080919966934133
+  mu: 0.9953143624794845
 objective:
-  sum_of_floor_average_peak_ratio_to_passive: 1.4576683785353195
-  records:
-  - elcentro
-  - kobe (first 15 s)
+  sum_of_floor_average_peak_ratio_to_passive: 2.1673158325304795
+  cases:
+  - elcentro, device as built
+  - kobe (first 15 s), device as built
+  - elcentro, ideal device
   plant: nominal
-  device: as built
   start: installed parameters
 optimiser:
   method: scipy.optimize.differential_evolution
@@ -27,5 +27,5 @@ optimiser:
   simulations: 210
   seed: 1
   workers: 2
-  wall_s: 264.2
+  wall_s: 262.5
 date: '2026-12-14'
