@@ -97,6 +97,20 @@ class Timed:
         return u
 
 
+def timer_overhead_us(calls: int = 200_000) -> float:
+    """What a `Timed` wrapper adds to one update (its two clock reads), measured on a controller that does nothing."""
+    y = np.zeros(2)
+    bare, timed = Zero(), Timed(Zero())
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        bare.update(y)
+    t1 = time.perf_counter()
+    for _ in range(calls):
+        timed.update(y)
+    t2 = time.perf_counter()
+    return 1e6 * ((t2 - t1) - (t1 - t0)) / calls
+
+
 class Zero:
     name, sensors = "zero", ()
 
@@ -241,6 +255,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     out["analytic_s"] = median_time(lambda: exact_simulate(ss, st.physics_dt, ag), repeat)
 
     cases = {}
+    overhead_us = out["timer_overhead_us"] = timer_overhead_us()
     for name, entry in registered().items():
         if entry.clairvoyant:
             continue
@@ -263,7 +278,9 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
                "peak_roof_rel_error": crossval_peak_error(hist, spec, entry.with_tmd, st.physics_dt)}
         if timed is not None:
             row["controller_us_per_step"] = 1e6 * inner.total / max(1, inner.calls)
-            row["device_us_per_step"] = 1e6 * (timed.total - inner.total) / max(1, timed.calls)  # guard + actuator
+            # guard + actuator: the outer time less the controller's and less the inner timer's own cost
+            row["device_us_per_step"] = (1e6 * (timed.total - inner.total) / max(1, timed.calls)
+                                         - overhead_us)
         cases[name] = row
     zero = Zero()
     dispatch = median_time(lambda: simulate(bm_tmd, record, st, zero), repeat)
