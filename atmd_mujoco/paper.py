@@ -297,9 +297,8 @@ def write_comparison(ref: dict, summaries: list[dict], out: Path) -> str:
              c.bound_verdict, c.study_reduction_pct, c.printed_average_pct, c.built_reduction_pct,
              c.ideal_reduction_pct, c.reduction_verdict, c.inputs_differ, checks[c.record]["bound_m"],
              checks[c.record]["bound_ideal_m"]] for c in cells]
-    atomic_write_text(out / "paper_comparison.csv", "\n".join(",".join(
-        "" if v is None else f'"{v}"' if isinstance(v, str) and "," in v else str(v) for v in row)
-        for row in [header] + rows) + "\n")
+    from .report import _csv
+    atomic_write_text(out / "paper_comparison.csv", _csv(header, rows))
     _figures(cells, checks, out / "figures")
     return text
 

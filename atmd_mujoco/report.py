@@ -29,6 +29,7 @@ def _md(header: list[str], rows: list[list]) -> str:
 
 
 def _csv(header: list[str], rows: list[list]) -> str:
+    """CSV text of a table (the study's tables and the paper comparison)."""
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow(header)
