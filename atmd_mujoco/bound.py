@@ -134,87 +134,17 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     c_roof[nf - 1] = 1.0
     c_stroke = np.zeros(2 * n)
     c_stroke[nf], c_stroke[nf - 1] = 1.0, -1.0
-
-    T = real_modal_basis(ss.A)  # all modes: no truncation error
-    T = T / np.abs(T).max(axis=0) * np.abs(roof_free).max()  # modal coordinates of the size of the response
-    Tinv = np.linalg.inv(T)
+    s_max = spec.stroke_limit_m
+    try:
+        lp = peak_lp(ss, dt, m_c, roof_free, stroke_free, u_max, s_max if stroke_limit else None, r_step, alpha,
+                     shaped)
+    except ArithmeticError as exc:
+        raise UserError(f"the bound's linear program failed on {record.name} ({exc})"
+                        + ("; the stroke limit may be infeasible" if stroke_limit else "")) from None
+    res, force, K = lp.res, lp.force, J * m_c  # K: control periods covered by the grid
     ctl = discretise(ss, dt)  # one control period, force held
     Phi_c, Gam_c = ctl.Phi, ctl.Gu
-    # over one grid interval: the force held per control period i at f_j (1 - i/m_c) + f_{j+1} i/m_c
-    G0, G1 = np.zeros(2 * n), np.zeros(2 * n)
-    P = np.eye(2 * n)
-    for i in range(m_c - 1, -1, -1):  # P = Phi_c^(m_c - 1 - i)
-        G0 += P @ Gam_c * (1 - i / m_c)
-        G1 += P @ Gam_c * (i / m_c)
-        P = Phi_c @ P
-    Phi_w = Tinv @ P @ T  # P = Phi_c^m_c
-    Phi_w[np.abs(Phi_w) < 1e-14 * np.abs(Phi_w).max()] = 0.0  # block diagonal up to round-off
-    r_w, s_w = c_roof @ T, c_stroke @ T
-
-    nz = T.shape[1]
-    nw = J * nz
-    # force variables, scaled to O(1): u = u_max v. Held per interval (J) or nodes f_1..f_J (f_0 = 0) when shaped.
-    nu = J
-    nvar = nw + nu + 1  # [w_1..w_J, f, t]
-    I = sp.identity(nz, format="csr")
-    eq_w = sp.kron(sp.identity(J), I) - sp.kron(sp.eye(J, k=-1), sp.csr_matrix(Phi_w))
-    if shaped:  # w_j = Phi w_{j-1} + G0 f_{j-1} + G1 f_j, with f_0 = 0
-        eq_u = (sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ G1)[:, None]))
-                + sp.kron(sp.eye(J, k=-1), sp.csr_matrix(-(Tinv @ G0)[:, None])))
-    else:     # w_j = Phi w_{j-1} + G f_{j-1}, held over interval j-1 (variables f_0..f_{J-1})
-        eq_u = sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ (G0 + G1))[:, None]))
-    A_eq = sp.hstack([eq_w, eq_u * u_max, sp.csr_matrix((nw, 1))], format="csr")
-    b_eq = np.zeros(nw)
-    R = sp.kron(sp.identity(J), sp.csr_matrix(r_w[None, :]))
-    ones = sp.csr_matrix(np.ones((J, 1)))
-    zu = sp.csr_matrix((J, nu))
-    blocks = [sp.hstack([R, zu, -ones]), sp.hstack([-R, zu, -ones])]
-    rhs = [-roof_free, roof_free]
     n_roof = 2 * J
-    s_max = spec.stroke_limit_m
-    if stroke_limit:
-        S = sp.kron(sp.identity(J), sp.csr_matrix(s_w[None, :]))
-        zeros = sp.csr_matrix((J, nu + 1))
-        blocks += [sp.hstack([S, zeros]), sp.hstack([-S, zeros])]
-        rhs += [s_max - stroke_free, s_max + stroke_free]
-    if shaped:  # per-period step d = (f_{j+1} - f_j) / m_c from the values f_j + i d, i = 0..m_c-1
-        D = (sp.identity(J) - sp.eye(J, k=-1)) / m_c        # rows: d_j, j = 0..J-1, in the variables f_1..f_J
-        F0 = sp.eye(J, k=-1)                                 # f_j (f_0 = 0)
-        Fend = F0 + (m_c - 1) * D                            # f_j + (m_c - 1) d_j
-        wz, tz = sp.csr_matrix((J, nw)), sp.csr_matrix((J, 1))
-        rows = []
-        if np.isfinite(r_step):
-            rows += [(D, r_step), (-D, r_step)]
-        if lag > 0:  # d <= alpha (1 - a) and -d <= alpha (1 + a) at both ends a of the interval
-            for Fa in (F0, Fend):
-                rows += [(D + alpha * Fa, alpha), (-D - alpha * Fa, alpha)]
-        for Mx, b in rows:
-            blocks.append(sp.hstack([wz, Mx, tz]))
-            rhs.append(np.full(J, b))
-    A_ub = sp.vstack(blocks, format="csr")
-    b_ub = np.concatenate(rhs)
-    c = np.zeros(nvar)
-    c[-1] = 1.0
-    bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
-    res = None
-    # IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve error
-    # (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
-    # simplex took more than 10 minutes: simplex is the last resort
-    for method, options in (("highs-ipm", {}), ("highs-ipm", {"presolve": False}), ("highs-ds", {}), ("highs", {})):
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
-        if res.status == 0:
-            break
-    if res.status != 0:
-        raise UserError(f"the bound's linear program failed on {record.name} ({res.message})"
-                        + ("; the stroke limit may be infeasible" if stroke_limit else ""))
-    v = res.x[nw:nw + nu]
-    K = J * m_c  # control periods covered by the grid
-    if shaped:
-        nodes = np.concatenate([[0.0], v]) * u_max
-        frac = np.arange(m_c) / m_c
-        force = (nodes[:-1, None] * (1 - frac) + nodes[1:, None] * frac).ravel()
-    else:
-        force = np.repeat(v * u_max, m_c)
     # the certificate: multipliers of the <= rows (HiGHS reports d objective / d b <= 0)
     lam = -res.ineqlin.marginals
     lam = np.maximum(lam, 0.0)
@@ -235,6 +165,117 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     atomic_savez(path, {"force": force, "peak": np.array(res.x[-1]), "certified": np.array(certified),
                         "solve_s": np.array(solve_s)})
     return BoundResult(force, grid_s, float(res.x[-1]), certified, solve_s, False, device.label)
+
+
+@dataclass
+class PeakLP:
+    res: object          # scipy's OptimizeResult (its marginals give the certificate's multipliers)
+    force: np.ndarray    # (J m_c,) the applied force per control period, N
+    peak_m: float        # the optimum: the peak |roof| on the grid (at least the floor given)
+
+
+def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
+            s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0,
+            floor: float = 0.0) -> PeakLP:
+    """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
+
+        minimise t  subject to  |roof_free_j + r' w_j| <= t,  t >= floor,  |stroke_free_j + s' w_j| <= s_max
+
+    roof_free, stroke_free: the response at the grid points t_1..t_J to everything but the force (the ground
+    motion and any initial state). The force starts from a0 (N; the actuator's present force, 0 for the bound)
+    and, when `shaped`, is linear between nodes within the rate limit r_step and the lag alpha (units of u_max per
+    control period). The receding-horizon LP of `mpc-preview` (controllers/mpc.py) restarts it with the state,
+    the actuator's force and the peak reached so far (`floor`). Raises ArithmeticError when HiGHS fails."""
+    nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
+    J = len(roof_free)
+    n2 = ss.A.shape[0]
+    T = real_modal_basis(ss.A)  # all modes: no truncation error
+    T = T / np.abs(T).max(axis=0) * max(nf_roof, floor, 1e-6)  # modal coordinates of the size of the response
+    Tinv = np.linalg.inv(T)
+    ctl = discretise(ss, dt)  # one control period, force held
+    Phi_c, Gam_c = ctl.Phi, ctl.Gu
+    # over one grid interval: the force held per control period i at f_j (1 - i/m_c) + f_{j+1} i/m_c
+    G0, G1 = np.zeros(n2), np.zeros(n2)
+    P = np.eye(n2)
+    for i in range(m_c - 1, -1, -1):  # P = Phi_c^(m_c - 1 - i)
+        G0 += P @ Gam_c * (1 - i / m_c)
+        G1 += P @ Gam_c * (i / m_c)
+        P = Phi_c @ P
+    Phi_w = Tinv @ P @ T  # P = Phi_c^m_c
+    Phi_w[np.abs(Phi_w) < 1e-14 * np.abs(Phi_w).max()] = 0.0  # block diagonal up to round-off
+    nz = T.shape[1]
+    c_roof = np.zeros(n2)
+    nfl = ss.n_dof - 1
+    c_roof[nfl - 1] = 1.0
+    c_stroke = np.zeros(n2)
+    c_stroke[nfl], c_stroke[nfl - 1] = 1.0, -1.0
+    r_w, s_w = c_roof @ T, c_stroke @ T
+
+    nw = J * nz
+    a0s = a0 / u_max
+    # force variables, scaled to O(1): u = u_max v. Held per interval (J) or nodes f_1..f_J (f_0 = a0) when shaped.
+    nu = J
+    nvar = nw + nu + 1  # [w_1..w_J, f, t]
+    I = sp.identity(nz, format="csr")
+    eq_w = sp.kron(sp.identity(J), I) - sp.kron(sp.eye(J, k=-1), sp.csr_matrix(Phi_w))
+    b_eq = np.zeros(nw)
+    if shaped:  # w_j = Phi w_{j-1} + G0 f_{j-1} + G1 f_j, with f_0 = a0
+        eq_u = (sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ G1)[:, None]))
+                + sp.kron(sp.eye(J, k=-1), sp.csr_matrix(-(Tinv @ G0)[:, None])))
+        b_eq[:nz] = (Tinv @ G0) * a0
+    else:     # w_j = Phi w_{j-1} + G f_{j-1}, held over interval j-1 (variables f_0..f_{J-1})
+        eq_u = sp.kron(sp.identity(J), sp.csr_matrix(-(Tinv @ (G0 + G1))[:, None]))
+    A_eq = sp.hstack([eq_w, eq_u * u_max, sp.csr_matrix((nw, 1))], format="csr")
+    R = sp.kron(sp.identity(J), sp.csr_matrix(r_w[None, :]))
+    ones = sp.csr_matrix(np.ones((J, 1)))
+    zu = sp.csr_matrix((J, nu))
+    blocks = [sp.hstack([R, zu, -ones]), sp.hstack([-R, zu, -ones])]
+    rhs = [-roof_free, roof_free]
+    if s_max is not None:
+        S = sp.kron(sp.identity(J), sp.csr_matrix(s_w[None, :]))
+        zeros = sp.csr_matrix((J, nu + 1))
+        blocks += [sp.hstack([S, zeros]), sp.hstack([-S, zeros])]
+        rhs += [s_max - stroke_free, s_max + stroke_free]
+    if shaped:  # per-period step d = (f_{j+1} - f_j) / m_c from the values f_j + i d, i = 0..m_c-1
+        D = (sp.identity(J) - sp.eye(J, k=-1)) / m_c        # rows: d_j, j = 0..J-1, in the variables f_1..f_J
+        F0 = sp.eye(J, k=-1)                                 # f_j (f_0 = a0: the constant below)
+        Fend = F0 + (m_c - 1) * D                            # f_j + (m_c - 1) d_j
+        cD, cF0 = np.zeros(J), np.zeros(J)                   # the rows' constant parts (a0's share, row 0)
+        cD[0], cF0[0] = -a0s / m_c, a0s
+        cFend = cF0 + (m_c - 1) * cD
+        wz, tz = sp.csr_matrix((J, nw)), sp.csr_matrix((J, 1))
+        rows = []
+        if np.isfinite(r_step):
+            rows += [(D, cD, r_step), (-D, -cD, r_step)]
+        if alpha < 1.0:  # d <= alpha (1 - a) and -d <= alpha (1 + a) at both ends a of the interval
+            for Fa, ca in ((F0, cF0), (Fend, cFend)):
+                rows += [(D + alpha * Fa, cD + alpha * ca, alpha), (-D - alpha * Fa, -cD - alpha * ca, alpha)]
+        for Mx, c_row, b in rows:
+            blocks.append(sp.hstack([wz, Mx, tz]))
+            rhs.append(b - c_row)
+    A_ub = sp.vstack(blocks, format="csr")
+    b_ub = np.concatenate(rhs)
+    c = np.zeros(nvar)
+    c[-1] = 1.0
+    bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(floor, None)]
+    res = None
+    # IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve error
+    # (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
+    # simplex took more than 10 minutes: simplex is the last resort
+    for method, options in (("highs-ipm", {}), ("highs-ipm", {"presolve": False}), ("highs-ds", {}), ("highs", {})):
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
+        if res.status == 0:
+            break
+    if res.status != 0:
+        raise ArithmeticError(res.message)
+    v = res.x[nw:nw + nu]
+    if shaped:
+        nodes = np.concatenate([[a0s], v]) * u_max
+        frac = np.arange(m_c) / m_c
+        force = (nodes[:-1, None] * (1 - frac) + nodes[1:, None] * frac).ravel()
+    else:
+        force = np.repeat(v * u_max, m_c)
+    return PeakLP(res, force, float(res.x[-1]))
 
 
 def _adjoint(Phi, Gam, c_roof, c_stroke, w_roof, w_stroke, m_c, K) -> np.ndarray:
