@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import Entry, lookup
+from controllers.base import Entry, GroundPreview, lookup
 from .bound import Replay, clairvoyant_bound
 from .crossval import cross_validate
 from .device import IDEAL, Device, DeviceController
@@ -57,7 +57,11 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         inner = entry.factory()
         if hasattr(inner, "seed"):
             inner.seed = seed
-        return DeviceController(inner, spec, device)
+        preview = None
+        if getattr(inner, "preview_s", 0.0) > 0:  # an early-warning system's view of the record
+            ag = record.ground_acceleration(settings.physics_dt, settings.n_steps(record))
+            preview = GroundPreview(ag[::settings.steps_per_control], settings.control_dt, inner.preview_s)
+        return DeviceController(inner, spec, device, preview)
 
     ctl = guarded = None
     t0 = time.perf_counter()

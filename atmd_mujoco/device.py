@@ -182,8 +182,8 @@ class DeviceController:
     `sensors` are the controller's followed by the guard's (guard_sensors); the controller sees its own only.
     """
 
-    def __init__(self, inner, spec: BuildingSpec, device: Device):
-        self.inner, self.spec, self.device = inner, spec, device
+    def __init__(self, inner, spec: BuildingSpec, device: Device, preview=None):
+        self.inner, self.spec, self.device, self.preview = inner, spec, device, preview
         self.name = getattr(inner, "name", "controller")
 
     @property
@@ -192,7 +192,9 @@ class DeviceController:
 
     def reset(self, context) -> None:
         # the controller's designer knows the actuator it commands (a model-based design may include it)
-        self.inner.reset(replace(context, actuator_lag_s=self.device.lag(self.spec)))
+        self.inner.reset(replace(context, actuator_lag_s=self.device.lag(self.spec),
+                                 actuator_rate_limit_N_per_s=self.device.rate_limit(self.spec),
+                                 ground_preview=self.preview))
         self.n_inner = len(self.inner.sensors)
         self.force = DeviceForce(self.spec, self.device, context.control_dt)
         self.has_signals = hasattr(self.inner, "signals")

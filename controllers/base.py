@@ -11,8 +11,11 @@ acc_tmd (absolute accelerations), table_pos, table_vel, table_acc.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable, Protocol
+
+import numpy as np
 
 from atmd_mujoco import UserError
 from atmd_mujoco.spec import BuildingSpec
@@ -23,12 +26,31 @@ class Diverged(ArithmeticError):
 
 
 @dataclass(frozen=True)
+class GroundPreview:
+    """What an early-warning system tells a controller that asks for it (a `preview_s` attribute > 0): the ground
+    acceleration at the run's control periods, at most `horizon_s` ahead of the present one (inf: the whole record)."""
+    accel: np.ndarray   # (K,) m/s^2 at t_k = k dt
+    dt: float
+    horizon_s: float
+
+    def window(self, k: int, n: int) -> np.ndarray:
+        """a_g at periods k .. k+n-1 as far as the preview reaches from period k, zeros beyond it and the run."""
+        out = np.zeros(n)
+        reach = n if math.isinf(self.horizon_s) else min(n, int(round(self.horizon_s / self.dt)))
+        seen = self.accel[k:k + reach]
+        out[:len(seen)] = seen
+        return out
+
+
+@dataclass(frozen=True)
 class ControlContext:
     control_dt: float          # s, the period between updates
     force_limit_N: float       # the actuator's saturation
     nominal: BuildingSpec      # the designer's model (model-based designs only); never the simulated plant
     seed: int = 0
     actuator_lag_s: float = 0.0  # the device's actuator (a first-order lag of the command, per control period)
+    actuator_rate_limit_N_per_s: float = math.inf  # and its rate limit
+    ground_preview: GroundPreview | None = None    # only for a controller with a preview (mpc-preview)
 
 
 class Controller(Protocol):
@@ -50,14 +72,16 @@ class Entry:
     description: str
     in_default: bool = True  # part of the default comparison
     clairvoyant: bool = False  # not a controller: the force history is computed from the whole record (the bound)
+    variant: Callable[[str], Controller] | None = None  # "name:arg" builds variant(arg) (mpc-preview:0.5)
 
 
 REGISTRY: dict[str, Entry] = {}
 
 
 def register(name: str, factory: Callable[[], Controller] | None, description: str, with_tmd: bool = True,
-             in_default: bool = True, clairvoyant: bool = False) -> None:
-    REGISTRY[name] = Entry(name, factory, with_tmd, description, in_default, clairvoyant)
+             in_default: bool = True, clairvoyant: bool = False,
+             variant: Callable[[str], Controller] | None = None) -> None:
+    REGISTRY[name] = Entry(name, factory, with_tmd, description, in_default, clairvoyant, variant)
 
 
 register("uncontrolled", None, "the bare building, no TMD", with_tmd=False)
@@ -71,7 +95,7 @@ register("bound-ideal", None, "clairvoyant bound on the ideal device (force limi
 
 def registered() -> dict[str, Entry]:
     """All registered controllers (importing the modules that register themselves)."""
-    from . import at2nf, feedback, flc, fopid, lqg, lqr, osac, osmc  # noqa: F401
+    from . import at2nf, feedback, flc, fopid, lqg, lqr, mpc, osac, osmc  # noqa: F401
     return REGISTRY
 
 
@@ -85,6 +109,11 @@ def lookup(name: str) -> Entry:
         target = name.split(":", 1)[1]
         return Entry(name, lambda: PolicyController(target), True, f"the policy {target}", in_default=False)
     entries = registered()
+    base, _, arg = name.partition(":")
+    if arg and base in entries and entries[base].variant is not None:
+        make = entries[base].variant
+        make(arg)  # a malformed argument is refused here, before any run
+        return Entry(name, lambda: make(arg), True, f"{entries[base].description} ({arg})", in_default=False)
     if name not in entries:
         raise UserError(f"unknown controller {name!r}; choose from {', '.join(entries)}, or policy:<module:function "
                         f"or file.npz>")

@@ -1,0 +1,354 @@
+"""`mpc`: constrained linear model-predictive control on the nominal model; `mpc-preview`: the same controller told
+the next P seconds of the ground acceleration (an early-warning system's view).
+
+Sensors: roof displacement and velocity relative to the ground, the damper's stroke, and the shaking table's (the
+foundation's) accelerometer: disp_n, vel_n, stroke, table_acc. Parameters: controllers/params/mpc.yaml.
+
+State. A steady-state Kalman filter on the nominal building at the control period dt (zero-order hold), with the
+measured ground acceleration a_g and the actuator's force f as known inputs:
+
+    z_hat = z_pred + L (y - C z_pred),   z_pred' = Phi z_hat + G_f f_k + G_a a_g,k
+
+process noise sigma_process (m/s^2) through the ground-influence vector (what the held sample misses, and the
+model's error), measurement noise sigma_sensors. The force is not estimated: the controller runs its own copy of
+the actuator (f_k = f_(k-1) + clip(alpha (u_k - f_(k-1)), +-rate dt), alpha = 1 - exp(-dt / lag)), which is exact
+while the stroke guard leaves the command alone.
+
+Prediction. Every N = solve_every control periods (T = N dt) the command is re-optimised and held over the next T
+(the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it). The block model
+on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
+xi_(j+1) = Phi_T xi_j + G_T u_j + sum_i Phi^(N-1-i) G_a a_(jN+i), exact for a held command. The future ground
+acceleration is the disturbance model's prediction (`disturbance`):
+- `zero`: none (the default: measured best, see mpc.yaml);
+- `kanai-tajimi`: the Kanai-Tajimi filter (omega_g, zeta_g) whose two states a second Kalman filter estimates from
+  the table's accelerometer, predicted by the filter's free response;
+and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
+
+Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
+
+    min  sum_j q (x_roof,j / X_REF)^2 + r v_j^2 + r_d (v_j - v_(j-1))^2 + xi_H' P xi_H + stroke penalty
+    s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
+
+with P the block model's LQR cost-to-go (so that without constraints the MPC is the LQR of the same weights),
+the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
+solved by DAQP (a dual active-set QP solver), warm-started from the previous active set.
+
+`mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
+peak roof displacement over the rest of the record, counting the peak measured so far) from the estimated state
+and the actuator's force, every replan_s, and follows the LP's force through the actuator (the command that
+makes the lagged actuator produce it).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from atmd_mujoco import UserError
+
+from .base import ControlContext, register
+from .lqg import kalman_gain
+from .lqr import X_REF, lqr_gain, nominal_design
+from .params import integer, load_params, number, numbers
+
+DISTURBANCES = ("zero", "kanai-tajimi")
+
+
+def _disturbance(value, key, where) -> str:
+    if value not in DISTURBANCES:
+        raise UserError(f"{where}: {key} must be one of {', '.join(DISTURBANCES)}, got {value!r}")
+    return value
+
+
+PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
+    "solve_every": integer(1),
+    "horizon_s": number(positive=True),
+    "roof_weight": number(positive=True),
+    "force_weight": number(positive=True),
+    "rate_weight": number(0.0),
+    "stroke_limit_m": number(positive=True),
+    "stroke_rho": number(positive=True),
+    "disturbance": _disturbance,
+    "kanai_tajimi": numbers(2, number(positive=True)),
+    "sigma_process": number(positive=True),
+    "sigma_sensors": numbers(3, number(positive=True)),
+    "preview_s": number(0.0),
+    "replan_s": number(positive=True),
+    "lp_grid_s": number(positive=True),
+    "lp_stroke_limit_m": number(positive=True),
+}
+
+
+def block_model(Phi: np.ndarray, Gu: np.ndarray, Ga: np.ndarray, N: int):
+    """Phi^N, sum_i Phi^i Gu (a command held over N periods), and [Phi^(N-1-i) Ga]_i (a ground sample per period)."""
+    nz = len(Gu)
+    P = np.eye(nz)
+    Gu_T = np.zeros(nz)
+    Ga_cols = np.zeros((nz, N))
+    for i in range(N):
+        Gu_T = Gu_T + P @ Gu
+        Ga_cols[:, N - 1 - i] = P @ Ga
+        P = Phi @ P
+    return P, Gu_T, Ga_cols
+
+
+def kanai_tajimi(omega: float, zeta: float, dt: float):
+    """The filter x'' + 2 zeta omega x' + omega^2 x = -w, a_g = -(2 zeta omega x' + omega^2 x): its discrete
+    transition at dt, its output row and its noise input (zero-order hold)."""
+    A = np.array([[0.0, 1.0], [-omega**2, -2 * zeta * omega]])
+    E = scipy.linalg.expm(np.block([[A, np.array([[0.0], [-1.0]])], [np.zeros((1, 3))]]) * dt)
+    return E[:2, :2], np.array([-omega**2, -2 * zeta * omega]), E[:2, 2]
+
+
+class MPC:
+    name = "mpc"
+
+    def __init__(self, params: dict | None = None, preview_s: float | None = None):
+        self.p = params or load_params("mpc", PARAMS)
+        self.preview_s = self.p["preview_s"] if preview_s is None else preview_s
+        if self.preview_s > 0:
+            self.name = "mpc-preview"
+        self.sensors: tuple[str, ...] = ()
+
+    # --- design (once per run) ---------------------------------------------------------------------------------
+    def reset(self, context: ControlContext) -> None:
+        p = self.p
+        spec = context.nominal
+        dt = context.control_dt
+        nf = spec.n_floors
+        self.sensors = (f"disp_{nf}", f"vel_{nf}", "stroke", "table_acc")
+        self.dt, self.u_max = dt, context.force_limit_N
+        self.N = N = p["solve_every"]
+        self.preview = context.ground_preview
+        if self.preview_s > 0 and self.preview is None:
+            raise UserError("mpc-preview needs the ground acceleration ahead (run it through run or study)")
+        self.whole = math.isinf(self.preview_s)
+        design = nominal_design(context)  # the nominal model with the actuator's lag (its LQR gain is unused)
+        self.ss, d = design.ss, design.disc
+        lag, rate = context.actuator_lag_s, context.actuator_rate_limit_N_per_s
+        self.alpha = 1.0 - math.exp(-dt / lag) if lag > 0 else 1.0
+        self.step = rate * dt if math.isfinite(rate) else math.inf
+
+        # the Kalman filter on z (2n states), force and ground acceleration known
+        n2 = len(d.Gu)
+        self.C = np.zeros((3, n2))
+        self.C[0, nf - 1] = 1.0
+        self.C[1, n2 // 2 + nf - 1] = 1.0
+        self.C[2, nf], self.C[2, nf - 1] = 1.0, -1.0
+        Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
+        self.L = kalman_gain(d.Phi, self.C, Qn, np.diag(np.square(p["sigma_sensors"])))
+        self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
+        self.z_pred = np.zeros(n2)
+        self.z_hat = self.z_pred
+        self.f = 0.0          # the actuator's force over the last period (its model)
+        self.u = 0.0          # the command held
+        self.k = 0
+        self.peak = 0.0       # the largest measured |roof| so far (the LP's floor)
+        self.solves, self.iterations, self.solve_failures = 0, 0, 0
+
+        if p["disturbance"] == "kanai-tajimi" and self.preview_s == 0:
+            om, ze = p["kanai_tajimi"]
+            self.kt = kanai_tajimi(om, ze, dt)
+            Af, cf, gf = self.kt
+            # the ground filter's own Kalman gain from the accelerometer (noise 1 % of 1 m/s^2: nearly exact)
+            self.kt_L = kalman_gain(Af, cf[None, :], np.outer(gf, gf), np.array([[1e-4]]))
+            self.kt_pred = np.zeros(2)
+        else:
+            self.kt = None
+        if self.whole:
+            self.plan = np.zeros(0)
+            self.plan_start = 0
+            return
+
+        # the block model on xi = [z; f_(k-1)] and the condensed QP
+        Phi, Gu, Ga = design.Phi, design.Gu, design.Ga
+        if len(Gu) == n2:  # no lag: append the force state anyway (f_(k-1) = u_(k-1), Phi's column is zero)
+            Phi = np.block([[Phi, np.zeros((n2, 1))], [np.zeros((1, n2)), np.zeros((1, 1))]])
+            Gu, Ga = np.append(Gu, 1.0), np.append(Ga, 0.0)
+        nx = len(Gu)
+        Phi_T, Gu_T, self.Ga_cols = block_model(Phi, Gu * self.u_max, Ga, N)  # command in units of u_max
+        self.Phi_T, self.Gu_T = Phi_T, Gu_T
+        H = max(1, int(round(max(p["horizon_s"], self.preview_s) / (N * dt))))
+        self.H = H
+        powers = [np.eye(nx)]
+        for _ in range(H):
+            powers.append(Phi_T @ powers[-1])
+        O = np.stack(powers)                   # (H+1, nx, nx): xi_j = O_j xi_0 + M_j v + W_j
+        M = np.zeros((H + 1, nx, H))
+        for j in range(1, H + 1):
+            M[j, :, :j] = np.stack([powers[j - 1 - i] @ Gu_T for i in range(j)], axis=1)
+        c_roof = np.zeros(nx)
+        c_roof[nf - 1] = 1.0
+        c_stroke = np.zeros(nx)
+        c_stroke[nf], c_stroke[nf - 1] = 1.0, -1.0
+        e_f = np.zeros(nx)
+        e_f[-1] = 1.0 / self.u_max
+        self.c_roof, self.c_stroke, self.e_f = c_roof, c_stroke, e_f
+        q = p["roof_weight"] / X_REF**2
+        r, r_d = p["force_weight"], p["rate_weight"]
+        Q_T = q * np.outer(c_roof, c_roof)
+        _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
+        def rows(c, blocks):  # c' X_j for each block j
+            return np.einsum("x,jxy->jy", c, blocks)
+        Mr, Or = rows(c_roof, M[1:]), rows(c_roof, O[1:])   # (H, H), (H, nx): the roof at the blocks' ends
+        Ms, Os = rows(c_stroke, M[1:]), rows(c_stroke, O[1:])
+        Mf, Of = rows(e_f, M[:-1]), rows(e_f, O[:-1])      # the force at each block's start
+        MH, OH = M[H], O[H]
+        Dd = np.eye(H) - np.eye(H, k=-1)
+        Hqp = 2 * (q * Mr.T @ Mr + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
+        self.Hqp = 0.5 * (Hqp + Hqp.T)
+        # linear term f = F0 xi0 + Fw_r Wr + Fw_H W_H - 2 r_d v_prev e_0
+        self.F0 = 2 * (q * Mr.T @ Or + MH.T @ P @ OH)
+        self.Fw_r, self.Fw_H = 2 * q * Mr.T, 2 * MH.T @ P
+        self.r_d = r_d
+        self.Or, self.Os, self.Of, self.O = Or, Os, Of, O
+        # constraints: rate rows (v_j - f_j) and stroke rows (soft)
+        self.A = np.vstack([np.eye(H) - Mf, Ms])
+        self.rate_b = (self.step / self.alpha / self.u_max) if math.isfinite(self.step) else 1e30
+        self.s_lim = p["stroke_limit_m"]
+        import daqp  # noqa: PLC0415 (the solver is only needed by this controller)
+        self.daqp = daqp
+        if self.kt is not None:
+            Af, cf, _ = self.kt
+            rows, x = [], cf
+            for _ in range(H * N):  # cf Af^i: the free response's samples from the filter's state
+                rows.append(x)
+                x = x @ Af
+            self.kt_rows = np.array(rows)
+        self.sense = np.concatenate([np.zeros(2 * H, dtype=np.int32), np.full(H, 8, dtype=np.int32)])
+        self.model = None
+
+    # --- every control period ----------------------------------------------------------------------------------
+    def update(self, y) -> float:
+        y = np.asarray(y, dtype=float)
+        a_g = float(y[3])
+        z_hat = self.z_pred + self.L @ (y[:3] - self.C @ self.z_pred)
+        self.z_hat = z_hat
+        self.peak = max(self.peak, abs(float(y[0])))
+        if self.kt is not None:
+            Af, cf, _ = self.kt
+            self.kt_hat = self.kt_pred + self.kt_L[:, 0] * (a_g - cf @ self.kt_pred)
+            self.kt_pred = Af @ self.kt_hat
+        if self.whole:
+            u = self._follow_plan(z_hat)
+        else:
+            if self.k % self.N == 0:
+                self.u = self._solve(z_hat)
+            u = self.u
+        # the actuator's model: the force it applies over this period
+        du = self.alpha * (u - self.f)
+        du = min(max(du, -self.step), self.step)
+        self.f += du
+        self.z_pred = self.Phi_z @ z_hat + self.G_f * self.f + self.G_a * a_g
+        self.k += 1
+        return u
+
+    def _disturbance_response(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """W_j (j = 0..H) of the predicted ground acceleration, or None when it predicts none."""
+        H, N = self.H, self.N
+        if self.preview_s > 0:
+            a = self.preview.window(self.k, H * N)
+        elif self.kt is not None:
+            a = self.kt_rows @ self.kt_hat  # the filter's free response
+        else:
+            return None
+        D = self.Ga_cols @ a.reshape(H, N).T  # (nx, H): each block's ground term
+        W = np.zeros((H + 1, D.shape[0]))
+        for j in range(H):
+            W[j + 1] = self.Phi_T @ W[j] + D[:, j]
+        return W
+
+    def _solve(self, z_hat: np.ndarray) -> float:
+        xi0 = np.append(z_hat, self.f)
+        H = self.H
+        f_lin = self.F0 @ xi0
+        f_lin[0] -= 2 * self.r_d * self.u / self.u_max
+        roof0, stroke0, force0 = self.Or @ xi0, self.Os @ xi0, self.Of @ xi0
+        W = self._disturbance_response()
+        if W is not None:
+            f_lin += self.Fw_r @ (W[1:] @ self.c_roof) + self.Fw_H @ W[H]
+            stroke0 = stroke0 + W[1:] @ self.c_stroke
+            force0 = force0 + W[:-1] @ self.e_f
+        b = self.rate_b
+        bu = np.concatenate([np.ones(H), force0 + b, self.s_lim - stroke0])
+        bl = np.concatenate([-np.ones(H), force0 - b, -self.s_lim - stroke0])
+        if self.model is None:
+            self.model = self.daqp.Model()
+            self.model.setup(self.Hqp, f_lin, self.A, bu, bl, self.sense)
+            rho = np.concatenate([np.full(2 * H, 1e-6), np.full(H, self.p["stroke_rho"])])
+            self.model.soft_weights(rho_l=rho, rho_u=rho)
+        else:
+            self.model.update(f=f_lin, bupper=bu, blower=bl)
+        v, _, flag, info = self.model.solve()
+        self.solves += 1
+        self.iterations += int(info.get("iterations", 0)) if isinstance(info, dict) else 0
+        if flag < 0:  # keep the present force (always feasible); counted in the summary's signals
+            self.solve_failures += 1
+            return self.f
+        return float(np.clip(v[0], -1.0, 1.0)) * self.u_max
+
+    def _follow_plan(self, z_hat: np.ndarray) -> float:
+        """The whole-record LP, re-solved every replan_s from the state, the force and the peak so far."""
+        p = self.p
+        i = self.k - self.plan_start
+        if self.k == 0 or i >= round(p["replan_s"] / self.dt) or i >= len(self.plan):
+            self._replan(z_hat)
+            i = 0
+        target = self.plan[i] if i < len(self.plan) else 0.0
+        # the command whose lagged response is the target force: f_k = f_(k-1) + alpha (u - f_(k-1))
+        u = self.f + (target - self.f) / self.alpha
+        return min(max(u, -self.u_max), self.u_max)
+
+    def _replan(self, z_hat: np.ndarray) -> None:
+        from atmd_mujoco.bound import peak_lp  # noqa: PLC0415 (the bound's LP: atmd_mujoco imports controllers)
+        from atmd_mujoco.statespace import simulate  # noqa: PLC0415
+        p, dt = self.p, self.dt
+        m_c = max(1, int(round(p["lp_grid_s"] / dt)))
+        ag = self.preview.accel[self.k:]
+        J = (len(ag) - 1) // m_c
+        self.plan_start = self.k
+        if J < 1:
+            self.plan = np.zeros(0)
+            return
+        free = simulate(self.ss, dt, ag[:J * m_c + 1], z0=z_hat)
+        nf = self.ss.n_dof - 1
+        roof_free = free.x[m_c::m_c, nf - 1][:J]
+        stroke_free = (free.x[m_c::m_c, nf] - free.x[m_c::m_c, nf - 1])[:J]
+        r_step = self.step / self.u_max
+        try:
+            lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max, p["lp_stroke_limit_m"], r_step,
+                         self.alpha, self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, floor=self.peak)
+            self.plan = lp.force
+        except ArithmeticError:
+            self.solve_failures += 1
+            self.plan = np.full(J * m_c, self.f)
+        self.solves += 1
+
+    def signals(self) -> dict:
+        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()])}
+
+    def stats(self) -> dict:
+        return {"solves": self.solves, "solve_failures": self.solve_failures,
+                "mean_iterations": self.iterations / self.solves if self.solves else 0.0}
+
+
+def preview_variant(arg: str) -> MPC:
+    """mpc-preview:<seconds> or mpc-preview:whole."""
+    if arg == "whole":
+        return MPC(preview_s=math.inf)
+    try:
+        seconds = float(arg)
+    except ValueError:
+        seconds = math.nan
+    if not math.isfinite(seconds) or seconds < 0:
+        raise UserError(f"mpc-preview:{arg}: the preview must be a number of seconds >= 0 or 'whole' "
+                        f"(for example mpc-preview:0.5)")
+    return MPC(preview_s=seconds)
+
+
+register("mpc", MPC, "constrained MPC (QP, DAQP) on the nominal model with the actuator's lag and rate limit, "
+         "Kalman-filtered from roof displacement, roof velocity, stroke and the table's accelerometer")
+register("mpc-preview", lambda: preview_variant("whole"), "mpc told the ground acceleration ahead "
+         "(mpc-preview:<seconds>, mpc-preview:whole = the bound's LP re-solved with a shrinking horizon; not causal)",
+         in_default=False, variant=preview_variant)
