@@ -339,6 +339,8 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     if reference is not None:
         from .paper import write_comparison
         write_comparison(reference, summaries, out)
+    from .preview import write_preview
+    write_preview(summaries, out)
     wall = time.perf_counter() - t0
     summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))

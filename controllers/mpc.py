@@ -67,6 +67,9 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "roof_weight": number(positive=True),
     "force_weight": number(positive=True),
     "rate_weight": number(0.0),
+    "peak_weight": number(0.0),
+    "velocity_weight": number(0.0),
+    "energy_weight": number(0.0),
     "stroke_limit_m": number(positive=True),
     "stroke_rho": number(positive=True),
     "disturbance": _disturbance,
@@ -78,6 +81,28 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
 }
+
+
+def spec_first_frequency(spec) -> float:
+    """w_1 of the bare nominal building, rad/s."""
+    from atmd_mujoco.structure import structural_matrices  # noqa: PLC0415
+    mats = structural_matrices(spec, with_tmd=False)
+    w2 = scipy.linalg.eigh(mats.K, mats.M, eigvals_only=True)
+    return float(np.sqrt(w2[0]))
+
+
+def energy_weight_matrix(spec, nx: int) -> np.ndarray:
+    """Q_E on xi with z' Q_E z = (x' K x + x' M x') / (m w_1^2 X_REF^2): the building's (not the damper's) strain
+    and kinetic energy, twice, per that of the whole mass m at 1 cm in the first mode's frequency."""
+    from atmd_mujoco.structure import structural_matrices  # noqa: PLC0415
+    mats = structural_matrices(spec, with_tmd=False)
+    nb = mats.K.shape[0]
+    n = (nx - 1) // 2   # degrees of freedom with the damper
+    Q = np.zeros((nx, nx))
+    scale = float(np.sum(np.diag(mats.M))) * spec_first_frequency(spec) ** 2 * X_REF**2
+    Q[:nb, :nb] = mats.K / scale
+    Q[n:n + nb, n:n + nb] = mats.M / scale
+    return Q
 
 
 def block_model(Phi: np.ndarray, Gu: np.ndarray, Ga: np.ndarray, N: int):
@@ -187,7 +212,13 @@ class MPC:
         self.c_roof, self.c_stroke, self.e_f = c_roof, c_stroke, e_f
         q = p["roof_weight"] / X_REF**2
         r, r_d = p["force_weight"], p["rate_weight"]
-        Q_T = q * np.outer(c_roof, c_roof)
+        # the roof's velocity, per first-mode frequency: (v_roof / (w_1 X_REF))^2 weighs like (x_roof / X_REF)^2
+        c_vel = np.zeros(nx)
+        c_vel[n2 // 2 + nf - 1] = 1.0 / spec_first_frequency(spec)
+        q_v = p["velocity_weight"] / X_REF**2
+        Q_T = q * np.outer(c_roof, c_roof) + q_v * np.outer(c_vel, c_vel)
+        Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx)
+        Q_T = Q_T + Q_E
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
         def rows(c, blocks):  # c' X_j for each block j
             return np.einsum("x,jxy->jy", c, blocks)
@@ -196,15 +227,27 @@ class MPC:
         Mf, Of = rows(e_f, M[:-1]), rows(e_f, O[:-1])      # the force at each block's start
         MH, OH = M[H], O[H]
         Dd = np.eye(H) - np.eye(H, k=-1)
-        Hqp = 2 * (q * Mr.T @ Mr + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
-        self.Hqp = 0.5 * (Hqp + Hqp.T)
-        # linear term f = F0 xi0 + Fw_r Wr + Fw_H W_H - 2 r_d v_prev e_0
-        self.F0 = 2 * (q * Mr.T @ Or + MH.T @ P @ OH)
-        self.Fw_r, self.Fw_H = 2 * q * Mr.T, 2 * MH.T @ P
+        Mv, Ov = rows(c_vel, M[1:]), rows(c_vel, O[1:])
+        ME = np.einsum("jxh,xy,jyk->hk", M[1:H], Q_E, M[1:H])      # sum_j M_j' Q_E M_j (j < H)
+        OE = np.einsum("jxh,xy,jyk->hk", M[1:H], Q_E, O[1:H])
+        self.ME_w = np.einsum("jxh,xy->jyh", M[1:H], Q_E)          # for the disturbance's share
+        Hqp = 2 * (q * Mr.T @ Mr + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
+        # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H - 2 r_d v_prev e_0
+        self.F0 = 2 * (q * Mr.T @ Or + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)
+        self.Fw_r, self.Fw_v, self.Fw_H = 2 * q * Mr.T, 2 * q_v * Mv.T, 2 * MH.T @ P
+        self.c_vel = c_vel
         self.r_d = r_d
         self.Or, self.Os, self.Of, self.O = Or, Os, Of, O
-        # constraints: rate rows (v_j - f_j) and stroke rows (soft)
-        self.A = np.vstack([np.eye(H) - Mf, Ms])
+        # constraints: rate rows (v_j - f_j), stroke rows (soft) and, with a peak weight, the peak rows
+        # -t <= x_roof,j / X_REF <= t with t >= the peak measured so far (variables [v; t])
+        self.peak_w = p["peak_weight"]
+        rows_ = [np.eye(H) - Mf, Ms]
+        if self.peak_w > 0:
+            Hqp = np.block([[Hqp, np.zeros((H, 1))], [np.zeros((1, H)), 1e-6 * np.eye(1)]])
+            rows_ = [np.hstack([R_, np.zeros((H, 1))]) for R_ in rows_]
+            rows_ += [np.hstack([Mr / X_REF, -np.ones((H, 1))]), np.hstack([-Mr / X_REF, -np.ones((H, 1))])]
+        self.Hqp = 0.5 * (Hqp + Hqp.T)
+        self.A = np.vstack(rows_)
         self.rate_b = (self.step / self.alpha / self.u_max) if math.isfinite(self.step) else 1e30
         self.s_lim = p["stroke_limit_m"]
         import daqp  # noqa: PLC0415 (the solver is only needed by this controller)
@@ -216,7 +259,11 @@ class MPC:
                 rows.append(x)
                 x = x @ Af
             self.kt_rows = np.array(rows)
-        self.sense = np.concatenate([np.zeros(2 * H, dtype=np.int32), np.full(H, 8, dtype=np.int32)])
+        nv = self.A.shape[1]
+        self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
+        self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
+        self.rho = np.full(len(self.sense), 1e-6)
+        self.rho[nv + H:nv + 2 * H] = p["stroke_rho"]
         self.model = None
 
     # --- every control period ----------------------------------------------------------------------------------
@@ -267,17 +314,24 @@ class MPC:
         roof0, stroke0, force0 = self.Or @ xi0, self.Os @ xi0, self.Of @ xi0
         W = self._disturbance_response()
         if W is not None:
-            f_lin += self.Fw_r @ (W[1:] @ self.c_roof) + self.Fw_H @ W[H]
+            f_lin += self.Fw_r @ (W[1:] @ self.c_roof) + self.Fw_v @ (W[1:] @ self.c_vel) + self.Fw_H @ W[H]
+            if self.p["energy_weight"] > 0:
+                f_lin += 2 * np.einsum("jyh,jy->h", self.ME_w, W[1:H])
             stroke0 = stroke0 + W[1:] @ self.c_stroke
             force0 = force0 + W[:-1] @ self.e_f
         b = self.rate_b
-        bu = np.concatenate([np.ones(H), force0 + b, self.s_lim - stroke0])
-        bl = np.concatenate([-np.ones(H), force0 - b, -self.s_lim - stroke0])
+        bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
+        bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
+        if self.peak_w > 0:
+            f_lin = np.append(f_lin, self.peak_w)
+            roof = (self.Or @ xi0 + (W[1:] @ self.c_roof if W is not None else 0.0)) / X_REF
+            bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
+            bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
+        bu, bl = np.concatenate(bu), np.concatenate(bl)
         if self.model is None:
             self.model = self.daqp.Model()
             self.model.setup(self.Hqp, f_lin, self.A, bu, bl, self.sense)
-            rho = np.concatenate([np.full(2 * H, 1e-6), np.full(H, self.p["stroke_rho"])])
-            self.model.soft_weights(rho_l=rho, rho_u=rho)
+            self.model.soft_weights(rho_l=self.rho, rho_u=self.rho)
         else:
             self.model.update(f=f_lin, bupper=bu, blower=bl)
         v, _, flag, info = self.model.solve()

@@ -6,6 +6,9 @@ parameters:
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
   force_weight: 0.05       # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
+  velocity_weight: 0.0     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
+  energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
+  peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   stroke_limit_m: 1.35     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   disturbance: zero        # the future ground acceleration: zero | kanai-tajimi

@@ -1,0 +1,105 @@
+"""How much knowing the future is worth: peak roof displacement against the preview P of `mpc-preview:<P>`
+(`mpc` is P = 0, `mpc-preview:whole` the whole record), with the certified bound as the asymptote.
+
+`python -m atmd_mujoco.study preview` runs models/studies/preview.yaml; the study writes preview.md, preview.csv and
+figures/preview.png whenever its controllers include an `mpc-preview` variant (this module).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .io import atomic_write_text
+from .report import _csv, _md, index
+
+WHOLE = "whole"
+
+
+def preview_seconds(controller: str) -> float | None:
+    """P of a controller name: 0 for mpc, P for mpc-preview:P, inf for mpc-preview:whole; None otherwise."""
+    if controller == "mpc":
+        return 0.0
+    base, _, arg = controller.partition(":")
+    if base != "mpc-preview" or not arg:
+        return None
+    return math.inf if arg == WHOLE else float(arg)
+
+
+def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
+    """One row per record: the nominal plant's peak roof (cm) per preview, the certified bound and the ratios."""
+    by = index(summaries)
+    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    ctls = sorted({s["controller"] for s in summaries if preview_seconds(s["controller"]) is not None},
+                  key=preview_seconds)
+    header = ["record"] + [f"P = {_label(preview_seconds(c))} (cm)" for c in ctls] + \
+             ["bound (cm)", "mpc / bound", "whole / bound", "guard active (s, max)", "impacts"]
+    rows = []
+    for q in quakes:
+        runs = [by.get((q, "nominal", c)) for c in ctls]
+        bound = by.get((q, "nominal", "bound"))
+        b = bound["bound"]["certified_peak_roof_displacement_m"] if bound else None
+        roofs = [r["peak_displacement_m"][-1] if r else None for r in runs]
+        first = roofs[0] if ctls and ctls[0] == "mpc" else None
+        last = roofs[-1] if ctls and preview_seconds(ctls[-1]) == math.inf else None
+        rows.append([q] + [None if x is None else 100 * x for x in roofs] + [None if b is None else 100 * b,
+                     first / b if first is not None and b else None, last / b if last is not None and b else None,
+                     max((r["stroke_guard_active_s"] for r in runs if r), default=None),
+                     sum(r.get("stroke_impacts", 0) or 0 for r in runs if r)])
+    return header, rows
+
+
+def _label(p: float) -> str:
+    return "whole" if math.isinf(p) else f"{p:g} s"
+
+
+def write_preview(summaries: list[dict], out: Path) -> str | None:
+    """preview.md, preview.csv and figures/preview.png, or None when the study has no mpc-preview run."""
+    if not any(s["controller"].startswith("mpc-preview") for s in summaries):
+        return None
+    header, rows = preview_rows(summaries)
+    text = ("# Preview: peak roof displacement against the seconds of ground motion known ahead\n\n"
+            "Nominal plant, the device as built. P = 0 is `mpc`; `whole` is `mpc-preview:whole` (the bound's LP "
+            "re-solved with a shrinking horizon); the bound is the certified one (no force history on this device "
+            "does better).\n\n" + _md(header, rows) + "\n")
+    atomic_write_text(out / "preview.md", text)
+    atomic_write_text(out / "preview.csv", _csv(header, rows))
+    _figure(summaries, out / "figures" / "preview.png")
+    return text
+
+
+def _figure(summaries: list[dict], path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    by = index(summaries)
+    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    ctls = sorted({s["controller"] for s in summaries if preview_seconds(s["controller"]) is not None},
+                  key=preview_seconds)
+    finite = [c for c in ctls if math.isfinite(preview_seconds(c))]
+    x_whole = 2 * max([preview_seconds(c) for c in finite] + [1.0])  # where the whole record is drawn
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for i, q in enumerate(quakes):
+        colour = f"C{i}"
+        xs = [preview_seconds(c) for c in finite if (q, "nominal", c) in by]
+        ys = [100 * by[(q, "nominal", c)]["peak_displacement_m"][-1] for c in finite if (q, "nominal", c) in by]
+        ax.plot([max(x, 0.1) for x in xs], ys, "o-", color=colour, label=q)
+        whole = by.get((q, "nominal", f"mpc-preview:{WHOLE}"))
+        if whole:
+            ax.plot([x_whole], [100 * whole["peak_displacement_m"][-1]], "s", color=colour)
+        bound = by.get((q, "nominal", "bound"))
+        if bound:
+            ax.axhline(100 * bound["bound"]["certified_peak_roof_displacement_m"], color=colour, ls=":", lw=1)
+    ax.set_xscale("log")
+    ticks = [0.1] + [p for p in (0.25, 0.5, 1, 2, 5) if p < x_whole] + [x_whole]
+    ax.set_xticks(ticks)
+    ax.set_xticklabels(["0 (mpc)"] + [f"{t:g}" for t in ticks[1:-1]] + ["whole"])
+    ax.set_yscale("log")
+    ax.set_xlabel("preview P (s of ground acceleration known ahead)")
+    ax.set_ylabel("peak roof displacement (cm)")
+    ax.set_title("mpc-preview, nominal plant, device as built (dotted: certified bound)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
