@@ -262,6 +262,8 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
         make = entry.factory
+        if make and getattr(make(), "preview_s", 0) > 0:
+            continue  # mpc-preview needs the record ahead: timed in the preview study, not here
         try:
             inner = Timed(make()) if make else None
         except UserError as exc:
@@ -278,6 +280,8 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
                "peak_roof_rel_error": crossval_peak_error(hist, spec, entry.with_tmd, st.physics_dt)}
         if timed is not None:
             row["controller_us_per_step"] = 1e6 * inner.total / max(1, inner.calls)
+            if hasattr(inner.inner, "stats"):  # an optimising controller: its solves (mpc)
+                row["solver"] = inner.inner.stats()
             # guard + actuator: the outer time less the controller's and less the inner timer's own cost
             row["device_us_per_step"] = (1e6 * (timed.total - inner.total) / max(1, timed.calls)
                                          - overhead_us)
@@ -338,6 +342,12 @@ def table(res: dict) -> str:
                      f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
                      f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}")
     lines.append(f"callback dispatch: {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    for name, r in res["cases"].items():
+        if "solver" in r:
+            sv = r["solver"]
+            lines.append(f"{name}: {sv['solves']} solves, {1e3 * sv['solve_s'] / max(1, sv['solves']):.2f} ms per solve "
+                         f"(max {1e3 * sv['max_solve_s']:.2f}), {sv['mean_iterations']:.1f} active-set iterations; "
+                         f"the run {r['wall_s']:.2f} s for {res['simulated_s']:.0f} s of record")
     if "engine_limit_with_end_stops_s" in res:
         lines.append(f"end stops in the model: engine limit x {res['engine_limit_with_end_stops_s'] / lim:.2f}; passive run "
                      f"(with them) x {res['cases']['passive']['wall_s'] / lim:.2f} of the engine limit without them")

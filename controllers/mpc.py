@@ -41,6 +41,7 @@ makes the lagged actuator produce it).
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import scipy.linalg
@@ -171,6 +172,7 @@ class MPC:
         self.k = 0
         self.peak = 0.0       # the largest measured |roof| so far (the LP's floor)
         self.solves, self.iterations, self.solve_failures = 0, 0, 0
+        self.solve_s = self.max_solve_s = 0.0
 
         if p["disturbance"] == "kanai-tajimi" and self.preview_s == 0:
             om, ze = p["kanai_tajimi"]
@@ -228,9 +230,11 @@ class MPC:
         MH, OH = M[H], O[H]
         Dd = np.eye(H) - np.eye(H, k=-1)
         Mv, Ov = rows(c_vel, M[1:]), rows(c_vel, O[1:])
-        ME = np.einsum("jxh,xy,jyk->hk", M[1:H], Q_E, M[1:H])      # sum_j M_j' Q_E M_j (j < H)
-        OE = np.einsum("jxh,xy,jyk->hk", M[1:H], Q_E, O[1:H])
-        self.ME_w = np.einsum("jxh,xy->jyh", M[1:H], Q_E)          # for the disturbance's share
+        QM = np.einsum("xy,jyh->jxh", Q_E, M[1:H])                  # Q_E M_j, j = 1..H-1 (the terminal has P)
+        flat = QM.reshape(-1, H)
+        ME = M[1:H].reshape(-1, H).T @ flat                          # sum_j M_j' Q_E M_j
+        OE = flat.T @ O[1:H].reshape(-1, nx)                         # sum_j M_j' Q_E O_j
+        self.ME_w = flat.T                                           # the disturbance's share: sum_j M_j' Q_E W_j
         Hqp = 2 * (q * Mr.T @ Mr + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
         # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H - 2 r_d v_prev e_0
         self.F0 = 2 * (q * Mr.T @ Or + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)
@@ -307,6 +311,14 @@ class MPC:
         return W
 
     def _solve(self, z_hat: np.ndarray) -> float:
+        t0 = time.perf_counter()
+        u = self._solve_qp(z_hat)
+        dt = time.perf_counter() - t0
+        self.solve_s += dt
+        self.max_solve_s = max(self.max_solve_s, dt)
+        return u
+
+    def _solve_qp(self, z_hat: np.ndarray) -> float:
         xi0 = np.append(z_hat, self.f)
         H = self.H
         f_lin = self.F0 @ xi0
@@ -316,7 +328,7 @@ class MPC:
         if W is not None:
             f_lin += self.Fw_r @ (W[1:] @ self.c_roof) + self.Fw_v @ (W[1:] @ self.c_vel) + self.Fw_H @ W[H]
             if self.p["energy_weight"] > 0:
-                f_lin += 2 * np.einsum("jyh,jy->h", self.ME_w, W[1:H])
+                f_lin += 2 * self.ME_w @ W[1:H].ravel()
             stroke0 = stroke0 + W[1:] @ self.c_stroke
             force0 = force0 + W[:-1] @ self.e_f
         b = self.rate_b
@@ -357,6 +369,7 @@ class MPC:
     def _replan(self, z_hat: np.ndarray) -> None:
         from atmd_mujoco.bound import peak_lp  # noqa: PLC0415 (the bound's LP: atmd_mujoco imports controllers)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
+        t0 = time.perf_counter()
         p, dt = self.p, self.dt
         m_c = max(1, int(round(p["lp_grid_s"] / dt)))
         ag = self.preview.accel[self.k:]
@@ -378,12 +391,16 @@ class MPC:
             self.solve_failures += 1
             self.plan = np.full(J * m_c, self.f)
         self.solves += 1
+        took = time.perf_counter() - t0
+        self.solve_s += took
+        self.max_solve_s = max(self.max_solve_s, took)
 
     def signals(self) -> dict:
         return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()])}
 
     def stats(self) -> dict:
-        return {"solves": self.solves, "solve_failures": self.solve_failures,
+        return {"solves": self.solves, "solve_failures": self.solve_failures, "solve_s": self.solve_s,
+                "max_solve_s": self.max_solve_s,
                 "mean_iterations": self.iterations / self.solves if self.solves else 0.0}
 
 

@@ -1,18 +1,18 @@
 # Model-predictive control (controllers/mpc.py). One configuration for every record and plant; chosen by the
 # measurements in the README (section "MPC"), on the nominal plant, the device as built.
 parameters:
-  solve_every: 20          # control periods per solve: the command is re-optimised every 20 ms and held
-  horizon_s: 2.0           # s, the prediction horizon (about two periods of the first mode, 0.95 s)
+  solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
+  horizon_s: 1.0           # s, the prediction horizon (about one period of the first mode, 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 0.05       # r: weight of (u / u_max)^2 per block
+  force_weight: 4.0        # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
   velocity_weight: 0.0     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
-  energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
+  energy_weight: 1.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   stroke_limit_m: 1.35     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
-  disturbance: zero        # the future ground acceleration: zero | kanai-tajimi
-  kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: firm soil (Kanai-Tajimi, as in Soong's textbook)
+  disturbance: kanai-tajimi  # the future ground acceleration: zero | kanai-tajimi
+  kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
   sigma_process: 1.0       # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
