@@ -230,15 +230,17 @@ class MPC:
         MH, OH = M[H], O[H]
         Dd = np.eye(H) - np.eye(H, k=-1)
         Mv, Ov = rows(c_vel, M[1:]), rows(c_vel, O[1:])
+        # stage costs on j = 1..H-1 (the terminal cost P holds the stage at H and beyond)
+        Mr_c, Or_c, Mv, Ov = Mr[:-1], Or[:-1], Mv[:-1], Ov[:-1]
         QM = np.einsum("xy,jyh->jxh", Q_E, M[1:H])                  # Q_E M_j, j = 1..H-1 (the terminal has P)
         flat = QM.reshape(-1, H)
         ME = M[1:H].reshape(-1, H).T @ flat                          # sum_j M_j' Q_E M_j
         OE = flat.T @ O[1:H].reshape(-1, nx)                         # sum_j M_j' Q_E O_j
         self.ME_w = flat.T                                           # the disturbance's share: sum_j M_j' Q_E W_j
-        Hqp = 2 * (q * Mr.T @ Mr + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
+        Hqp = 2 * (q * Mr_c.T @ Mr_c + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
         # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H - 2 r_d v_prev e_0
-        self.F0 = 2 * (q * Mr.T @ Or + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)
-        self.Fw_r, self.Fw_v, self.Fw_H = 2 * q * Mr.T, 2 * q_v * Mv.T, 2 * MH.T @ P
+        self.F0 = 2 * (q * Mr_c.T @ Or_c + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)
+        self.Fw_r, self.Fw_v, self.Fw_H = 2 * q * Mr_c.T, 2 * q_v * Mv.T, 2 * MH.T @ P
         self.c_vel = c_vel
         self.r_d = r_d
         self.Or, self.Os, self.Of, self.O = Or, Os, Of, O
@@ -326,7 +328,7 @@ class MPC:
         roof0, stroke0, force0 = self.Or @ xi0, self.Os @ xi0, self.Of @ xi0
         W = self._disturbance_response()
         if W is not None:
-            f_lin += self.Fw_r @ (W[1:] @ self.c_roof) + self.Fw_v @ (W[1:] @ self.c_vel) + self.Fw_H @ W[H]
+            f_lin += self.Fw_r @ (W[1:H] @ self.c_roof) + self.Fw_v @ (W[1:H] @ self.c_vel) + self.Fw_H @ W[H]
             if self.p["energy_weight"] > 0:
                 f_lin += 2 * self.ME_w @ W[1:H].ravel()
             stroke0 = stroke0 + W[1:] @ self.c_stroke

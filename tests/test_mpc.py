@@ -1,0 +1,135 @@
+"""mpc and mpc-preview: the QP is the LQR without constraints, the filter tracks the state, the limits hold, the
+whole-record preview reaches the bound, and the preview is what the controller is told, no more."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from atmd_mujoco import UserError
+from atmd_mujoco.bound import clairvoyant_bound
+from atmd_mujoco.case import run_case
+from atmd_mujoco.device import Device
+from atmd_mujoco.preview import preview_rows, preview_seconds
+from atmd_mujoco.sim import SimSettings
+from atmd_mujoco.spec import Plant
+from controllers.base import ControlContext, GroundPreview, lookup
+from controllers.lqr import lqr_gain
+from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
+from controllers.params import load_params
+
+
+def _context(spec, lag=0.02):
+    return ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=lag,
+                          actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s)
+
+
+@pytest.mark.parametrize("energy", [0.0, 1.0])
+def test_unconstrained_qp_is_the_block_lqr(spec, energy):
+    """Without active constraints the first move of the QP is the LQR gain of the same weights on the block model
+    (the terminal cost is its cost-to-go)."""
+    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5}
+    m = MPC(p)
+    m.reset(_context(spec))
+    rng = np.random.default_rng(3)
+    xi = np.concatenate([rng.normal(0, 0.01, 12), rng.normal(0, 0.05, 12), [0.0]])
+    v = -np.linalg.solve(m.Hqp, m.F0 @ xi)
+    q = p["roof_weight"] / 0.01**2
+    Q = q * np.outer(m.c_roof, m.c_roof) + p["velocity_weight"] / 0.01**2 * np.outer(m.c_vel, m.c_vel) \
+        + energy * energy_weight_matrix(spec, len(xi))
+    K, _ = lqr_gain(m.Phi_T, m.Gu_T, Q, p["force_weight"])
+    assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
+
+
+def test_block_model_is_n_steps_of_the_period_model():
+    rng = np.random.default_rng(0)
+    Phi = 0.3 * rng.normal(size=(4, 4))
+    Gu, Ga = rng.normal(size=4), rng.normal(size=4)
+    PhiN, GuN, Ga_cols = block_model(Phi, Gu, Ga, 5)
+    x0, u, a = rng.normal(size=4), 0.7, rng.normal(size=5)
+    x = x0.copy()
+    for i in range(5):
+        x = Phi @ x + Gu * u + Ga * a[i]
+    assert np.allclose(PhiN @ x0 + GuN * u + Ga_cols @ a, x, rtol=1e-12, atol=1e-12)
+
+
+def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
+    """El Centro, the device as built: the force and the stroke within their limits, the stroke guard seldom acts,
+    no end-stop impact, the filter follows the roof, the cross-check holds, and mpc beats the passive TMD."""
+    st = SimSettings(duration=15.0)
+    res = run_case(spec, records["elcentro"], "mpc", Plant(), st)
+    s, h = res.summary, res.hist
+    passive = run_case(spec, records["elcentro"], "passive", Plant(), st).summary
+    assert s["peak_control_force_N"] <= spec.force_limit_N * (1 + 1e-9)
+    assert s["peak_tmd_stroke_m"] < spec.stroke_limit_m
+    assert s["stroke_impacts"] == 0
+    assert s["stroke_guard_active_s"] < 0.1
+    assert s["crossval_max_rel_error"] < 1e-6
+    assert s["peak_displacement_m"][-1] < 0.75 * passive["peak_displacement_m"][-1]
+    est = np.asarray(h.signals["roof_estimate_m"])
+    roof = np.interp(np.asarray(h.signal_t), h.t, h.disp[:, spec.n_floors - 1])
+    assert np.abs(est - roof).max() < 0.02 * np.abs(roof).max()
+    # the rate limit is a constraint of the QP: the actuator's per-period step stays within it
+    steps = np.abs(np.diff(h.force[::st.steps_per_control]))
+    assert steps.max() <= spec.actuator_rate_limit_N_per_s * st.control_dt * (1 + 1e-6)
+
+
+def test_mpc_is_reproducible(spec, records):
+    st = SimSettings(duration=3.0)
+    a = run_case(spec, records["kobe"], "mpc", Plant(), st).hist.force
+    b = run_case(spec, records["kobe"], "mpc", Plant(), st).hist.force
+    assert np.array_equal(a, b)
+
+
+def test_preview_window_stops_at_the_horizon():
+    pv = GroundPreview(np.arange(1.0, 11.0), 0.1, 0.3)
+    assert pv.window(2, 5).tolist() == [3.0, 4.0, 5.0, 0.0, 0.0]
+    assert pv.window(8, 4).tolist() == [9.0, 10.0, 0.0, 0.0]
+    whole = GroundPreview(np.arange(1.0, 11.0), 0.1, math.inf)
+    assert whole.window(7, 5).tolist() == [8.0, 9.0, 10.0, 0.0, 0.0]
+
+
+def test_preview_helps_and_mpc_without_it_is_told_nothing(spec, records):
+    """Half a second of preview lowers El Centro's peak roof; mpc (P = 0) gets no preview at all."""
+    st = SimSettings(duration=8.0)
+    plain = run_case(spec, records["elcentro"], "mpc", Plant(), st).summary["peak_displacement_m"][-1]
+    told = run_case(spec, records["elcentro"], "mpc-preview:0.5", Plant(), st).summary["peak_displacement_m"][-1]
+    assert told < 0.8 * plain
+    m = MPC()
+    assert m.preview_s == 0.0
+    with pytest.raises(UserError, match="needs the ground acceleration ahead"):
+        MPC(preview_s=0.5).reset(_context(spec))
+
+
+@pytest.mark.parametrize("bad", ["x", "-1", "nan"])
+def test_malformed_preview_is_refused(bad):
+    with pytest.raises(UserError, match="mpc-preview"):
+        lookup(f"mpc-preview:{bad}")
+
+
+@pytest.mark.slow
+def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
+    """mpc-preview:whole (the bound's LP, re-solved every second from the estimated state) within 5 % of the
+    certified bound on the device as built, on 12 s of Kobe, and never below it."""
+    st = SimSettings(duration=12.0)
+    rec = records["kobe"]
+    run = run_case(spec, rec, "mpc-preview:whole", Plant(), st).summary
+    b = clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
+                          control_dt=st.control_dt, cache_dir=tmp_path)
+    roof = run["peak_displacement_m"][-1]
+    assert b.certified_m <= roof <= 1.05 * b.certified_m
+    assert run["stroke_impacts"] == 0
+
+
+def test_preview_table_rows():
+    def summary(c, roof, **extra):
+        return {"quake": "q", "plant": "nominal", "controller": c, "peak_displacement_m": [roof],
+                "stroke_guard_active_s": 0.0, "stroke_impacts": 0, **extra}
+    runs = [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03), summary("mpc-preview:whole", 0.0105),
+            summary("bound", 0.0101, bound={"certified_peak_roof_displacement_m": 0.01})]
+    header, rows = preview_rows(runs)
+    assert header[1:4] == ["P = 0 s (cm)", "P = 0.5 s (cm)", "P = whole (cm)"]
+    assert rows[0][1:5] == pytest.approx([4.0, 3.0, 1.05, 1.0])
+    assert rows[0][5:7] == pytest.approx([4.0, 1.05])
+    assert preview_seconds("mpc-preview:whole") == math.inf and preview_seconds("lqr") is None
