@@ -1,18 +1,19 @@
 """`mpc`: constrained linear model-predictive control on the nominal model; `mpc-preview`: the same controller told
 the next P seconds of the ground acceleration (an early-warning system's view).
 
-Sensors: roof displacement and velocity relative to the ground, the damper's stroke, and the shaking table's (the
-foundation's) accelerometer: disp_n, vel_n, stroke, table_acc. Parameters: controllers/params/mpc.yaml.
+Sensors: roof displacement and velocity relative to the ground, the damper's stroke, the shaking table's (the
+foundation's) accelerometer, and the actuator's load cell (a hydraulic actuator closes its force loop on one):
+disp_n, vel_n, stroke, table_acc, damper_force. Parameters: controllers/params/mpc.yaml.
 
 State. A steady-state Kalman filter on the nominal building at the control period dt (zero-order hold), with the
-measured ground acceleration a_g and the actuator's force f as known inputs:
+measured ground acceleration a_g and the measured actuator force f as known inputs:
 
-    z_hat = z_pred + L (y - C z_pred),   z_pred' = Phi z_hat + G_f f_k + G_a a_g,k
+    z_pred,k = Phi z_hat,k-1 + G_f f_k-1 + G_a a_g,k-1,   z_hat,k = z_pred,k + L (y_k - C z_pred,k)
 
 process noise sigma_process (m/s^2) through the ground-influence vector (what the held sample misses, and the
-model's error), measurement noise sigma_sensors. The force is not estimated: the controller runs its own copy of
-the actuator (f_k = f_(k-1) + clip(alpha (u_k - f_(k-1)), +-rate dt), alpha = 1 - exp(-dt / lag)), which is exact
-while the stroke guard leaves the command alone.
+model's error), measurement noise sigma_sensors. The force is measured, not estimated, so a stroke-guard
+correction does not throw the estimate off; the prediction runs the actuator's model forward from it
+(f_k = f_(k-1) + alpha (u_k - f_(k-1)), alpha = 1 - exp(-dt / lag), the rate limit a constraint).
 
 Prediction. Every N = solve_every control periods (T = N dt) the command is re-optimised and held over the next T
 (the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it). The block model
@@ -22,6 +23,8 @@ acceleration is the disturbance model's prediction (`disturbance`):
 - `zero`: none (the default: measured best, see mpc.yaml);
 - `kanai-tajimi`: the Kanai-Tajimi filter (omega_g, zeta_g) whose two states a second Kalman filter estimates from
   the table's accelerometer, predicted by the filter's free response;
+- `persistent`: a first-order (Ornstein-Uhlenbeck) noise model: the present ground acceleration, fading as
+  exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
 and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
@@ -53,7 +56,7 @@ from .lqg import kalman_gain
 from .lqr import X_REF, lqr_gain, nominal_design
 from .params import integer, load_params, number, numbers
 
-DISTURBANCES = ("zero", "kanai-tajimi")
+DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "autoregressive")
 
 
 def _disturbance(value, key, where) -> str:
@@ -75,6 +78,9 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "stroke_rho": number(positive=True),
     "disturbance": _disturbance,
     "kanai_tajimi": numbers(2, number(positive=True)),
+    "persistence_s": number(positive=True),
+    "ar_order": integer(1),
+    "ar_forgetting": number(positive=True),
     "sigma_process": number(positive=True),
     "sigma_sensors": numbers(3, number(positive=True)),
     "preview_s": number(0.0),
@@ -82,6 +88,36 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
 }
+
+
+class AutoRegressive:
+    """a_j = theta' [a_(j-1) .. a_(j-p)] + e_j, theta by recursive least squares with forgetting lambda:
+    k = P phi / (lambda + phi' P phi), theta += k (a - theta' phi), P = (P - k phi' P) / lambda.
+    `forecast(n)` iterates the model n samples ahead from the last p (zeros before any data)."""
+
+    def __init__(self, order: int, forgetting: float):
+        self.theta = np.zeros(order)
+        self.P = np.eye(order) * 1e2
+        self.lam = forgetting
+        self.hist = np.zeros(order)   # the last p samples, newest first
+
+    def add(self, a: float) -> None:
+        phi = self.hist
+        Pphi = self.P @ phi
+        k = Pphi / (self.lam + phi @ Pphi)
+        self.theta = self.theta + k * (a - self.theta @ phi)
+        self.P = (self.P - np.outer(k, Pphi)) / self.lam
+        self.hist = np.concatenate([[a], self.hist[:-1]])
+
+    def forecast(self, n: int) -> np.ndarray:
+        h = self.hist.copy()
+        out = np.empty(n)
+        bound = 2.0 * np.abs(self.hist).max()  # an unstable fit is not trusted beyond the recent amplitude
+        for i in range(n):
+            a = float(np.clip(self.theta @ h, -bound, bound))
+            out[i] = a
+            h = np.concatenate([[a], h[:-1]])
+        return out
 
 
 def spec_first_frequency(spec) -> float:
@@ -143,7 +179,7 @@ class MPC:
         spec = context.nominal
         dt = context.control_dt
         nf = spec.n_floors
-        self.sensors = (f"disp_{nf}", f"vel_{nf}", "stroke", "table_acc")
+        self.sensors = (f"disp_{nf}", f"vel_{nf}", "stroke", "table_acc", "damper_force")
         self.dt, self.u_max = dt, context.force_limit_N
         self.N = N = p["solve_every"]
         self.preview = context.ground_preview
@@ -167,7 +203,8 @@ class MPC:
         self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
         self.z_pred = np.zeros(n2)
         self.z_hat = self.z_pred
-        self.f = 0.0          # the actuator's force over the last period (its model)
+        self.f = 0.0          # the actuator's force over the last period (its load cell)
+        self.a_prev = 0.0
         self.u = 0.0          # the command held
         self.k = 0
         self.peak = 0.0       # the largest measured |roof| so far (the LP's floor)
@@ -183,6 +220,10 @@ class MPC:
             self.kt_pred = np.zeros(2)
         else:
             self.kt = None
+        self.ar = None
+        if p["disturbance"] == "autoregressive" and self.preview_s == 0:
+            self.ar = AutoRegressive(p["ar_order"], p["ar_forgetting"])
+            self.ar_acc = 0.0
         if self.whole:
             self.plan = np.zeros(0)
             self.plan_start = 0
@@ -265,6 +306,7 @@ class MPC:
                 rows.append(x)
                 x = x @ Af
             self.kt_rows = np.array(rows)
+        self.decay = np.exp(-np.arange(H * N) * dt / p["persistence_s"])
         nv = self.A.shape[1]
         self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
@@ -275,7 +317,10 @@ class MPC:
     # --- every control period ----------------------------------------------------------------------------------
     def update(self, y) -> float:
         y = np.asarray(y, dtype=float)
-        a_g = float(y[3])
+        a_g, f_applied = float(y[3]), float(y[4])
+        if self.k > 0:  # the time update, with the force the actuator really applied (its load cell)
+            self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
+        self.f, self.a_prev = f_applied, a_g
         z_hat = self.z_pred + self.L @ (y[:3] - self.C @ self.z_pred)
         self.z_hat = z_hat
         self.peak = max(self.peak, abs(float(y[0])))
@@ -286,14 +331,14 @@ class MPC:
         if self.whole:
             u = self._follow_plan(z_hat)
         else:
+            if self.ar is not None:
+                self.ar_acc += a_g
+                if (self.k + 1) % self.N == 0:  # one sample per solve period: the block's mean
+                    self.ar.add(self.ar_acc / self.N)
+                    self.ar_acc = 0.0
             if self.k % self.N == 0:
                 self.u = self._solve(z_hat)
             u = self.u
-        # the actuator's model: the force it applies over this period
-        du = self.alpha * (u - self.f)
-        du = min(max(du, -self.step), self.step)
-        self.f += du
-        self.z_pred = self.Phi_z @ z_hat + self.G_f * self.f + self.G_a * a_g
         self.k += 1
         return u
 
@@ -304,6 +349,10 @@ class MPC:
             a = self.preview.window(self.k, H * N)
         elif self.kt is not None:
             a = self.kt_rows @ self.kt_hat  # the filter's free response
+        elif self.p["disturbance"] == "persistent":
+            a = self.a_prev * self.decay  # the present ground acceleration, fading
+        elif self.p["disturbance"] == "autoregressive":
+            a = np.repeat(self.ar.forecast(H), N) * self.decay
         else:
             return None
         D = self.Ga_cols @ a.reshape(H, N).T  # (nx, H): each block's ground term

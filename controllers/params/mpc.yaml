@@ -12,6 +12,9 @@ parameters:
   stroke_limit_m: 1.35     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   disturbance: kanai-tajimi  # the future ground acceleration: zero | kanai-tajimi
+  persistence_s: 0.3       # s, the persistent model's fading time (and the autoregressive forecast's)
+  ar_order: 4              # the autoregressive model: its order (one sample per solve period)
+  ar_forgetting: 0.98      # and its forgetting factor per sample
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
   sigma_process: 1.0       # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
