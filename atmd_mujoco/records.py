@@ -95,6 +95,12 @@ FOLDER_FILES = {"kobe": "kobe_1995_jma.txt", "hachinohe": "hachinohe_1968_ns.txt
 def load_record(quake: str, records_dir: str | Path | None = None, *, record_dt: float | None = None,
                 units: str | None = None) -> Record:
     """A named record (see NAMED_RECORDS), a FEMA P695 record (fema:<set>:<id>:<a|b>) or a record file."""
+    if units is not None:
+        _unit(units, f"--units {units}")  # refused whatever the record
+    if (units is not None or record_dt is not None) and (quake in NAMED_RECORDS or quake.startswith("fema:")):
+        option = "--units" if units is not None else "--record-dt"
+        raise UserError(f"{option} applies to a record file; the named record {quake!r} carries its own time step "
+                        f"and units (drop {option})")
     if quake.startswith("fema:"):
         parts = quake.split(":")
         if len(parts) != 4 or parts[1] not in FEMA_SETS or parts[3] not in ("a", "b"):
@@ -109,23 +115,39 @@ def load_record(quake: str, records_dir: str | Path | None = None, *, record_dt:
     return read_record_file(path, dt=record_dt, units=units)
 
 
-def find_records_dir(records_dir: str | Path | None = None) -> Path | None:
-    candidates = [records_dir] if records_dir else [os.environ.get(RECORDS_ENV), "records", "../shared/records"]
-    for c in candidates:
-        if c and Path(c).is_dir():
-            return Path(c)
+PROJECT_DIR = Path(__file__).resolve().parents[1]  # the checkout (an editable install runs from it)
+
+
+def records_dir_candidates(records_dir: str | Path | None = None) -> list[Path]:
+    """Where a records folder is looked for: the one given, else $ATMD_RECORDS_DIR, ./records, the checkout's
+    records/ and ../shared/records beside the checkout (so that `run` finds them from any working directory)."""
+    if records_dir:
+        return [Path(records_dir)]
+    env = os.environ.get(RECORDS_ENV)
+    return [Path(c) for c in (env, "records", PROJECT_DIR / "records", PROJECT_DIR.parent / "shared" / "records")
+            if c]
+
+
+def find_records_dir(records_dir: str | Path | None = None, fname: str | None = None) -> Path | None:
+    """The first candidate folder that exists (and holds `fname`, when given)."""
+    for c in records_dir_candidates(records_dir):
+        if c.is_dir() and (fname is None or (c / fname).is_file()):
+            return c
     return None
 
 
 def _folder_record(name: str, records_dir: str | Path | None) -> Record:
-    folder = find_records_dir(records_dir)
     fname = FOLDER_FILES[name]
-    if folder is None or not (folder / fname).is_file():
-        where = f"in {folder}" if folder else (f"in {records_dir}" if records_dir else
-                                               f"(no folder given: use --records-dir or ${RECORDS_ENV})")
-        raise UserError(f"record {name!r}: {fname} not found {where}; put the file in a folder and pass it with "
-                        f"--records-dir or ${RECORDS_ENV} (it is published with the structural-control benchmark "
-                        f"records, e.g. the base-isolation benchmark's set)")
+    folder = find_records_dir(records_dir, fname)
+    if folder is None:
+        if records_dir:
+            where = f"not found in {records_dir}"
+        else:
+            looked = ", ".join(str(c) for c in records_dir_candidates())
+            where = f"not found (looked in {looked})"
+        raise UserError(f"record {name!r}: {fname} {where}; pass the folder that holds it with --records-dir DIR or "
+                        f"${RECORDS_ENV} (the file is published with the structural-control benchmark records, e.g. "
+                        f"the base-isolation benchmark's set)")
     path = folder / fname
     if name == "kobe":
         rec = read_record_file(path, column=0)  # dt and units are in its header

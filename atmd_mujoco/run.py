@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import sys
+import textwrap
 import time
 from datetime import datetime
 from pathlib import Path
@@ -77,14 +78,19 @@ def device_from_args(args):
 
 
 def parser() -> argparse.ArgumentParser:
-    from controllers.base import registered
+    from controllers.base import default_comparison, registered
     ctl_help = "; ".join(f"{e.name}: {e.description}" for e in registered().values())
     p = OneLineParser(prog="python -m atmd_mujoco.run", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="northridge",
                    help=f"record name ({', '.join(NAMED_RECORDS)}) or a record file (default northridge)")
     p.add_argument("--controller", action="append",
-                   help=f"controller to run (repeatable; default all registered). {ctl_help}")
+                   help=f"controller to run (repeatable; default the comparison: {', '.join(default_comparison())}; "
+                        f"uncontrolled is always run, passive too for the comparison). policy:<module:function>, "
+                        f"policy:<file.py>:<function> or policy:<file.npz> runs your own (README, 'Your own "
+                        f"controller'). {ctl_help}")
+    p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
+                                                          "reduction of every floor)")
     p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
     p.add_argument("--units", help="units of a record file: g, m/s2 or cm/s2")
     p.add_argument("--imperfections", help="YAML of sensor/actuator imperfections and end stops "
@@ -111,40 +117,104 @@ def default_out_dir(kind: str, label: str) -> Path:
     return out
 
 
-def comparison_table(runs: list[dict]) -> str:
-    """Per-story peak displacement (cm) and reduction (%) for every controller, then force, stroke and checks."""
-    names = [r["controller"] for r in runs]
-    width = max(12, *(len(n) + 2 for n in names))
-    head = f"{'floor':>6} " + "".join(f"{n:>{width}}{'red.%':>7}" for n in names)
-    lines = [head, "-" * len(head)]
-    n = len(runs[0]["peak_displacement_m"])
-    for i in range(n):
-        row = f"{i + 1:>6} "
-        for r in runs:
-            red = r["reduction"]["displacement"][i]
-            row += f"{100 * r['peak_displacement_m'][i]:>{width}.2f}{red:>7.1f}"
-        lines.append(row)
-    lines.append("-" * len(head))
+WIDTH = 120  # what the printed report fits
 
-    def footer(label, fn, fmt):
-        return f"{label:>6} " + "".join(f"{fn(r):>{width}{fmt}}{'':>7}" for r in runs)
-    lines.append(f"{'mean':>6} " + "".join(f"{'':>{width}}{r['reduction']['displacement_mean']:>7.1f}" for r in runs))
-    lines.append(footer("drift", lambda r: 100 * max(r["peak_drift_m"]), ".2f") + "   max story drift, cm")
-    lines.append(footer("V_b", lambda r: r["peak_base_shear_N"] / 1e6, ".2f") + "   peak base shear, MN")
-    lines.append(footer("force", lambda r: r["peak_control_force_N"] / 1e3, ".0f") + "   peak force, kN")
-    lines.append(footer("stroke", lambda r: "-" if r["peak_tmd_stroke_m"] is None else
-                        f"{r['peak_tmd_stroke_m']:.3f}" + ("!" if r["stroke_exceeded"] else ""), "") +
-                 "   peak stroke, m (! beyond s_max)")
-    lines.append(footer("xval", lambda r: f"{r['crossval_max_rel_error']:.1e}", "") +
-                 "   MuJoCo vs analytic, max rel. error")
+
+def num(value: float, digits: int) -> str:
+    """A number to `digits` decimals, never '-0.0'."""
+    text = f"{value:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
+SUMMARY_COLUMNS = [  # (header, unit, width, value of a run's summary)
+    ("roof", "cm", 7, lambda r: num(100 * r["peak_displacement_m"][-1], 2)),
+    ("red.", "%", 6, lambda r: num(r["reduction"]["displacement"][-1], 1)),
+    ("floors", "mean %", 7, lambda r: num(r["reduction"]["displacement_mean"], 1)),
+    ("drift", "cm", 6, lambda r: num(100 * max(r["peak_drift_m"]), 2)),
+    ("V_b", "MN", 6, lambda r: num(r["peak_base_shear_N"] / 1e6, 2)),
+    ("acc", "m/s2", 6, lambda r: num(max(r["peak_abs_acceleration_mps2"][:len(r["peak_drift_m"])]), 1)),
+    ("force", "kN", 6, lambda r: num(r["peak_control_force_N"] / 1e3, 0)),
+    ("stroke", "m", 7, lambda r: "-" if r["peak_tmd_stroke_m"] is None else
+     num(r["peak_tmd_stroke_m"], 3) + ("!" if r["stroke_exceeded"] else "")),
+    ("guard", "s", 6, lambda r: num(r.get("stroke_guard_active_s") or 0.0, 2)),
+    ("xval", "rel.", 8, lambda r: f"{r['crossval_max_rel_error']:.1e}"),
+]
+
+
+def comparison_table(runs: list[dict]) -> str:
+    """One row per controller: peak roof displacement and its reduction against the uncontrolled building, the
+    mean reduction over the floors, peak drift, base shear, absolute acceleration, force, stroke, the stroke guard's
+    intervention time and the cross-check (fits 120 columns)."""
+    width = max(14, *(len(r["controller"]) + 1 for r in runs))
+    head = f"{'controller':<{width}}" + "".join(f"{h:>{w}}" for h, _, w, _ in SUMMARY_COLUMNS)
+    units = f"{'':<{width}}" + "".join(f"{u:>{w}}" for _, u, w, _ in SUMMARY_COLUMNS)
+    lines = [head, units, "-" * len(head)]
+    for r in runs:
+        lines.append(f"{r['controller']:<{width}}" + "".join(f"{fn(r):>{w}}" for _, _, w, fn in SUMMARY_COLUMNS))
+    lines.append("red.: peak roof displacement reduction; floors: mean over the floors of each floor's reduction; "
+                 "! beyond s_max;\nguard: time the stroke guard changed the force; xval: MuJoCo against the analytic "
+                 "model (max rel. error)")
     for r in runs:
         if "bound" in r:
             b = r["bound"]
-            lines.append(f"{r['controller']} ({b['device']}): certified peak roof "
-                         f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm, no force history on this device "
-                         f"does better (LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap "
-                         f"{100 * b['gap']:.1f} %); its column is the LP force's replay")
+            lines.append(textwrap.fill(
+                f"{r['controller']} ({b['device']}): certified peak roof "
+                f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm, no force history on this device does better "
+                f"(LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap {100 * b['gap']:.1f} %); its row "
+                f"is the LP force's replay", WIDTH, subsequent_indent="  "))
     return "\n".join(lines)
+
+
+def floors_table(runs: list[dict], per_block: int = 7) -> str:
+    """Per-floor peak displacement (cm) and reduction (%), controllers in blocks that fit 120 columns."""
+    blocks = []
+    n = len(runs[0]["peak_displacement_m"])
+    for start in range(0, len(runs), per_block):
+        chunk = runs[start:start + per_block]
+        width = max(9, *(len(r["controller"]) + 1 for r in chunk))
+        head = f"{'floor':>5}" + "".join(f"{r['controller']:>{width}}{'red.%':>6}" for r in chunk)
+        lines = [head, "-" * len(head)]
+        for i in range(n):
+            lines.append(f"{i + 1:>5}" + "".join(f"{num(100 * r['peak_displacement_m'][i], 2):>{width}}"
+                                                  f"{num(r['reduction']['displacement'][i], 1):>6}" for r in chunk))
+        lines.append(f"{'mean':>5}" + "".join(f"{'':>{width}}{num(r['reduction']['displacement_mean'], 1):>6}"
+                                               for r in chunk))
+        blocks.append("\n".join(lines))
+    return "\n\n".join(blocks)
+
+
+WORSE_THAN_PASSIVE = 0.05  # a controller 5 % worse than the passive TMD on the peak roof is flagged
+
+
+def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
+    """One line per active controller whose peak roof displacement exceeds the passive TMD's by more than 5 %
+    (a wrong sign convention is the usual cause: a positive force pushes the roof towards -x)."""
+    ref = passive["peak_displacement_m"][-1]
+    out = []
+    for r in runs:
+        if r["controller"] in ("uncontrolled", "passive") or r.get("bound"):
+            continue
+        roof = r["peak_displacement_m"][-1]
+        if roof > (1 + WORSE_THAN_PASSIVE) * ref:
+            out.append(f"{r['controller']} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "
+                       f"the passive TMD ({100 * roof:.2f} cm against {100 * ref:.2f}); check its sign: a positive "
+                       f"force pushes the damper towards +x and the roof towards -x")
+    return out
+
+
+def record_line(record) -> str:
+    rp = record.provenance()
+    known = [x for x in (rp["station"], rp["component"]) if x and x != "unknown"]
+    where = f": {', '.join(known)}" if known else f" ({rp['source']})"
+    scale = f", scaled x{rp['scale']:.3g}" if rp["scale"] != 1.0 else ""
+    return f"{record.name}{where}; dt {rp['dt']:g} s, {rp['npts']} points, PGA {rp['pga_g']:.3f} g{scale}"
+
+
+def plant_label(plant) -> str:
+    """plant nominal, or plant model1 (mass +15 %, stiffness +25 %): only the changed parts."""
+    parts = [f"{label} {100 * v:+.0f} %" for label, v in (("mass", plant.dM), ("stiffness", plant.dK),
+                                                           ("damping", plant.dC)) if v != 0]
+    return f"plant {plant.name}" + (f" ({', '.join(parts)})" if parts else "")
 
 
 def device_line(device, spec) -> str:
@@ -195,8 +265,11 @@ def run(args: argparse.Namespace) -> dict:
     names = args.controller or default_comparison()
     for name in names:
         lookup(name)
+    asked = list(names)
     if "uncontrolled" not in names:
         names = ["uncontrolled"] + names  # the reference of every reduction
+    if "passive" not in names:
+        names.insert(1, "passive")  # the reference of the worse-than-passive warning
     out = Path(args.out) if args.out else default_out_dir("run", record.name)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -204,7 +277,7 @@ def run(args: argparse.Namespace) -> dict:
     t0 = time.perf_counter()
     results = []
     with tqdm(names, desc=f"{record.name} ({plant.name})", unit="run", file=sys.stderr,
-              disable=not sys.stderr.isatty()) as bar:
+              disable=args.json or not sys.stderr.isatty()) as bar:
         for name in bar:
             bar.set_postfix_str(name)
             results.append(run_case(spec, record, name, plant, settings, args.seed, imp, device))
@@ -213,8 +286,13 @@ def run(args: argparse.Namespace) -> dict:
     for res in results:
         res.summary["reduction"] = reductions(res.summary, unc)
         runs.append(res.summary)
+    passive = next(r for r in runs if r["controller"] == "passive")
+    warnings = worse_than_passive(runs, passive)
+    if "passive" not in asked:  # run for the comparison only: not reported as a run
+        i = runs.index(passive)
+        del runs[i], results[i]
     summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
-               "partial": any(r["partial"] for r in runs)}
+               "partial": any(r["partial"] for r in runs), "warnings": warnings}
     arrays = {}
     for res in results:
         name = res.summary["controller"]
@@ -235,13 +313,17 @@ def run(args: argparse.Namespace) -> dict:
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
 
     p = lambda *a: print(*a, file=out_stream)  # noqa: E731
-    rp = record.provenance()
-    p(f"{record.name}: {rp['station']}, {rp['component']}; dt {rp['dt']} s, {rp['npts']} points, "
-      f"PGA {rp['pga_g']:.3f} g; plant {plant.name} {plant.params()}; {settings.integrator} at "
-      f"{settings.physics_dt * 1e3:g} ms, control every {settings.control_dt * 1e3:g} ms")
-    p(device_line(device, spec))
-    p("Peak floor displacement relative to the ground (cm) and its reduction (%) against the uncontrolled building:")
+    p(record_line(record))
+    p(f"{plant_label(plant)}; {settings.integrator} at {settings.physics_dt * 1e3:g} ms, control every "
+      f"{settings.control_dt * 1e3:g} ms")
+    p(textwrap.fill(device_line(device, spec), WIDTH, subsequent_indent="  "))
+    p("Peak response relative to the ground, reductions against the uncontrolled building:")
     p(comparison_table(runs))
+    if args.floors:
+        p("\nPeak floor displacement (cm) and its reduction (%) against the uncontrolled building:")
+        p(floors_table(runs))
+    for w in summary["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
     for r in runs:
         if r["partial"]:
             p(f"warning: {r['controller']} stopped at t = {r['stopped_at_s']:.3f} s: {r['partial_reason']}; its "

@@ -1,16 +1,21 @@
 """`policy:<target>`: any policy (observation -> action) as a testbed controller, and any controller as a policy.
 
 A policy is a callable taking the environment's observation dict (roof_displacement, roof_velocity, stroke,
-stroke_rate: arrays of shape (1,), SI units, relative to the ground) and returning the normalised force in [-1, 1].
-`target` is either `package.module:function` (a callable, or a factory: if calling it with no argument returns a
-callable, that is the policy), or a saved file: a `.npz` with a linear or small MLP policy (keys `W0`, `b0`, `W1`,
-`b1`, ...; tanh between layers, and on the output), as the training example (atmd_mujoco/train.py) writes it.
+stroke_rate: arrays of shape (1,), SI units, relative to the ground) and returning the normalised force in [-1, 1]
+(times u_max; positive pushes the damper towards +x and the roof towards -x, so u = +k * roof_velocity damps).
+`target` is `package.module:function` (importable from the working directory or installed),
+`path/to/file.py:function`, or a saved `.npz` with a linear or small MLP policy (keys `W0`, `b0`, `W1`, `b1`, ...;
+tanh between layers, and on the output), as the training example (atmd_mujoco/train.py) writes it. The function is
+the policy itself, a factory of no argument that returns it, or a factory of the ControlContext (an argument named
+`context`, or `wants_context = True`): see `build_policy` and examples/roof_pd.py.
 The adapter reads the same four sensors, calls the policy once per control period and applies action * u_max:
 a trained policy is run, measured, cross-validated and recorded exactly like the built-in controllers.
 """
 from __future__ import annotations
 
 import importlib
+import importlib.util
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -54,20 +59,76 @@ class MLPPolicy:
         return x
 
 
+def split_target(target: str) -> tuple[str, str]:
+    """'package.module:function' or '/path/to/file.py:function' -> (module or file, function)."""
+    module, sep, attr = target.rpartition(":")
+    if not sep or not module or not attr:
+        raise UserError(f"policy {target!r}: give package.module:function, path/to/file.py:function or a saved "
+                        f".npz file")
+    return module, attr
+
+
+def _import(module: str, target: str):
+    if module.endswith(".py"):  # a file anywhere: imported under its own name
+        path = Path(module).expanduser()
+        if not path.is_file():
+            raise UserError(f"policy {target!r}: no such file {path}")
+        spec = importlib.util.spec_from_file_location(f"atmd_policy_{path.stem}", path)
+        mod = importlib.util.module_from_spec(spec)
+        try:
+            spec.loader.exec_module(mod)
+        except Exception as exc:  # the user's file: any error it raises is reported in one line
+            raise UserError(f"policy {target!r}: importing {path} failed ({type(exc).__name__}: {exc})") from None
+        return mod
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise UserError(f"policy {target!r}: cannot import {module} ({exc}); it must be importable from the "
+                        f"working directory or installed, or give its file: path/to/file.py:function") from None
+
+
 def resolve_policy(target: str):
+    """The object `target` names: a saved MLP (.npz) or the attribute of a module or file."""
     path = Path(target)
     if path.suffix == ".npz":
         if not path.is_file():
             raise UserError(f"policy file {target}: no such file")
         return MLPPolicy.load(path)
-    if ":" not in target:
-        raise UserError(f"policy {target!r}: give package.module:function or a saved .npz file")
-    module, _, attr = target.partition(":")
+    module, attr = split_target(target)
+    mod = _import(module, target)
+    if not hasattr(mod, attr):
+        raise UserError(f"policy {target!r}: {module} has no {attr!r}")
+    return getattr(mod, attr)
+
+
+def _required_positional(fn) -> list[str] | None:
     try:
-        obj = getattr(importlib.import_module(module), attr)
-    except (ImportError, AttributeError) as exc:
-        raise UserError(f"policy {target!r}: cannot import it ({exc})") from None
-    return obj
+        sig = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return None
+    return [p.name for p in sig.parameters.values()
+            if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is p.empty]
+
+
+def build_policy(obj, context: ControlContext, target: str):
+    """The three forms a target may take (README, 'Your own controller'):
+    - a policy: a callable of one argument, the observation dict -> the action in [-1, 1];
+    - a factory of no argument that returns the policy;
+    - a factory of the control context (an argument named `context`, or `wants_context = True`) that returns it."""
+    if isinstance(obj, MLPPolicy):
+        return obj
+    if not callable(obj):
+        raise UserError(f"policy {target!r}: {obj!r} is not callable")
+    params = _required_positional(obj)
+    if getattr(obj, "wants_context", False) or params == ["context"]:
+        policy = obj(context)
+    elif params == []:
+        policy = obj()
+    else:
+        return obj
+    if not callable(policy):
+        raise UserError(f"policy {target!r}: the factory returned {type(policy).__name__}, not a callable policy")
+    return policy
 
 
 class PolicyController:
@@ -80,15 +141,15 @@ class PolicyController:
         n = context.nominal.n_floors
         self.sensors = (f"disp_{n}", f"vel_{n}", "stroke", "stroke_rate")
         self.u_max = context.force_limit_N
-        obj = resolve_policy(self.target)
-        if not isinstance(obj, MLPPolicy) and getattr(obj, "wants_context", False):
-            obj = obj(context)  # a factory that needs the control period and the nominal model
-        self.policy = obj
+        self.policy = build_policy(resolve_policy(self.target), context, self.target)
         self.action = 0.0
 
     def update(self, y) -> float:
         obs = {k: np.array([float(v)]) for k, v in zip(OBS_KEYS, y)}
-        self.action = float(np.clip(np.asarray(self.policy(obs), dtype=float).reshape(-1)[0], -1.0, 1.0))
+        action = np.asarray(self.policy(obs), dtype=float).reshape(-1)
+        if action.size == 0 or not np.isfinite(action[0]):
+            return float("nan")  # the loop falls back to the passive TMD and says so
+        self.action = float(np.clip(action[0], -1.0, 1.0))
         return self.action * self.u_max
 
 

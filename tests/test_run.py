@@ -32,7 +32,7 @@ def test_run_writes_summary_histories_and_recording(tmp_path):
         assert r["crossval_max_rel_error"] <= 1e-4
     unc = summary["runs"][0]
     assert unc["peak_tmd_stroke_m"] is None and unc["reduction"]["displacement_mean"] == 0.0
-    assert "rerun " in p.stderr and "floor" in p.stderr
+    assert "rerun " in p.stderr and "controller" in p.stderr
 
 
 def test_run_options(tmp_path):
@@ -57,16 +57,87 @@ def test_run_options(tmp_path):
     (["--physics-dt", "0.0003"], "must divide"),
     (["--building", "BROKEN"], "not valid YAML"),
     (["--quake", "BADREC"], "line 2"),
+    (["--quake", "elcentro", "--units", "furlongs"], "unknown units"),
+    (["--quake", "elcentro", "--units", "g"], "--units applies to a record file"),
+    (["--controller", "mpc-preview:soon"], "mpc-preview:soon"),
+    (["--controller", "policy:nowhere/missing.py:f"], "no such file"),
+    (["--controller", "policy:nomodule_xyz:f"], "cannot import nomodule_xyz"),
 ])
 def test_bad_input_is_one_line_and_nonzero(tmp_path, args, message):
     (tmp_path / "broken.yaml").write_text("floor_mass_kg: [1, 2\n")
     (tmp_path / "bad.txt").write_text("0.1\n0.x2\n")
+    if "BADREC" in " ".join(args) or "nowhere" in args:
+        args = args + ["--record-dt", "0.01", "--units", "g"]
     args = [a.replace("BROKEN", str(tmp_path / "broken.yaml")).replace("BADREC", str(tmp_path / "bad.txt"))
             for a in args]
-    p = run_cli(*args, "--out", str(tmp_path / "out"), "--record-dt", "0.01", "--units", "g")
+    p = run_cli(*args, "--out", str(tmp_path / "out"))
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), p.stderr
     assert message in lines[0]
     assert "Traceback" not in p.stderr
     assert not (tmp_path / "out" / "summary.json").exists()
+
+
+def test_table_fits_120_columns_and_names_units(tmp_path):
+    p = run_cli("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun")
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 120, max(lines, key=len)
+    head = next(i for i, line in enumerate(lines) if line.startswith("controller"))
+    assert lines[head + 1].split() == ["cm", "%", "mean", "%", "cm", "MN", "m/s2", "kN", "m", "s", "rel."]
+    end = next(i for i in range(head, len(lines)) if lines[i].startswith("red.:"))
+    rows = {line.split()[0] for line in lines[head + 3:end]}
+    assert {"uncontrolled", "passive", "mpc", "lqr", "bound"} <= rows
+    assert "-0.0" not in p.stdout and "{'dM'" not in p.stdout and "plant nominal" in p.stdout
+
+
+def test_floors_table_on_request(tmp_path):
+    p = run_cli("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun",
+                "--controller", "passive", "--floors")
+    assert p.returncode == 0, p.stderr
+    assert "Peak floor displacement" in p.stdout and max(len(x) for x in p.stdout.splitlines()) <= 120
+
+
+@pytest.mark.parametrize("form", ["make", "make_plain", "policy", "make_context_flag"])
+def test_policy_forms_from_a_file_anywhere(tmp_path, form):
+    """A policy file outside the checkout, run from another directory, in each form the README names."""
+    f = tmp_path / "myctl.py"
+    f.write_text("""
+import numpy as np
+def policy(obs):
+    return np.array([20.0 * obs["roof_displacement"][0] + obs["roof_velocity"][0]])
+def make(context):
+    assert context.force_limit_N > 0
+    return policy
+def make_plain():
+    return policy
+def make_context_flag(ctx):
+    return policy
+make_context_flag.wants_context = True
+""")
+    p = run_cli("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
+                "--controller", f"policy:{f}:{form}", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    runs = json.loads(p.stdout)["runs"]
+    assert [r["controller"] for r in runs] == ["uncontrolled", f"policy:{f}:{form}"]  # passive ran, not reported
+    assert runs[1]["peak_displacement_m"][-1] < 0.9 * runs[0]["peak_displacement_m"][-1]
+    assert json.loads(p.stdout)["warnings"] == []
+
+
+def test_wrong_sign_is_warned(tmp_path):
+    p = run_cli("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
+                "--controller", f"policy:{ROOT / 'examples' / 'roof_pd.py'}:wrong_sign")
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    assert len(s["warnings"]) == 1 and "worse than the passive TMD" in s["warnings"][0]
+    assert "warning: policy:" in p.stderr and "check its sign" in p.stderr
+
+
+def test_named_records_found_from_any_directory(tmp_path, monkeypatch):
+    """kobe from outside the checkout: the shared folder beside the checkout is among the places looked in."""
+    env = {k: v for k, v in __import__("os").environ.items() if k != "ATMD_RECORDS_DIR"}
+    p = subprocess.run([sys.executable, "-m", "atmd_mujoco.run", "--quake", "kobe", "--duration", "1",
+                        "--controller", "passive", "--out", str(tmp_path / "o"), "--no-rerun"],
+                       capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
+    assert p.returncode == 0, p.stderr
