@@ -121,3 +121,35 @@ def end_stop_metrics(hist: Histories) -> dict:
     engaged = np.abs(hist.bumper_force) > 0.0
     impacts = int(np.count_nonzero(engaged[1:] & ~engaged[:-1]) + int(engaged[0]))
     return {"stroke_impacts": impacts, "peak_bumper_force_N": float(np.max(np.abs(hist.bumper_force)))}
+
+
+def run_cases(jobs: list[tuple], workers: int, desc: str, quiet: bool = False) -> list[CaseResult]:
+    """run_case(*job) for every job, in worker processes (MuJoCo's control callback is process-global: never
+    threads), the results in the jobs' order and identical to a serial run. A progress bar on stderr (runs done and
+    to do, elapsed and remaining time, the controllers running) unless quiet or stderr is not a terminal."""
+    import sys
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+    bar = tqdm(total=len(jobs), desc=desc, unit="run", file=sys.stderr, disable=quiet or not sys.stderr.isatty())
+    try:
+        if workers <= 1 or len(jobs) <= 1:
+            out = []
+            for job in jobs:
+                bar.set_postfix_str(job[2])
+                out.append(run_case(*job))
+                bar.update()
+            return out
+        results: dict[int, CaseResult] = {}
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+            futures = {pool.submit(run_case, *job): i for i, job in enumerate(jobs)}
+            running = {i: jobs[i][2] for i in futures.values()}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                results[i] = fut.result()
+                del running[i]
+                bar.set_postfix_str(", ".join(list(running.values())[:workers]))
+                bar.update()
+        return [results[i] for i in range(len(jobs))]
+    finally:
+        bar.close()

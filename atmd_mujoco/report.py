@@ -14,6 +14,18 @@ import numpy as np
 from .io import atomic_write_text
 
 CRITERIA = ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14")
+CRITERIA_LEGEND = {  # each criterion in words (atmd_mujoco/metrics.benchmark_criteria has the formulas)
+    "J1": "peak story drift ratio (max over stories), over the uncontrolled building's",
+    "J2": "peak absolute floor acceleration (max over floors), over the uncontrolled building's",
+    "J3": "peak base shear, over the uncontrolled building's",
+    "J4": "RMS story drift ratio (max over stories), over the uncontrolled building's",
+    "J5": "RMS absolute floor acceleration (max over floors), over the uncontrolled building's",
+    "J6": "RMS base shear, over the uncontrolled building's",
+    "J11": "peak control force, over the building's weight",
+    "J12": "peak damper stroke, over the uncontrolled building's peak roof displacement",
+    "J13": "peak control power |f v|, over (the uncontrolled peak roof velocity x the weight)",
+    "J14": "mean control power |f v|, over (the uncontrolled peak roof velocity x the weight)",
+}
 
 
 def _md(header: list[str], rows: list[list]) -> str:
@@ -78,8 +90,8 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                  r["peak_tmd_stroke_m"], r["stroke_exceeded"], "yes" if r["fallback"] else ""] for r in runs]
         t.add(f"{q}_response", f"{q}, nominal plant: acceleration, base shear, RMS, force, stroke", header, rows)
         rows = [[r["controller"]] + [r["criteria"][j] for j in CRITERIA] for r in runs if r["controller"] != "uncontrolled"]
-        t.add(f"{q}_criteria", f"{q}, nominal plant: benchmark evaluation criteria (Ohtori et al. 2004)",
-              ["controller", *CRITERIA], rows)
+        t.add(f"{q}_criteria", f"{q}, nominal plant: benchmark evaluation criteria (Ohtori et al. 2004; legend "
+                               f"below)", ["controller", *CRITERIA], rows)
     others = [p.name for p in study.plants if p.name != "nominal"]
     if others:
         for q in quakes:
@@ -138,7 +150,9 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
         t.add("device_price", "The device as built against the ideal device (nominal plant): peak roof displacement "
                               "(cm), the price of the device (built / ideal - 1, %), peak stroke and impacts on the "
                               "device as built; the bounds are certified values", header, rows)
-    text = f"# Study {study.name}\n\n" + "\n".join(t.md)
+    legend = "### The criteria J1-J14 (Ohtori et al. 2004; J1-J6 below 1: better than the uncontrolled building)\n\n" + \
+        "\n".join(f"- {j}: {words}" for j, words in CRITERIA_LEGEND.items()) + "\n"
+    text = f"# Study {study.name}\n\n" + "\n".join(t.md) + "\n" + legend
     atomic_write_text(out / "tables.md", text)
     return text
 
@@ -250,14 +264,15 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
         fig, axes = plt.subplots(1, len(quakes), figsize=(4 * len(quakes), 5), sharey=True, squeeze=False)
         for ax, q in zip(axes[0], quakes):
             width = 0.8 / len(others)
+            with_unc = ["uncontrolled"] + shown  # the table's first row: how the bare building itself deviates
             for j, p in enumerate(others):
                 vals = []
-                for c in shown:
+                for c in with_unc:
                     nom, r = by.get((q, "nominal", c)), by.get((q, p, c))
                     vals.append(0 if nom is None or r is None else
                                 100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1))
-                ax.bar(np.arange(len(shown)) + j * width, vals, width, label=p)
-            ax.set_xticks(np.arange(len(shown)) + width * (len(others) - 1) / 2, shown, rotation=60, fontsize=7)
+                ax.bar(np.arange(len(with_unc)) + j * width, vals, width, label=p)
+            ax.set_xticks(np.arange(len(with_unc)) + width * (len(others) - 1) / 2, with_unc, rotation=60, fontsize=7)
             ax.set_title(q)
             ax.axhline(0, color="k", lw=0.5)
             ax.grid(alpha=0.3, axis="y")

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import textwrap
 import time
@@ -16,7 +17,7 @@ from pathlib import Path
 
 
 from . import UserError
-from .case import run_case
+from .case import run_cases
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
 from .records import NAMED_RECORDS, RECORDS_ENV, load_record
@@ -89,6 +90,7 @@ def parser() -> argparse.ArgumentParser:
                         f"uncontrolled is always run, passive too for the comparison). policy:<module:function>, "
                         f"policy:<file.py>:<function> or policy:<file.npz> runs your own (README, 'Your own "
                         f"controller'). {ctl_help}")
+    p.add_argument("--workers", type=int, help="processes for the runs (default: all cores; 1: one after another)")
     p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
                                                           "reduction of every floor)")
     p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
@@ -273,14 +275,14 @@ def run(args: argparse.Namespace) -> dict:
     out = Path(args.out) if args.out else default_out_dir("run", record.name)
     out.mkdir(parents=True, exist_ok=True)
 
-    from tqdm import tqdm
     t0 = time.perf_counter()
-    results = []
-    with tqdm(names, desc=f"{record.name} ({plant.name})", unit="run", file=sys.stderr,
-              disable=args.json or not sys.stderr.isatty()) as bar:
-        for name in bar:
-            bar.set_postfix_str(name)
-            results.append(run_case(spec, record, name, plant, settings, args.seed, imp, device))
+    # the bounds first: their LPs are the longest runs (and are cached for the next command)
+    order = sorted(range(len(names)), key=lambda i: not lookup(names[i]).clairvoyant)
+    jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device) for i in order]
+    done = run_cases(jobs, args.workers or os.cpu_count() or 1, f"{record.name} ({plant.name})", quiet=args.json)
+    results = [None] * len(names)
+    for i, res in zip(order, done):
+        results[i] = res
     unc = results[0].summary
     runs = []
     for res in results:

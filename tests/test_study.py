@@ -40,6 +40,8 @@ def test_study_outputs(tiny):
     assert json.loads((out / "summary.json").read_text())["runs"] == json.loads(json.dumps(s["runs"]))
     md = (out / "tables.md").read_text()
     assert "| story | uncontrolled (cm) | red. % | passive (cm)" in md
+    for j in ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14"):  # the legend defines every criterion
+        assert f"- {j}: " in md
 
 
 def test_tables_match_the_run_summaries(tiny):
