@@ -21,10 +21,12 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from .histories import envelope
 from .spec import BuildingSpec
 
 DISPLAY_SCALE = 20.0  # relative motion is drawn this many times larger
-FRAME_DT = 0.02       # s between 3D frames
+FRAME_DT = 0.05       # s between 3D frames (20 per second of simulated time)
+SERIES_BIN_S = 0.04   # s: the plots hold each bin's minimum and maximum (a peak is exact; 1000 px show ~30 ms each)
 SERIES = {  # quantity -> (label, unit)
     "roof_displacement": ("roof displacement", "m"),
     "story1_drift": ("story 1 drift", "m"),
@@ -54,23 +56,25 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
     n = spec.n_floors
     heights = np.cumsum(spec.story_height_m)
     first = runs[0][1]
-    t = first.t
-    rec.send_columns("ground/acceleration", indexes=[rr.TimeColumn("time", duration=t)],
-                     columns=rr.Scalars.columns(scalars=first.ground_acc))
-    rec.send_columns("ground/table_acceleration", indexes=[rr.TimeColumn("time", duration=t)],
-                     columns=rr.Scalars.columns(scalars=first.table_acc))
+    for entity, values in (("ground/acceleration", first.ground_acc), ("ground/table_acceleration", first.table_acc)):
+        t_env, v_env = envelope_line(first.t, values)
+        rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=t_env)],
+                         columns=rr.Scalars.columns(scalars=v_env))
     rec.log("ground/acceleration", rr.SeriesLines(names="ground acceleration (m/s^2)"), static=True)
     for j, (name, hist) in enumerate(runs):
-        time_col = [rr.TimeColumn("time", duration=hist.t)]
         for key, values in series_of(hist, n).items():
             if values is None:
                 continue
             label, unit = SERIES[key]
             rec.log(f"series/{key}/{name}", rr.SeriesLines(names=f"{name} ({unit})"), static=True)
-            rec.send_columns(f"series/{key}/{name}", indexes=time_col, columns=rr.Scalars.columns(scalars=values))
-        for sig, values in (hist.signals or {}).items():
-            rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=hist.signal_t)],
-                             columns=rr.Scalars.columns(scalars=values))
+            t_env, v_env = envelope_line(hist.t, values)
+            rec.send_columns(f"series/{key}/{name}", indexes=[rr.TimeColumn("time", duration=t_env)],
+                             columns=rr.Scalars.columns(scalars=v_env))
+        st = np.asarray(hist.signal_t) if hist.signal_t is not None else None
+        every = max(1, int(round(FRAME_DT / float(st[1] - st[0])))) if st is not None and len(st) > 1 else 1
+        for sig, values in (hist.signals or {}).items():  # slow internal states: one sample per frame
+            rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=st[::every])],
+                             columns=rr.Scalars.columns(scalars=np.asarray(values)[::every]))
         _log_building(rec, f"building/{name}", hist, heights, y_offset=16.0 * j)
     for name, text, time_s in events_of(runs):
         rec.set_time("time", duration=time_s)
@@ -79,6 +83,20 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
     rec.disconnect()
     os.replace(tmp, path)
     return path
+
+
+def envelope_line(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The series as the plots draw it: through each SERIES_BIN_S bin's minimum and maximum (histories.envelope),
+    so a peak is exact and the recording holds 2 points per bin instead of every physics step."""
+    t = np.asarray(t)
+    if len(t) < 2:
+        return t, np.asarray(x)
+    m = max(1, int(round(SERIES_BIN_S / float(t[1] - t[0]))))
+    if m == 1:
+        return t, np.asarray(x)
+    lo, hi = envelope(x, m)
+    t0 = t[::m]
+    return np.column_stack([t0, t0 + m * float(t[1] - t[0]) / 2]).ravel(), np.column_stack([lo, hi]).ravel()
 
 
 def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:

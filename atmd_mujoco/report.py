@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .histories import read_series
 from .io import atomic_write_text
 
 CRITERIA = ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14")
@@ -198,7 +199,9 @@ def _load_hist(out: Path, key: str) -> dict | None:
     if not path.is_file():
         return None
     with np.load(path) as f:
-        return {k: f[k] for k in f.files}
+        h = read_series(f)
+        h.update({k: f[k] for k in f.files if k.startswith("signal")})
+        return h
 
 
 def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
@@ -298,7 +301,7 @@ def write_recordings(summaries: list[dict], tasks, spec, out: Path) -> None:
             n = len(h["t"])
             runs.append((t.controller, Histories(
                 t=h["t"], ground_acc=h["ground_acc"], table_pos=h["table_pos"], table_vel=np.zeros(n),
-                table_acc=h["table_acc"], disp=h["disp"], vel=np.zeros_like(h["disp"]), abs_acc=h["abs_acc"],
+                table_acc=h["table_acc"], disp=h["disp"], vel=h["vel"], abs_acc=h["abs_acc"],
                 force=h["force"], stroke=h.get("stroke"), stroke_rate=None, signals=signals,
                 signal_t=h.get("signal_t"))))
         if runs:

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from . import UserError
 from .case import run_cases
+from .histories import history_arrays
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
 from .records import NAMED_RECORDS, RECORDS_ENV, load_record
@@ -90,6 +91,8 @@ def parser() -> argparse.ArgumentParser:
                         f"uncontrolled is always run, passive too for the comparison). policy:<module:function>, "
                         f"policy:<file.py>:<function> or policy:<file.npz> runs your own (README, 'Your own "
                         f"controller'). {ctl_help}")
+    p.add_argument("--full-histories", action="store_true", help="keep every physics step of the histories in "
+                   "float64 (default: 20 ms envelopes, min and max per bin, float32: the peaks kept)")
     p.add_argument("--workers", type=int, help="processes for the runs (default: all cores; 1: one after another)")
     p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
                                                           "reduction of every floor)")
@@ -296,15 +299,9 @@ def run(args: argparse.Namespace) -> dict:
     summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
                "partial": any(r["partial"] for r in runs), "warnings": warnings}
     arrays = {}
-    for res in results:
-        name = res.summary["controller"]
-        h = res.hist
-        for key in ("disp", "vel", "abs_acc", "force"):
-            arrays[f"{name}/{key}"] = getattr(h, key)
-        if h.stroke is not None:
-            arrays[f"{name}/stroke"] = h.stroke
-    arrays["t"] = results[0].hist.t
-    arrays["ground_acc"] = results[0].hist.ground_acc
+    for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
+        arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
+                                     with_time=i == 0))
     atomic_savez(out / "histories.npz", arrays)
     if not args.no_rerun:
         from .recording import write_recording

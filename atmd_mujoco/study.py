@@ -37,6 +37,7 @@ import numpy as np
 
 from . import UserError, __version__
 from .device import IDEAL, Device
+from .histories import history_arrays
 from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
@@ -44,7 +45,6 @@ from .records import FEMA_SETS, fema_set, load_record
 from .sim import SimSettings
 from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir
 
-HISTORY_KEYS = ("t", "ground_acc", "table_pos", "table_acc", "disp", "abs_acc", "force", "stroke")
 
 
 @dataclass
@@ -223,7 +223,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     summary["variant"] = task.scenario
     if task.keep_histories:
         h = result.hist
-        arrays = {k: getattr(h, k) for k in HISTORY_KEYS if getattr(h, k) is not None}
+        arrays = history_arrays(h)  # envelopes at 20 ms, float32 (atmd_mujoco/histories.py)
         for name, values in (h.signals or {}).items():
             arrays[f"signal/{name}"] = values
         if h.signal_t is not None:

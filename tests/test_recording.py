@@ -7,7 +7,7 @@ import pytest
 import rerun.chunk
 
 from atmd_mujoco.case import run_case
-from atmd_mujoco.recording import blueprint, write_recording
+from atmd_mujoco.recording import blueprint, envelope_line, write_recording
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 
@@ -33,10 +33,14 @@ def test_rrd_roundtrip(tmp_path, spec, records):
     assert path.is_file() and not (tmp_path / "recording.rrd.partial").exists()
     t, v = read_series(path, "/series/roof_displacement/passive")
     hist = runs[1][1]
-    np.testing.assert_allclose(t, hist.t, atol=1e-9)
-    np.testing.assert_array_equal(v, hist.disp[:, 10])
+    t_env, v_env = envelope_line(hist.t, hist.disp[:, 10])  # each 40 ms bin's minimum and maximum
+    np.testing.assert_allclose(t, t_env, atol=1e-9)
+    np.testing.assert_array_equal(v, v_env)
+    assert np.abs(v).max() == np.abs(hist.disp[:, 10]).max()  # the peak is the run's
+    lo, hi = v[0::2], v[1::2]
+    assert lo[5] == hist.disp[200:240, 10].min() and hi[5] == hist.disp[200:240, 10].max()
     t, v = read_series(path, "/series/tmd_stroke/passive")
-    np.testing.assert_array_equal(v, hist.stroke)
+    assert np.abs(v).max() == np.abs(hist.stroke).max()
 
 
 class Faulty:
@@ -72,8 +76,10 @@ def test_fallback_is_an_event_and_signals_have_their_views(tmp_path, spec, recor
     assert len(logs) == 1
     t, text = logs[0]
     assert t == pytest.approx(hist.fallback["time_s"]) and "fell back to the passive TMD" in text
-    t, v = read_series(path, "/signals/faulty/calls")
-    np.testing.assert_array_equal(v, hist.signals["calls"])
+    t, v = read_series(path, "/signals/faulty/calls")  # one sample per 3D frame (50 ms)
+    every = round(0.05 / (hist.signal_t[1] - hist.signal_t[0]))
+    np.testing.assert_array_equal(v, np.asarray(hist.signals["calls"])[::every][:len(v)])
+    assert np.diff(t).max() <= 0.05 + 1e-6
     views = blueprint({"faulty": ["calls"], "passive": []})
     names = [str(tab.name) for tab in views.root_container.contents[1].contents]
     assert names == ["response", "faulty signals", "events"]

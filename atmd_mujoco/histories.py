@@ -1,0 +1,72 @@
+"""What a run keeps of its time histories on disk, and how it is read back: one layout for `run` and the study.
+
+By default each series is kept as its envelope: the minimum and the maximum over bins of BIN_S (20 ms: about 50 bins
+per period of the first mode, 0.95 s), in float32 (7 significant digits), compressed. A peak of the stored series is the run's peak
+(to float32), so every peak metric and figure is unchanged; what is lost is the 1 ms shape inside a bin. `full`
+keeps every physics step in float64 (`--full-histories`).
+
+Layout of the .npz: `t` (the bin starts, s; in full, the sample times), `bin_s` (0 in full), the ground's series
+(ground_acc, table_pos, table_acc: once, unprefixed) and, per series key and run prefix (`<controller>/` in a run
+folder, none in a study's runs/<key>.npz): `<prefix><key>_min` and `<prefix><key>_max` of shape (bins, ...), or
+`<prefix><key>` in full.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+BIN_S = 0.02
+GROUND_KEYS = ("ground_acc", "table_pos", "table_acc")  # the same in every run on a record
+KEYS = GROUND_KEYS + ("disp", "vel", "abs_acc", "force", "stroke")
+
+
+def envelope(x: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-bin minimum and maximum of x over bins of m samples along axis 0 (the last bin may be shorter)."""
+    x = np.asarray(x)
+    n_bins = -(-len(x) // m)
+    pad = n_bins * m - len(x)
+    if pad:  # repeat the last sample: neither extreme changes
+        x = np.concatenate([x, np.repeat(x[-1:], pad, axis=0)])
+    b = x.reshape((n_bins, m) + x.shape[1:])
+    return b.min(axis=1), b.max(axis=1)
+
+
+def history_arrays(hist, prefix: str = "", full: bool = False, with_time: bool = True) -> dict[str, np.ndarray]:
+    """The arrays of one run's Histories in the layout of the module docstring; without `with_time` (the other runs
+    of a run folder) the time and the ground's series are left to the first run's arrays, unprefixed."""
+    dt = float(hist.t[1] - hist.t[0]) if len(hist.t) > 1 else BIN_S
+    m = max(1, int(round(BIN_S / dt)))
+    out: dict[str, np.ndarray] = {}
+    if with_time:
+        out["t"] = np.asarray(hist.t) if full else np.asarray(hist.t[::m])
+        out["bin_s"] = np.array(0.0 if full else m * dt)
+    for key in KEYS:
+        x = getattr(hist, key, None)
+        if x is None or (key in GROUND_KEYS and not with_time):
+            continue
+        pre = "" if key in GROUND_KEYS else prefix
+        if full:
+            out[f"{pre}{key}"] = np.asarray(x)
+        else:
+            lo, hi = envelope(x, m)
+            out[f"{pre}{key}_min"], out[f"{pre}{key}_max"] = lo.astype(np.float32), hi.astype(np.float32)
+    return out
+
+
+def read_series(arrays, prefix: str = "") -> dict[str, np.ndarray]:
+    """{"t": times, key: values} from the stored layout, for figures and recordings: a full history as it is; an
+    envelope as a line through each bin's minimum and maximum (at the bin's start and middle), which draws the
+    same band as the 1 ms series and keeps its peaks."""
+    files = list(arrays.keys()) if hasattr(arrays, "keys") else list(arrays.files)
+    t = np.asarray(arrays["t"])
+    bin_s = float(arrays["bin_s"]) if "bin_s" in files else 0.0
+    out: dict[str, np.ndarray] = {}
+    for key in KEYS:
+        name = key if key in GROUND_KEYS else f"{prefix}{key}"
+        if bin_s == 0.0 and name in files:
+            out[key] = np.asarray(arrays[name], dtype=float)
+        elif f"{name}_min" in files:
+            lo = np.asarray(arrays[f"{name}_min"], dtype=float)
+            hi = np.asarray(arrays[f"{name}_max"], dtype=float)
+            out[key] = np.stack([lo, hi], axis=1).reshape((2 * len(lo),) + lo.shape[1:])
+    out["t"] = t if bin_s == 0.0 else np.column_stack([t, t + bin_s / 2]).ravel()
+    return out
