@@ -247,6 +247,26 @@ def roof_table_md(cells: list[Cell], checks: dict) -> str:
     return "\n".join(lines)
 
 
+CAUSAL_REFERENCES = ("uncontrolled", "passive", "bound", "bound-ideal", "mpc")
+
+
+def mpc_rows(built: dict) -> list[list]:
+    """Per record (nominal plant, as built): mpc's peak roof (cm), the best other causal controller of the
+    comparison and its peak roof, the certified bound (cm) and mpc / bound. Records without mpc or bound are left
+    out."""
+    rows = []
+    for q in RECORDS:
+        if (q, "mpc") not in built or (q, "bound") not in built:
+            continue
+        others = [(s["peak_displacement_m"][-1], c) for (r, c), s in built.items()
+                  if r == q and c not in CAUSAL_REFERENCES and not c.startswith(("mpc-preview", "policy:"))]
+        best, name = min(others) if others else (math.nan, "-")
+        mpc = built[(q, "mpc")]["peak_displacement_m"][-1]
+        bound = built[(q, "bound")]["bound"]["certified_peak_roof_displacement_m"]
+        rows.append([q, 100 * mpc, name, 100 * best, 100 * bound, mpc / bound])
+    return rows
+
+
 def write_comparison(ref: dict, summaries: list[dict], out: Path) -> str:
     """paper_comparison.md, paper_comparison.csv and figures/paper_<record>.png from a study's summaries."""
     def by(variant, plant="nominal"):
@@ -276,6 +296,11 @@ def write_comparison(ref: dict, summaries: list[dict], out: Path) -> str:
         md.append(f"| {c.record} | {c.controller} | {_pct(c.study_reduction_pct)} | {printed} | "
                   f"{_pct(c.built_reduction_pct)} | {_pct(c.ideal_reduction_pct)} | {c.reduction_verdict}"
                   f"{'; inputs differ' if c.inputs_differ else ''} |")
+    md += ["", "## The strongest causal baseline against the bound (testbed only, as built)\n",
+           "| record | mpc roof (cm) | best other causal (cm) | certified bound (cm) | mpc / bound |",
+           "|---|---|---|---|---|"]
+    for row in mpc_rows(built):
+        md.append("| {} | {:.2f} | {} {:.2f} | {:.2f} | {:.2f} |".format(*row))
     md += ["", "## Headline claims\n", "| claim | controller | study | testbed, as built | testbed, ideal device "
            "| verdict |", "|---|---|---|---|---|---|"]
     heads = headline_rows(ref, built, ideal, plants)

@@ -99,3 +99,18 @@ def test_study_key_compare_with_is_checked(tmp_path):
         load_study(str(path))
     path.write_text("records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\ncompare_with: sabetahd2022\n")
     assert load_study(str(path)).compare_with == "sabetahd2022"
+
+
+def test_mpc_rows_against_the_bound():
+    from atmd_mujoco.paper import mpc_rows
+
+    def s(roof, **extra):
+        return {"peak_displacement_m": [roof], **extra}
+    built = {("kobe", "mpc"): s(0.30), ("kobe", "fopid"): s(0.2984), ("kobe", "lqr"): s(0.33),
+             ("kobe", "passive"): s(0.42), ("kobe", "mpc-preview:1"): s(0.10),
+             ("kobe", "bound"): s(0.099, bound={"certified_peak_roof_displacement_m": 0.0981})}
+    rows = mpc_rows(built)
+    assert len(rows) == 1
+    q, mpc, name, best, bound, ratio = rows[0]
+    assert (q, name) == ("kobe", "fopid") and mpc == pytest.approx(30.0) and best == pytest.approx(29.84)
+    assert bound == pytest.approx(9.81) and ratio == pytest.approx(0.30 / 0.0981)

@@ -1,18 +1,24 @@
-# Model-predictive control (controllers/mpc.py). One configuration for every record and plant; chosen by the
-# measurements in the README (section "MPC"), on the nominal plant, the device as built.
+# Model-predictive control (controllers/mpc.py). One configuration for every record and plant, the device as
+# built. The weights, the stroke limit and the disturbance model are the best of a differential-evolution search
+# (python -m atmd_mujoco.tune_mpc; its 185 evaluations in mpc_search.csv): the worst record's peak roof over the
+# best other causal controller's, 1.159 (El Centro 1.16, Kobe 1.06, Hachinohe 1.13, Northridge 1.16), rounded
+# here to two digits (then 1.16, 1.06, 1.13, 1.15). Measured against it: the LQR's weights (r = 4) with the
+# building's energy (1) and a Kanai-Tajimi forecast win El Centro (0.97) but lose Hachinohe (1.29) and Northridge
+# (1.23); the persistent model (0.2 s) alone wins Northridge (0.93) and loses El Centro (1.38) and Kobe (1.22):
+# each record prefers its own disturbance model, and no weighting of a quadratic cost wins all four.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   horizon_s: 1.0           # s, the prediction horizon (about one period of the first mode, 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 4.0        # r: weight of (u / u_max)^2 per block
+  force_weight: 0.5        # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
-  velocity_weight: 0.0     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
-  energy_weight: 1.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
+  velocity_weight: 2.4     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
+  energy_weight: 0.4       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  stroke_limit_m: 1.35     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
+  stroke_limit_m: 1.27     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
-  disturbance: kanai-tajimi  # the future ground acceleration: zero | kanai-tajimi
-  persistence_s: 0.3       # s, the persistent model's fading time (and the autoregressive forecast's)
+  disturbance: persistent  # the future ground acceleration: zero | kanai-tajimi | persistent | autoregressive
+  persistence_s: 0.12      # s, the persistent model's fading time (and the autoregressive forecast's)
   ar_order: 4              # the autoregressive model: its order (one sample per solve period)
   ar_forgetting: 0.98      # and its forgetting factor per sample
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model

@@ -1,0 +1,94 @@
+"""`python -m atmd_mujoco.tune_mpc`: how controllers/params/mpc.yaml's weights were chosen.
+
+Differential evolution (scipy, worker processes) over six of mpc's parameters: the force weight (log), the roof
+velocity weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the disturbance model
+(zero, kanai-tajimi, persistent) and the persistent model's fading time; the solve period (10 ms) and the
+horizon (1 s) fixed. Objective, nominal plant, the device as built, the four records:
+
+    J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
+
+(+ 0.05 for an end-stop impact): the worst record decides, so the weights do not buy one record with another.
+Writes every evaluation to mpc_search.csv in --out (the shipped one is in controllers/params/) and prints the best;
+the YAML is edited by hand from it (the rounding is stated there).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import differential_evolution
+
+DISTURBANCES = ("zero", "kanai-tajimi", "persistent")
+BOUNDS = [(-1, 1.5), (0, 3), (-1.5, 1), (1.15, 1.4), (0, 2.999), (0.05, 0.5)]
+X0 = [0.6, 0.0, 0.0, 1.35, 2.5, 0.2]
+RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
+
+
+def decode(x) -> dict:
+    return {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
+            "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
+            "disturbance": DISTURBANCES[min(2, int(x[4]))], "persistence_s": float(x[5]),
+            "solve_every": 10, "horizon_s": 1.0}
+
+
+def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int]:
+    from controllers.mpc import MPC, PARAMS
+    from controllers.params import load_params
+    from .case import run_case
+    from .records import load_record
+    from .sim import SimSettings
+    from .spec import Plant, load_spec
+    ctl = None
+    if params is not None:
+        ctl = MPC(load_params("mpc", PARAMS) | params)
+    s = run_case(load_spec(), load_record(record, records_dir), controller, Plant(), SimSettings(),
+                 controller_object=ctl).summary
+    return s["peak_displacement_m"][-1], s.get("stroke_impacts") or 0
+
+
+def best_others(records_dir) -> dict[str, float]:
+    from controllers.base import default_comparison, lookup
+    causal = [c for c in default_comparison()
+              if c not in ("uncontrolled", "passive", "mpc") and not lookup(c).clairvoyant]
+    return {q: min(_roof(q, c, records_dir)[0] for c in causal) for q in RECORDS}
+
+
+def objective(x, best: dict, records_dir, log: str) -> float:
+    p = decode(x)
+    ratios = {}
+    for q in RECORDS:
+        roof, impacts = _roof(q, "mpc", records_dir, p)
+        ratios[q] = roof / best[q] + (0.05 if impacts else 0.0)
+    value = max(ratios.values())
+    with open(log, "a", newline="") as f:
+        csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], value])
+    return value
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="logs/tune_mpc")
+    ap.add_argument("--records-dir")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--generations", type=int, default=6)
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    log = str(out / "mpc_search.csv")
+    with open(log, "w", newline="") as f:
+        csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], "J"])
+    best = best_others(args.records_dir)
+    res = differential_evolution(objective, BOUNDS, args=(best, args.records_dir, log), popsize=4,
+                                 maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",
+                                 polish=False, init="sobol", x0=X0)
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x))}; the best others: {best}; log {log}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
