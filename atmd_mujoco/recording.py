@@ -1,12 +1,14 @@
 """The Rerun recording of a command: every run's histories, logged in bulk (`send_columns`), and a blueprint.
 
 Entities:
-- /building/<controller>/...: the 3D view, the table and the floors and the TMD as boxes whose x position is the
-  table's plus DISPLAY_SCALE times the motion relative to it (centimetres become visible), one building per
-  controller side by side, at 50 frames per second of simulated time;
+- /building/<controller>/...: the 3D view: the table, the floors and the TMD as boxes whose x position is the table's plus DISPLAY_SCALE times the motion relative to it (centimetres become visible), and
+  the columns of every story (`columns`) coloured by the story's drift ratio (grey below 0.5 %, through yellow at
+  1 % to red at 2 % and beyond), one building per controller side by side along x, seen from the side (the
+  blueprint's camera), at 1 / FRAME_DT frames per second of simulated time;
 - /ground/acceleration: the record as the table is driven, and /ground/table_acceleration, its accelerometer;
-- /series/<quantity>/<controller>: roof displacement, story-1 drift, roof absolute acceleration, control force,
-  TMD stroke; one plot per quantity holds all controllers;
+- /series/<quantity>/<controller>: roof displacement, story-1 drift, roof absolute acceleration, control force
+  (kN), TMD stroke; one plot per quantity holds all controllers, each controller in its own colour everywhere
+  (`colour_of`: its line in every plot, its building's label and slabs);
 - /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates), when it has any;
 - /events/<controller>: what happened to a run, at the time it happened (a fallback to the passive TMD, a stop).
 Time is the timeline `time` (simulated seconds). The blueprint puts the response plots, each adaptive controller's
@@ -25,15 +27,41 @@ from .histories import envelope
 from .spec import BuildingSpec
 
 DISPLAY_SCALE = 20.0  # relative motion is drawn this many times larger
-FRAME_DT = 0.05       # s between 3D frames (20 per second of simulated time)
+FRAME_DT = 1 / 15     # s between 3D frames (15 per second of simulated time)
+BUILDING_SPACING = 24.0  # m between the buildings, along x
 SERIES_BIN_S = 0.04   # s: the plots hold each bin's minimum and maximum (a peak is exact; 1000 px show ~30 ms each)
 SERIES = {  # quantity -> (label, unit)
     "roof_displacement": ("roof displacement", "m"),
     "story1_drift": ("story 1 drift", "m"),
     "roof_acceleration": ("roof absolute acceleration", "m/s^2"),
-    "control_force": ("control force", "N"),
+    "control_force": ("control force", "kN"),
     "tmd_stroke": ("TMD stroke", "m"),
 }
+
+
+PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
+           (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207), (0, 0, 128), (128, 64, 0),
+           (0, 128, 128), (96, 0, 160)]
+FIXED = {"uncontrolled": (60, 60, 60), "passive": (127, 127, 127), "bound": (0, 0, 0), "bound-ideal": (90, 90, 90)}
+
+
+def colour_of(name: str, order: list[str]) -> tuple[int, int, int]:
+    """One colour per controller in every view: the references fixed, the others by their place in the run."""
+    if name in FIXED:
+        return FIXED[name]
+    others = [n for n in order if n not in FIXED]
+    return PALETTE[others.index(name) % len(PALETTE)] if name in others else PALETTE[0]
+
+
+def drift_colours(ratio: np.ndarray) -> np.ndarray:
+    """RGBA per story from its drift ratio: grey up to 0.5 %, yellow at 1 %, red from 2 %."""
+    r = np.clip((np.abs(ratio) - 0.005) / 0.015, 0.0, 1.0)
+    grey, yellow, red = np.array([170, 170, 180]), np.array([240, 200, 40]), np.array([215, 30, 30])
+    first = np.clip(r * 3.0, 0.0, 1.0)[..., None]          # 0.5 % -> 1 %: grey to yellow
+    second = np.clip((r - 1 / 3) * 1.5, 0.0, 1.0)[..., None]  # 1 % -> 2 %: yellow to red
+    rgb = grey * (1 - first) + yellow * first
+    rgb = rgb * (1 - second) + red * second
+    return np.rint(np.concatenate([rgb, np.full(rgb.shape[:-1] + (1,), 255.0)], axis=-1)).astype(np.uint8)
 
 
 def series_of(hist, n_floors: int) -> dict[str, np.ndarray | None]:
@@ -42,7 +70,7 @@ def series_of(hist, n_floors: int) -> dict[str, np.ndarray | None]:
         "roof_displacement": hist.disp[:, n_floors - 1],
         "story1_drift": hist.disp[:, 0],
         "roof_acceleration": hist.abs_acc[:, n_floors - 1],
-        "control_force": hist.force,
+        "control_force": hist.force / 1e3,
         "tmd_stroke": hist.stroke,
     }
 
@@ -52,21 +80,23 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
     path = Path(path)
     tmp = path.with_name(path.name + ".partial")
     rec = rr.RecordingStream("atmd_mujoco", recording_id=title)
-    rec.save(tmp, default_blueprint=blueprint({name: sorted(hist.signals or {}) for name, hist in runs}))
+    rec.save(tmp, default_blueprint=blueprint({name: sorted(hist.signals or {}) for name, hist in runs},
+                                              float(np.sum(spec.story_height_m))))
     n = spec.n_floors
-    heights = np.cumsum(spec.story_height_m)
     first = runs[0][1]
     for entity, values in (("ground/acceleration", first.ground_acc), ("ground/table_acceleration", first.table_acc)):
         t_env, v_env = envelope_line(first.t, values)
         rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=t_env)],
                          columns=rr.Scalars.columns(scalars=v_env))
     rec.log("ground/acceleration", rr.SeriesLines(names="ground acceleration (m/s^2)"), static=True)
+    order = [name for name, _ in runs]
     for j, (name, hist) in enumerate(runs):
+        colour = colour_of(name, order)
         for key, values in series_of(hist, n).items():
             if values is None:
                 continue
             label, unit = SERIES[key]
-            rec.log(f"series/{key}/{name}", rr.SeriesLines(names=f"{name} ({unit})"), static=True)
+            rec.log(f"series/{key}/{name}", rr.SeriesLines(names=f"{name} ({unit})", colors=[colour]), static=True)
             t_env, v_env = envelope_line(hist.t, values)
             rec.send_columns(f"series/{key}/{name}", indexes=[rr.TimeColumn("time", duration=t_env)],
                              columns=rr.Scalars.columns(scalars=v_env))
@@ -75,7 +105,7 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
         for sig, values in (hist.signals or {}).items():  # slow internal states: one sample per frame
             rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=st[::every])],
                              columns=rr.Scalars.columns(scalars=np.asarray(values)[::every]))
-        _log_building(rec, f"building/{name}", hist, heights, y_offset=16.0 * j)
+        _log_building(rec, f"building/{name}", hist, spec, x_offset=BUILDING_SPACING * j, colour=colour)
     for name, text, time_s in events_of(runs):
         rec.set_time("time", duration=time_s)
         rec.log(f"events/{name}", rr.TextLog(text, level="WARN"))
@@ -111,32 +141,66 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
     return out
 
 
-def _log_building(rec, root: str, hist, heights: np.ndarray, y_offset: float) -> None:
+def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, colour) -> None:
+    heights = np.cumsum(spec.story_height_m)
     every = max(1, int(round(FRAME_DT / (hist.t[1] - hist.t[0])))) if len(hist.t) > 1 else 1
     idx = np.arange(0, len(hist.t), every)
     time_col = [rr.TimeColumn("time", duration=hist.t[idx])]
     table_x = hist.table_pos[idx]
-    zeros = np.zeros(len(idx))
-    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[8.0, 7.0, 0.25]], centers=[[0, y_offset, -0.25]],
-                                        colors=[[80, 90, 115]], labels=[root.split("/")[-1]]), static=True)
+    n_frames = len(idx)
+    zeros = np.zeros(n_frames)
+    name = root.split("/")[-1]
+    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0, 7.0, 0.25]], centers=[[x_offset, 0, -0.25]],
+                                        colors=[colour], labels=[name], show_labels=True), static=True)
     rec.send_columns(f"{root}/table", indexes=time_col,
                      columns=rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])))
     n_dof = hist.disp.shape[1]
     n_floors = len(heights)
-    for i in range(n_dof):
+    z = np.append(heights, heights[-1] + 0.65)[:n_dof]
+    x = table_x[:, None] + DISPLAY_SCALE * hist.disp[idx]              # (frames, dof), relative to the table
+    tint = (np.array(colour) * 0.35 + np.array([185, 185, 195]) * 0.65).astype(int).tolist()
+    for i in range(n_dof):  # one entity per slab (and the TMD): a static box moved by its own translation
         is_tmd = i >= n_floors
-        z = heights[-1] + 0.65 if is_tmd else heights[i]
-        name = "tmd" if is_tmd else f"floor_{i + 1}"
-        box = rr.Boxes3D(half_sizes=[[1.5, 1.5, 0.5] if is_tmd else [6.0, 6.0, 0.15]], centers=[[0, y_offset, z]],
-                         colors=[[215, 75, 50] if is_tmd else [180, 180, 190]])
-        rec.log(f"{root}/{name}", box, static=True)
-        x = table_x + DISPLAY_SCALE * hist.disp[idx, i]
-        rec.send_columns(f"{root}/{name}", indexes=time_col,
-                         columns=rr.Transform3D.columns(translation=np.column_stack([x, zeros, zeros])))
+        box = rr.Boxes3D(half_sizes=[[1.5, 1.5, 0.5] if is_tmd else [6.0, 6.0, 0.15]], centers=[[x_offset, 0, z[i]]],
+                         colors=[[215, 75, 50] if is_tmd else tint])
+        entity = f"{root}/{'tmd' if is_tmd else f'floor_{i + 1}'}"
+        rec.log(entity, box, static=True)
+        rec.send_columns(entity, indexes=time_col,
+                         columns=rr.Transform3D.columns(translation=np.column_stack([x[:, i], zeros, zeros])))
+    # the columns: one line per story at each slab's two edges, from the floor below to the floor above
+    below = np.concatenate([np.zeros((n_frames, 1)), x[:, :n_floors - 1] - table_x[:, None]], axis=1)
+    above = x[:, :n_floors] - table_x[:, None]
+    z0 = np.concatenate([[0.0], heights[:-1]])
+    strips = []
+    for edge in (-5.5, 5.5):
+        p0 = np.stack([x_offset + edge + below, np.full_like(below, -5.5), np.broadcast_to(z0, below.shape)], -1)
+        p1 = np.stack([x_offset + edge + above, np.full_like(above, -5.5), np.broadcast_to(heights, above.shape)], -1)
+        strips.append(np.stack([p0, p1], axis=2))                      # (frames, stories, 2, 3)
+    strips = np.concatenate(strips, axis=1)                             # (frames, 2 stories, 2, 3)
+    ratio = (hist.disp[idx, :n_floors] - np.concatenate([np.zeros((n_frames, 1)), hist.disp[idx, :n_floors - 1]],
+                                                         axis=1)) / np.asarray(spec.story_height_m)
+    col = np.concatenate([drift_colours(ratio)] * 2, axis=1)           # (frames, 2 stories, 4)
+    n_strips = strips.shape[1]
+    # static data would shadow the frames' strips: only the radius is static
+    rec.log(f"{root}/columns", rr.LineStrips3D.from_fields(radii=[0.2]), static=True)
+    rec.send_columns(f"{root}/columns", indexes=time_col,
+                     columns=[*rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])),
+                              *rr.LineStrips3D.columns(strips=list(strips.reshape(-1, 2, 3).astype(np.float32)),
+                                                       colors=col.reshape(-1, 4)).partition([n_strips] * n_frames)])
 
 
-def blueprint(signals: dict[str, list[str]]) -> rrb.Blueprint:
-    """signals: controller -> the names of its internal signals."""
+def side_view(n_buildings: int, height_m: float) -> rrb.EyeControls3D:
+    """A camera in front of the row of buildings (they stand along x, move along x), looking along +y, far
+    enough back that every building is in view, z up."""
+    width = BUILDING_SPACING * max(n_buildings - 1, 0) + 20.0
+    centre = BUILDING_SPACING * max(n_buildings - 1, 0) / 2
+    distance = max(1.5 * width, 2.6 * height_m)
+    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=[centre, -distance, 0.55 * height_m],
+                             look_target=[centre, 0.0, 0.45 * height_m], eye_up=[0.0, 0.0, 1.0])
+
+
+def blueprint(signals: dict[str, list[str]], height_m: float = 33.0) -> rrb.Blueprint:
+    """signals: controller -> the names of its internal signals (one building per controller)."""
     plots = [rrb.TimeSeriesView(origin=f"/series/{key}", name=f"{label} ({unit})")
              for key, (label, unit) in SERIES.items()]
     plots.insert(0, rrb.TimeSeriesView(origin="/ground", name="ground acceleration (m/s^2)"))
@@ -146,9 +210,10 @@ def blueprint(signals: dict[str, list[str]]) -> rrb.Blueprint:
     tabs.append(rrb.TextLogView(origin="/events", name="events"))
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="/building", name=f"building (motion x{DISPLAY_SCALE:g})"),
+            rrb.Spatial3DView(origin="/building", name=f"building (motion x{DISPLAY_SCALE:g}, columns by drift)",
+                              eye_controls=side_view(len(signals), height_m)),
             rrb.Tabs(*tabs),
-            column_shares=[2, 3],
+            column_shares=[1, 1],
         ),
         collapse_panels=True,
     )

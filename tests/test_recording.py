@@ -7,7 +7,7 @@ import pytest
 import rerun.chunk
 
 from atmd_mujoco.case import run_case
-from atmd_mujoco.recording import blueprint, envelope_line, write_recording
+from atmd_mujoco.recording import FRAME_DT, blueprint, colour_of, drift_colours, envelope_line, write_recording
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 
@@ -76,10 +76,30 @@ def test_fallback_is_an_event_and_signals_have_their_views(tmp_path, spec, recor
     assert len(logs) == 1
     t, text = logs[0]
     assert t == pytest.approx(hist.fallback["time_s"]) and "fell back to the passive TMD" in text
-    t, v = read_series(path, "/signals/faulty/calls")  # one sample per 3D frame (50 ms)
-    every = round(0.05 / (hist.signal_t[1] - hist.signal_t[0]))
+    t, v = read_series(path, "/signals/faulty/calls")  # one sample per 3D frame
+    every = round(FRAME_DT / (hist.signal_t[1] - hist.signal_t[0]))
     np.testing.assert_array_equal(v, np.asarray(hist.signals["calls"])[::every][:len(v)])
-    assert np.diff(t).max() <= 0.05 + 1e-6
+    assert np.diff(t).max() <= FRAME_DT + (hist.signal_t[1] - hist.signal_t[0]) + 1e-6
     views = blueprint({"faulty": ["calls"], "passive": []})
     names = [str(tab.name) for tab in views.root_container.contents[1].contents]
     assert names == ["response", "faulty signals", "events"]
+
+
+def test_one_colour_per_controller_and_drift_colours():
+    order = ["uncontrolled", "passive", "lqr", "mpc", "bound"]
+    assert colour_of("lqr", order) != colour_of("mpc", order)
+    assert colour_of("passive", order) == colour_of("passive", ["passive"])  # references keep theirs
+    c = drift_colours(np.array([0.0, 0.004, 0.01, 0.02, 0.05]))
+    assert c[0].tolist() == c[1].tolist() == [170, 170, 180, 255]       # grey below 0.5 %
+    assert c[2].tolist() == [240, 200, 40, 255] and c[3].tolist() == c[4].tolist() == [215, 30, 30, 255]
+
+
+def test_camera_sees_every_building(tmp_path, spec, records):
+    """The blueprint's camera looks along +y at the middle of the row, far enough back for the whole row."""
+    from atmd_mujoco.recording import BUILDING_SPACING, side_view
+    eye = side_view(12, 33.0)
+    pos = np.array(eye.position.as_arrow_array().to_pylist()[0])
+    target = np.array(eye.look_target.as_arrow_array().to_pylist()[0])
+    assert target[0] == pytest.approx(BUILDING_SPACING * 11 / 2) and pos[0] == target[0]
+    half_width = BUILDING_SPACING * 11 / 2 + 10
+    assert -pos[1] * math.tan(math.radians(30)) >= half_width  # a 60 degree field of view holds the row
