@@ -171,26 +171,25 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
 class PeakLP:
     res: object          # scipy's OptimizeResult (its marginals give the certificate's multipliers)
     force: np.ndarray    # (J m_c,) the applied force per control period, N
-    peak_m: float        # the optimum: the peak |roof| on the grid (at least the floor given)
+    peak_m: float        # the optimum: the peak |roof| on the grid
 
 
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
-            s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0,
-            floor: float = 0.0) -> PeakLP:
+            s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
-        minimise t  subject to  |roof_free_j + r' w_j| <= t,  t >= floor,  |stroke_free_j + s' w_j| <= s_max
+        minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
 
     roof_free, stroke_free: the response at the grid points t_1..t_J to everything but the force (the ground
     motion and any initial state). The force starts from a0 (N; the actuator's present force, 0 for the bound)
     and, when `shaped`, is linear between nodes within the rate limit r_step and the lag alpha (units of u_max per
-    control period). The receding-horizon LP of `mpc-preview` (controllers/mpc.py) restarts it with the state,
-    the actuator's force and the peak reached so far (`floor`). Raises ArithmeticError when HiGHS fails."""
+    control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
+    estimated state and the actuator's force. Raises ArithmeticError when HiGHS fails."""
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
     T = real_modal_basis(ss.A)  # all modes: no truncation error
-    T = T / np.abs(T).max(axis=0) * max(nf_roof, floor, 1e-6)  # modal coordinates of the size of the response
+    T = T / np.abs(T).max(axis=0) * max(nf_roof, 1e-6)  # modal coordinates of the size of the response
     Tinv = np.linalg.inv(T)
     ctl = discretise(ss, dt)  # one control period, force held
     Phi_c, Gam_c = ctl.Phi, ctl.Gu
@@ -257,7 +256,7 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     b_ub = np.concatenate(rhs)
     c = np.zeros(nvar)
     c[-1] = 1.0
-    bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(floor, None)]
+    bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
     res = None
     # IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve error
     # (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual

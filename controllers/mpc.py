@@ -37,9 +37,11 @@ the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the 
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set.
 
 `mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
-peak roof displacement over the rest of the record, counting the peak measured so far) from the estimated state
-and the actuator's force, every replan_s, and follows the LP's force through the actuator (the command that
-makes the lagged actuator produce it).
+peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every
+replan_s, and follows the LP's force through the actuator (the command that makes the lagged actuator produce
+it). The run's peak is max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor
+at the peak so far, and with one it would be degenerate (any plan below the floor is optimal) and let the peak
+creep up by a grid's worth at every re-solve (El Centro measured 1.57 cm with the floor, against the bound's 1.47).
 """
 from __future__ import annotations
 
@@ -207,7 +209,7 @@ class MPC:
         self.a_prev = 0.0
         self.u = 0.0          # the command held
         self.k = 0
-        self.peak = 0.0       # the largest measured |roof| so far (the LP's floor)
+        self.peak = 0.0       # the largest measured |roof| so far (the peak term's floor)
         self.solves, self.iterations, self.solve_failures = 0, 0, 0
         self.solve_s = self.max_solve_s = 0.0
 
@@ -436,7 +438,7 @@ class MPC:
         r_step = self.step / self.u_max
         try:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max, p["lp_stroke_limit_m"], r_step,
-                         self.alpha, self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, floor=self.peak)
+                         self.alpha, self.alpha < 1.0 or math.isfinite(r_step), a0=self.f)
             self.plan = lp.force
         except ArithmeticError:
             self.solve_failures += 1
