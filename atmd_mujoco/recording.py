@@ -27,9 +27,9 @@ from .histories import envelope
 from .spec import BuildingSpec
 
 DISPLAY_SCALE = 20.0  # relative motion is drawn this many times larger
-FRAME_DT = 1 / 15     # s between 3D frames (15 per second of simulated time)
+FRAME_DT = 0.08       # s between 3D frames (12.5 per second of simulated time, 12 per period of the first mode)
 BUILDING_SPACING = 24.0  # m between the buildings, along x
-SERIES_BIN_S = 0.04   # s: the plots hold each bin's minimum and maximum (a peak is exact; 1000 px show ~30 ms each)
+SERIES_BIN_S = 0.05   # s: the plots hold each bin's minimum and maximum (a peak is exact; 1000 px show ~40 ms each)
 SERIES = {  # quantity -> (label, unit)
     "roof_displacement": ("roof displacement", "m"),
     "story1_drift": ("story 1 drift", "m"),
@@ -167,22 +167,18 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
         rec.log(entity, box, static=True)
         rec.send_columns(entity, indexes=time_col,
                          columns=rr.Transform3D.columns(translation=np.column_stack([x[:, i], zeros, zeros])))
-    # the columns: one line per story at each slab's two edges, from the floor below to the floor above
+    # the columns: one line per story, from the floor below to the floor above, coloured by its drift ratio
     below = np.concatenate([np.zeros((n_frames, 1)), x[:, :n_floors - 1] - table_x[:, None]], axis=1)
     above = x[:, :n_floors] - table_x[:, None]
     z0 = np.concatenate([[0.0], heights[:-1]])
-    strips = []
-    for edge in (-5.5, 5.5):
-        p0 = np.stack([x_offset + edge + below, np.full_like(below, -5.5), np.broadcast_to(z0, below.shape)], -1)
-        p1 = np.stack([x_offset + edge + above, np.full_like(above, -5.5), np.broadcast_to(heights, above.shape)], -1)
-        strips.append(np.stack([p0, p1], axis=2))                      # (frames, stories, 2, 3)
-    strips = np.concatenate(strips, axis=1)                             # (frames, 2 stories, 2, 3)
+    p0 = np.stack([x_offset + below, np.full_like(below, -6.0), np.broadcast_to(z0, below.shape)], -1)
+    p1 = np.stack([x_offset + above, np.full_like(above, -6.0), np.broadcast_to(heights, above.shape)], -1)
+    strips = np.stack([p0, p1], axis=2)                                # (frames, stories, 2, 3)
     ratio = (hist.disp[idx, :n_floors] - np.concatenate([np.zeros((n_frames, 1)), hist.disp[idx, :n_floors - 1]],
                                                          axis=1)) / np.asarray(spec.story_height_m)
-    col = np.concatenate([drift_colours(ratio)] * 2, axis=1)           # (frames, 2 stories, 4)
+    col = drift_colours(ratio)                                         # (frames, stories, 4)
     n_strips = strips.shape[1]
-    # static data would shadow the frames' strips: only the radius is static
-    rec.log(f"{root}/columns", rr.LineStrips3D.from_fields(radii=[0.2]), static=True)
+    rec.log(f"{root}/columns", rr.LineStrips3D.from_fields(radii=[0.45]), static=True)
     rec.send_columns(f"{root}/columns", indexes=time_col,
                      columns=[*rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])),
                               *rr.LineStrips3D.columns(strips=list(strips.reshape(-1, 2, 3).astype(np.float32)),

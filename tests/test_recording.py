@@ -7,7 +7,7 @@ import pytest
 import rerun.chunk
 
 from atmd_mujoco.case import run_case
-from atmd_mujoco.recording import FRAME_DT, blueprint, colour_of, drift_colours, envelope_line, write_recording
+from atmd_mujoco.recording import FRAME_DT, SERIES_BIN_S, blueprint, colour_of, drift_colours, envelope_line, write_recording
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 
@@ -33,12 +33,13 @@ def test_rrd_roundtrip(tmp_path, spec, records):
     assert path.is_file() and not (tmp_path / "recording.rrd.partial").exists()
     t, v = read_series(path, "/series/roof_displacement/passive")
     hist = runs[1][1]
-    t_env, v_env = envelope_line(hist.t, hist.disp[:, 10])  # each 40 ms bin's minimum and maximum
+    t_env, v_env = envelope_line(hist.t, hist.disp[:, 10])  # each SERIES_BIN_S bin's minimum and maximum
     np.testing.assert_allclose(t, t_env, atol=1e-9)
     np.testing.assert_array_equal(v, v_env)
     assert np.abs(v).max() == np.abs(hist.disp[:, 10]).max()  # the peak is the run's
     lo, hi = v[0::2], v[1::2]
-    assert lo[5] == hist.disp[200:240, 10].min() and hi[5] == hist.disp[200:240, 10].max()
+    m = round(SERIES_BIN_S / (hist.t[1] - hist.t[0]))
+    assert lo[5] == hist.disp[5 * m:6 * m, 10].min() and hi[5] == hist.disp[5 * m:6 * m, 10].max()
     t, v = read_series(path, "/series/tmd_stroke/passive")
     assert np.abs(v).max() == np.abs(hist.stroke).max()
 
