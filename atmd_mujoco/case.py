@@ -32,7 +32,7 @@ def channel(hist: Histories, name: str, n_floors: int) -> np.ndarray:
     if kind in table and col is not None:
         return table[kind][:, col]
     return {"stroke": hist.stroke, "stroke_rate": hist.stroke_rate, "table_pos": hist.table_pos,
-            "table_vel": hist.table_vel, "table_acc": hist.table_acc}[name]
+            "table_vel": hist.table_vel, "table_acc": hist.table_acc, "damper_force": hist.force}[name]
 
 
 def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings,
