@@ -190,7 +190,7 @@ def side_view(n_buildings: int, height_m: float) -> rrb.EyeControls3D:
     enough back that every building is in view, z up."""
     width = BUILDING_SPACING * max(n_buildings - 1, 0) + 20.0
     centre = BUILDING_SPACING * max(n_buildings - 1, 0) / 2
-    distance = max(1.5 * width, 2.6 * height_m)
+    distance = max(1.2 * width, 2.6 * height_m)
     return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=[centre, -distance, 0.55 * height_m],
                              look_target=[centre, 0.0, 0.45 * height_m], eye_up=[0.0, 0.0, 1.0])
 

@@ -165,7 +165,7 @@ def comparison_table(runs: list[dict]) -> str:
             lines.append(textwrap.fill(
                 f"{r['controller']} ({b['device']}): certified peak roof "
                 f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm, no force history on this device does better "
-                f"(LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap {100 * b['gap']:.1f} %); its row "
+                f"(LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap {100 * b['gap']:.1f}%); its row "
                 f"is the LP force's replay", WIDTH, subsequent_indent="  "))
     return "\n".join(lines)
 

@@ -111,9 +111,9 @@ def test_malformed_preview_is_refused(bad):
 @pytest.mark.slow
 def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     """mpc-preview:whole (the bound's LP, re-solved every second from the estimated state) within 5 % of the
-    certified bound on the device as built, on 12 s of Kobe, and never below it."""
+    certified bound on the device as built, on 12 s of El Centro (its peak is in them), and never below it."""
     st = SimSettings(duration=12.0)
-    rec = records["kobe"]
+    rec = records["elcentro"]
     run = run_case(spec, rec, "mpc-preview:whole", Plant(), st).summary
     b = clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
                           control_dt=st.control_dt, cache_dir=tmp_path)
