@@ -278,9 +278,15 @@ def simulate(bm: BuildingModel, record: Record, settings: SimSettings, controlle
 
 
 class ControllerError(Exception):
-    def __init__(self, controller, t: float, exc: BaseException):
+    def __init__(self, controller, t: float | None = None, exc: BaseException | None = None):
+        if t is None:  # the message itself (as unpickled in the process that ran the comparison)
+            super().__init__(str(controller))
+            return
         super().__init__(f"controller {getattr(controller, 'name', controller)!r} failed at t = {t:.3f} s: "
                          f"{type(exc).__name__}: {exc}")
+
+    def __reduce__(self):  # a worker process's error reaches the command as this one line
+        return ControllerError, (str(self),)
 
 
 def _bound(bm: BuildingModel, settings: SimSettings) -> float:

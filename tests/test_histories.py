@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from atmd_mujoco.histories import envelope, history_arrays, read_series
 from tests.conftest import ROOT
@@ -33,6 +34,7 @@ def test_stored_history_reads_back_with_the_runs_peaks(spec, records):
     assert np.array_equal(full["disp"], h.disp) and np.array_equal(full["t"], h.t)
 
 
+@pytest.mark.slow
 def test_run_folder_size_per_controller_run(tmp_path):
     """Northridge (40 s, the longest record): at most 1.2 MB per controller run, histories and recording."""
     out = tmp_path / "run"

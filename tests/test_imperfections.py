@@ -148,8 +148,8 @@ SCENARIOS = {
 }
 
 
-@pytest.mark.parametrize("quake", ["elcentro", *[pytest.param(q, marks=pytest.mark.slow)
-                                                  for q in ("northridge", "kobe", "hachinohe")]])
+@pytest.mark.slow
+@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
 def test_each_imperfection_on_every_record(spec, records, quake):
     """Every controller of the default comparison, under each imperfection alone (the first 3 s of each record, the
     strong motion of the near-fault ones): finite, within the force limit, never a non-finite force."""

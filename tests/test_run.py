@@ -141,3 +141,17 @@ def test_named_records_found_from_any_directory(tmp_path, monkeypatch):
                         "--controller", "passive", "--out", str(tmp_path / "o"), "--no-rerun"],
                        capture_output=True, text=True, cwd=tmp_path, env=env, timeout=300)
     assert p.returncode == 0, p.stderr
+
+
+def test_a_controller_that_raises_is_one_line_from_a_worker_process(tmp_path):
+    """The comparison runs in worker processes: a user's controller that raises still ends the command with one
+    line and exit code 3, as in a serial run."""
+    f = tmp_path / "bad.py"
+    f.write_text("def boom(obs):\n    raise RuntimeError('my bug')\n")
+    for workers in ("2", "1"):
+        p = run_cli("--quake", "elcentro", "--duration", "1", "--controller", f"policy:{f}:boom", "--controller", "lqr",
+                    "--out", str(tmp_path / f"o{workers}"), "--no-rerun", "--workers", workers)
+        assert p.returncode == 3, p.stderr
+        lines = p.stderr.strip().splitlines()
+        assert lines[-1].startswith("error: controller 'policy:") and "RuntimeError: my bug" in lines[-1]
+        assert "Traceback" not in p.stderr

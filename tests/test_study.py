@@ -102,6 +102,7 @@ def test_criteria_of_a_short_run_by_hand(spec, records):
     assert J["J13"] == pytest.approx(np.abs(c.hist.force * c.hist.stroke_rate).max() / (v_max * spec.weight_N))
 
 
+@pytest.mark.slow
 def test_killed_study_resumes_without_recomputing(tmp_path):
     (tmp_path / "tiny.yaml").write_text(STUDY.replace("monte_carlo: {n: 2, seed: 3}\n", ""))
     out = tmp_path / "out"
@@ -123,6 +124,7 @@ def test_killed_study_resumes_without_recomputing(tmp_path):
         assert (out / "runs" / name).stat().st_mtime_ns == mtime
 
 
+@pytest.mark.slow
 def test_dask_local_cluster(tmp_path):
     (tmp_path / "d.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\nplants: [nominal]\n")
     res = run_study(load_study(str(tmp_path / "d.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=2,
