@@ -123,6 +123,13 @@ def end_stop_metrics(hist: Histories) -> dict:
     return {"stroke_impacts": impacts, "peak_bumper_force_N": float(np.max(np.abs(hist.bumper_force)))}
 
 
+def one_blas_thread() -> None:
+    """A worker process's BLAS on one thread: the workers already fill the cores (two workers with two BLAS
+    threads each made every run 1.5x slower on 2 cores)."""
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)
+
+
 def run_cases(jobs: list[tuple], workers: int, desc: str, quiet: bool = False) -> list[CaseResult]:
     """run_case(*job) for every job, in worker processes (MuJoCo's control callback is process-global: never
     threads), the results in the jobs' order and identical to a serial run. A progress bar on stderr (runs done and
@@ -141,7 +148,7 @@ def run_cases(jobs: list[tuple], workers: int, desc: str, quiet: bool = False) -
                 bar.update()
             return out
         results: dict[int, CaseResult] = {}
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=one_blas_thread) as pool:
             futures = {pool.submit(run_case, *job): i for i, job in enumerate(jobs)}
             running = {i: jobs[i][2] for i in futures.values()}
             for fut in as_completed(futures):

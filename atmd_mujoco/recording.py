@@ -181,7 +181,7 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
     rec.log(f"{root}/columns", rr.LineStrips3D.from_fields(radii=[0.45]), static=True)
     rec.send_columns(f"{root}/columns", indexes=time_col,
                      columns=[*rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])),
-                              *rr.LineStrips3D.columns(strips=list(strips.reshape(-1, 2, 3).astype(np.float32)),
+                              *rr.LineStrips3D.columns(strips=strips.reshape(-1, 2, 3).astype(np.float32),
                                                        colors=col.reshape(-1, 4)).partition([n_strips] * n_frames)])
 
 

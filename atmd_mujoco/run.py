@@ -280,7 +280,10 @@ def run(args: argparse.Namespace) -> dict:
 
     t0 = time.perf_counter()
     # the bounds first: their LPs are the longest runs (and are cached for the next command)
-    order = sorted(range(len(names)), key=lambda i: not lookup(names[i]).clairvoyant)
+    # the bounds first (an LP not yet cached is the longest run), then the optimising controller, then the rest:
+    # the longest first keeps both workers busy to the end
+    order = sorted(range(len(names)), key=lambda i: (not lookup(names[i]).clairvoyant,
+                                                     not names[i].startswith("mpc")))
     jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device) for i in order]
     done = run_cases(jobs, args.workers or os.cpu_count() or 1, f"{record.name} ({plant.name})", quiet=args.json)
     results = [None] * len(names)
