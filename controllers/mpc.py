@@ -376,7 +376,7 @@ class MPC:
         H = self.H
         f_lin = self.F0 @ xi0
         f_lin[0] -= 2 * self.r_d * self.u / self.u_max
-        roof0, stroke0, force0 = self.Or @ xi0, self.Os @ xi0, self.Of @ xi0
+        stroke0, force0 = self.Os @ xi0, self.Of @ xi0
         W = self._disturbance_response()
         if W is not None:
             f_lin += self.Fw_r @ (W[1:H] @ self.c_roof) + self.Fw_v @ (W[1:H] @ self.c_vel) + self.Fw_H @ W[H]
