@@ -80,12 +80,18 @@ def _causal():
 
 
 def _no_controller_beats(spec, rec, st):
+    """Every causal controller on both devices stays above that device's certified bound; on the device as built
+    it also keeps within the stroke, without an end-stop impact, cross-checked to 1e-6."""
     for device, bound in ((Device(), "bound"), (IDEAL, "bound-ideal")):
         b = run_case(spec, rec, bound, Plant(), st).summary["bound"]["certified_peak_roof_displacement_m"]
         for name in _causal():
             s = run_case(spec, rec, name, Plant(), st, device=device).summary
-            assert s.get("stroke_impacts", 0) == 0 or device == IDEAL
             assert s["peak_displacement_m"][-1] >= b, (device.label, name, s["peak_displacement_m"][-1], b)
+            if device == Device():
+                assert s["device"]["label"] == "as built" and s["device"]["end_stops"]
+                assert s["peak_tmd_stroke_m"] <= spec.stroke_limit_m, name
+                assert s["stroke_impacts"] == 0, name
+                assert s["crossval_max_rel_error"] <= 1e-6, name
 
 
 @pytest.mark.slow

@@ -62,15 +62,8 @@ def test_guard_stops_the_mass_before_the_end_stop(spec, a_roof_sign):
             assert peak > 0.5 * spec.stroke_limit_m
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("quake", ["northridge", "kobe"])
-def test_every_controller_within_the_stroke_on_the_device_as_built(spec, records, quake):
-    for name in CAUSAL:
-        s = run_case(spec, records[quake], name, Plant(), SimSettings()).summary
-        assert s["device"]["label"] == "as built" and s["device"]["end_stops"]
-        assert s["peak_tmd_stroke_m"] <= spec.stroke_limit_m, name
-        assert s["stroke_impacts"] == 0, name
-        assert s["crossval_max_rel_error"] <= 1e-6, name
+# every controller within the stroke on the device as built, on every record: tests/test_bound.py
+# (_no_controller_beats runs the same cases)
 
 
 def test_ideal_device_is_labelled_and_unguarded(spec, records):
