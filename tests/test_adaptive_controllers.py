@@ -183,6 +183,7 @@ def ideal_device_runs(spec, records):
     return _runs(spec, records, ("at2nf", "at2nf-pid"), IDEAL)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["osac", "at2nf"])
 @pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
 def test_adaptive_controllers_beat_the_passive_tmd(nominal_runs, spec, quake, name):
@@ -194,6 +195,7 @@ def test_adaptive_controllers_beat_the_passive_tmd(nominal_runs, spec, quake, na
     assert s["fallback"] is None
 
 
+@pytest.mark.slow
 def test_at2nf_fuzzy_part_contributes(ideal_device_runs):
     """The ablation: AT2NF against its PID alone (same dither, same seed). The network must improve the peak roof
     displacement on most records (by 8 %) and cost no more than 5 % on any. Seed 0 gives 0.86, 0.97, 0.85, 0.80;
