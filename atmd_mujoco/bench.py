@@ -262,8 +262,8 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
         make = entry.factory
-        if make and getattr(make(), "preview_s", 0) > 0:
-            continue  # mpc-preview needs the record ahead: timed in the preview study, not here
+        if entry.variant is not None:
+            continue  # a parametrised family (mpc-preview needs the record ahead): timed in its study, not here
         try:
             inner = Timed(make()) if make else None
         except UserError as exc:

@@ -25,12 +25,17 @@ def preview_seconds(controller: str) -> float | None:
     return math.inf if arg == WHOLE else float(arg)
 
 
+def preview_controllers(summaries: list[dict]) -> list[str]:
+    """The study's mpc and mpc-preview names, by increasing preview."""
+    return sorted({s["controller"] for s in summaries if preview_seconds(s["controller"]) is not None},
+                  key=preview_seconds)
+
+
 def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
     """One row per record: the nominal plant's peak roof (cm) per preview, the certified bound and the ratios."""
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
-    ctls = sorted({s["controller"] for s in summaries if preview_seconds(s["controller"]) is not None},
-                  key=preview_seconds)
+    ctls = preview_controllers(summaries)
     header = ["record"] + [f"P = {_label(preview_seconds(c))} (cm)" for c in ctls] + \
              ["bound (cm)", "mpc / bound", "whole / bound", "guard active (s, max)", "impacts"]
     rows = []
@@ -73,8 +78,7 @@ def _figure(summaries: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
-    ctls = sorted({s["controller"] for s in summaries if preview_seconds(s["controller"]) is not None},
-                  key=preview_seconds)
+    ctls = preview_controllers(summaries)
     finite = [c for c in ctls if math.isfinite(preview_seconds(c))]
     x_whole = 2 * max([preview_seconds(c) for c in finite] + [1.0])  # where the whole record is drawn
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -296,7 +296,8 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
                 run_task(t, *args)
                 bar.update()
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
+            from .case import one_blas_thread
+            with ProcessPoolExecutor(max_workers=workers, initializer=one_blas_thread) as pool:
                 futures = [pool.submit(run_task, t, *args) for t in todo]
                 for fut in as_completed(futures):
                     fut.result()

@@ -124,10 +124,9 @@ class AutoRegressive:
 
 def spec_first_frequency(spec) -> float:
     """w_1 of the bare nominal building, rad/s."""
-    from atmd_mujoco.structure import structural_matrices  # noqa: PLC0415
+    from atmd_mujoco.structure import natural_frequencies, structural_matrices  # noqa: PLC0415
     mats = structural_matrices(spec, with_tmd=False)
-    w2 = scipy.linalg.eigh(mats.K, mats.M, eigvals_only=True)
-    return float(np.sqrt(w2[0]))
+    return float(natural_frequencies(mats.M, mats.K)[0])
 
 
 def energy_weight_matrix(spec, nx: int) -> np.ndarray:
