@@ -89,6 +89,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "replan_s": number(positive=True),
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
+    "lp_lookahead_s": number(0.0),
 }
 
 
@@ -195,6 +196,8 @@ class MPC:
         n2 = len(d.Gu)
         self.C = out.rows(self.sensors[:3])
         self.c_roof_z, self.c_stroke_z = self.C[0], self.C[2]
+        # the whole-record LP keeps the stroke looked ahead by lp_lookahead_s within its limit: s + T_b s'
+        self.c_lookahead_z = self.C[2] + p["lp_lookahead_s"] * out.rows(("stroke_rate",))[0]
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
         self.L = kalman_gain(d.Phi, self.C, Qn, np.diag(np.square(p["sigma_sensors"])))
         self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
@@ -302,6 +305,12 @@ class MPC:
                 x = x @ Af
             self.kt_rows = np.array(rows)
         self.decay = np.exp(-np.arange(H * N) * dt / p["persistence_s"])
+        shapes = []  # the forecasts of a fixed shape, their QP terms computed once
+        if self.preview_s == 0 and self.kt is not None:
+            shapes = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
+        elif self.preview_s == 0 and p["disturbance"] == "persistent":
+            shapes = [self.decay]
+        self.shape_terms = [self._ground_terms(a) for a in shapes]
         nv = self.A.shape[1]
         self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
@@ -337,24 +346,33 @@ class MPC:
         self.k += 1
         return u
 
-    def _disturbance_response(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """W_j (j = 0..H) of the predicted ground acceleration, or None when it predicts none."""
+    def _forecast(self) -> np.ndarray | tuple | None:
+        """The predicted ground acceleration over the horizon (H N samples), or, for a forecast of a fixed shape,
+        its weights on the shapes whose QP terms reset computed once (the terms are linear in the forecast)."""
         H, N = self.H, self.N
         if self.preview_s > 0:
-            a = self.preview.window(self.k, H * N)
-        elif self.kt is not None:
-            a = self.kt_rows @ self.kt_hat  # the filter's free response
-        elif self.p["disturbance"] == "persistent":
-            a = self.a_prev * self.decay  # the present ground acceleration, fading
-        elif self.p["disturbance"] == "autoregressive":
-            a = np.repeat(self.ar.forecast(H), N) * self.decay
-        else:
-            return None
+            return self.preview.window(self.k, H * N)
+        if self.kt is not None:
+            return (self.kt_hat[0], self.kt_hat[1])  # the filter's free response: kt_rows @ kt_hat
+        if self.p["disturbance"] == "persistent":
+            return (self.a_prev,)  # the present ground acceleration, fading (decay)
+        if self.p["disturbance"] == "autoregressive":
+            return np.repeat(self.ar.forecast(H), N) * self.decay
+        return None
+
+    def _ground_terms(self, a: np.ndarray) -> np.ndarray:
+        """The forecast a's share of the QP, stacked [linear term (H); stroke (H); force at the blocks' starts (H);
+        roof (H)],
+        from W_j (j = 0..H), the state the ground motion alone drives the block model to."""
+        H, N = self.H, self.N
         D = self.Ga_cols @ a.reshape(H, N).T  # (nx, H): each block's ground term
         W = np.zeros((H + 1, D.shape[0]))
         for j in range(H):
             W[j + 1] = self.Phi_T @ W[j] + D[:, j]
-        return W
+        f_lin = self.Fw_r @ (W[1:H] @ self.c_roof) + self.Fw_v @ (W[1:H] @ self.c_vel) + self.Fw_H @ W[H]
+        if self.p["energy_weight"] > 0:
+            f_lin = f_lin + 2 * self.ME_w @ W[1:H].ravel()
+        return np.concatenate([f_lin, W[1:] @ self.c_stroke, W[:-1] @ self.e_f, W[1:] @ self.c_roof])
 
     def _solve(self, z_hat: np.ndarray) -> float:
         t0 = time.perf_counter()
@@ -370,19 +388,18 @@ class MPC:
         f_lin = self.F0 @ xi0
         f_lin[0] -= 2 * self.r_d * self.u / self.u_max
         stroke0, force0 = self.Os @ xi0, self.Of @ xi0
-        W = self._disturbance_response()
-        if W is not None:
-            f_lin += self.Fw_r @ (W[1:H] @ self.c_roof) + self.Fw_v @ (W[1:H] @ self.c_vel) + self.Fw_H @ W[H]
-            if self.p["energy_weight"] > 0:
-                f_lin += 2 * self.ME_w @ W[1:H].ravel()
-            stroke0 = stroke0 + W[1:] @ self.c_stroke
-            force0 = force0 + W[:-1] @ self.e_f
+        a = self._forecast()
+        if a is not None:
+            g = sum(w * t for w, t in zip(a, self.shape_terms)) if isinstance(a, tuple) else self._ground_terms(a)
+            f_lin += g[:H]
+            stroke0 = stroke0 + g[H:2 * H]
+            force0 = force0 + g[2 * H:3 * H]
         b = self.rate_b
         bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
         if self.peak_w > 0:
             f_lin = np.append(f_lin, self.peak_w)
-            roof = (self.Or @ xi0 + (W[1:] @ self.c_roof if W is not None else 0.0)) / X_REF
+            roof = (self.Or @ xi0 + (g[3 * H:] if a is not None else 0.0)) / X_REF
             bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
             bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
         bu, bl = np.concatenate(bu), np.concatenate(bl)
@@ -426,12 +443,12 @@ class MPC:
             return
         free = simulate(self.ss, dt, ag[:J * m_c + 1], z0=z_hat)
         z_free = np.hstack([free.x[m_c::m_c], free.v[m_c::m_c]])[:J]  # the grid points' states only
-        roof_free, stroke_free = z_free @ self.c_roof_z, z_free @ self.c_stroke_z
+        roof_free, stroke_free = z_free @ self.c_roof_z, z_free @ self.c_lookahead_z
         r_step = self.step / self.u_max
         try:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max, p["lp_stroke_limit_m"] * self.stroke_scale, r_step,
                          self.alpha, self.alpha < 1.0 or math.isfinite(r_step), a0=self.f,
-                         c_roof=self.c_roof_z, c_stroke=self.c_stroke_z)
+                         c_roof=self.c_roof_z, c_stroke=self.c_lookahead_z)
             self.plan = lp.force
         except ArithmeticError:
             self.solve_failures += 1

@@ -28,3 +28,4 @@ parameters:
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
   lp_grid_s: 0.02          # its grid (the bound's)
   lp_stroke_limit_m: 1.40  # its stroke limit: below the guard's reach
+  lp_lookahead_s: 0.0      # s, it keeps s + lp_lookahead_s * s' within that limit (the guard's reaction time)
