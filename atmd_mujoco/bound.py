@@ -338,3 +338,11 @@ class Replay:
         k = self.k
         self.k += 1
         return float(self.force[k]) if k < len(self.force) else 0.0
+
+    def open_loop_force(self, n: int) -> np.ndarray:
+        """The forces of the first n control periods (what update returns one by one): sim replays them through
+        mujoco.rollout."""
+        out = np.zeros(n)
+        m = min(n, len(self.force))
+        out[:m] = self.force[:m]
+        return out

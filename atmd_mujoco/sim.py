@@ -152,9 +152,10 @@ class _ControlCallback:
         return callback
 
 
-def open_loop_inputs(bm: BuildingPhysics, ag: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+def open_loop_inputs(bm: BuildingPhysics, ag: np.ndarray, h: float,
+                     force: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Reset the model to rest with the table drive at ag[0]; return the initial full state and the controls of
-    every step (the drive's slope, zero damper force) for `mujoco.rollout`."""
+    every step (the drive's slope; the damper force given per step, or zero) for `mujoco.rollout`."""
     m, d = bm.mj_model, bm.mj_data
     mujoco.mj_resetData(m, d)
     d.act[m.actuator_actadr[bm.drive]] = ag[0]
@@ -162,6 +163,8 @@ def open_loop_inputs(bm: BuildingPhysics, ag: np.ndarray, h: float) -> tuple[np.
     mujoco.mj_getState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     ctrl = np.zeros((len(ag) - 1, m.nu))
     ctrl[:, bm.drive] = table_drive_controls(ag, h)
+    if force is not None:
+        ctrl[:, bm.damper] = force
     return state0, ctrl
 
 
@@ -173,8 +176,14 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
     sens = np.empty((N + 1, m.nsensordata))
     stop = None  # the step after which the run was stopped, if it became unstable
 
-    if controller is None:
-        state0, ctrl = open_loop_inputs(bm, ag, h)
+    replay = controller is not None and hasattr(controller, "open_loop_force")
+    if replay:  # a force history known in advance (the bound's): no callback needed, the same numbers
+        controller.reset(controller_context(bm.spec, settings))
+        u = np.repeat(controller.open_loop_force(-(-N // settings.steps_per_control)), settings.steps_per_control)[:N]
+        u_max = bm.spec.force_limit_N
+        force = np.clip(u, -u_max, u_max)
+    if controller is None or replay:
+        state0, ctrl = open_loop_inputs(bm, ag, h, force if replay else None)
         with control_callback(None):  # rollout calls any callback that is set
             state, sensordata = rollout.rollout(m, d, state0, ctrl)
             sens[:N] = sensordata[0]
