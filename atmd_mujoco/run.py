@@ -11,6 +11,7 @@ import math
 import os
 import sys
 import textwrap
+import threading
 import time
 from datetime import datetime
 from pathlib import Path
@@ -291,6 +292,30 @@ def imperfections_from_args(args):
     return Imperfections.from_dict(raw, where=f"imperfections{' ' + args.imperfections if args.imperfections else ''}")
 
 
+class _Background(threading.Thread):
+    """fn(*args) in a thread; result() waits and raises what it raised (an error is never lost in the thread)."""
+
+    def __init__(self, fn, *args):
+        super().__init__(daemon=True)
+        self.fn, self.args, self.error = fn, args, None
+        self.start()
+
+    def run(self):
+        try:
+            self.fn(*self.args)
+        except BaseException as exc:  # noqa: BLE001 (re-raised in the caller's thread)
+            self.error = exc
+
+    def result(self):
+        self.join()
+        if self.error is not None:
+            raise self.error
+
+
+def _import_recording() -> None:
+    from . import recording  # noqa: F401, PLC0415
+
+
 def run(args: argparse.Namespace) -> dict:
     from controllers.base import default_comparison, lookup
     out_stream = sys.stderr if args.json else sys.stdout
@@ -315,12 +340,15 @@ def run(args: argparse.Namespace) -> dict:
     out.mkdir(parents=True, exist_ok=True)
 
     t0 = time.perf_counter()
-    # the bounds first: their LPs are the longest runs (and are cached for the next command)
-    # the bounds first (an LP not yet cached is the longest run), then the optimising controller, then the rest:
-    # the longest first keeps both workers busy to the end
-    order = sorted(range(len(names)), key=lambda i: (not lookup(names[i]).clairvoyant,
-                                                     not names[i].startswith("mpc")))
+    # the longest first keeps both workers busy to the end: the bounds (an LP not yet cached is the longest run),
+    # the optimising controller, the other controllers, and the open-loop references (the shortest) last
+    def rank(name: str) -> int:
+        entry = lookup(name)
+        return 0 if entry.clairvoyant else 1 if name.startswith("mpc") else 3 if entry.is_reference else 2
+    order = sorted(range(len(names)), key=lambda i: rank(names[i]))
     jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device) for i in order]
+    if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
+        threading.Thread(target=_import_recording, daemon=True).start()
     done = run_cases(jobs, args.workers or os.cpu_count() or 1, f"{record.name} ({plant.name})", quiet=args.json)
     results = [None] * len(names)
     for i, res in zip(order, done):
@@ -341,11 +369,15 @@ def run(args: argparse.Namespace) -> dict:
     for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
         arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
                                      with_time=i == 0))
-    atomic_savez(out / "histories.npz", arrays)
-    if not args.no_rerun:
-        from .recording import write_recording
-        write_recording(out / "recording.rrd", spec, [(r.summary["controller"], r.hist) for r in results],
-                        title=f"{record.name}-{plant.name}")
+    # the histories' compression (zlib lets go of the GIL) beside the recording
+    saving = _Background(atomic_savez, out / "histories.npz", arrays)
+    try:
+        if not args.no_rerun:
+            from .recording import write_recording
+            write_recording(out / "recording.rrd", spec, [(r.summary["controller"], r.hist) for r in results],
+                            title=f"{record.name}-{plant.name}")
+    finally:
+        saving.result()
     wall = time.perf_counter() - t0
     summary["wall_s"] = wall
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
