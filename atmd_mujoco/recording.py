@@ -108,7 +108,7 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
             rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=st[::every])],
                              columns=rr.Scalars.columns(scalars=np.asarray(values)[::every]))
         _log_building(rec, f"building/{name}", hist, spec, x_offset=BUILDING_SPACING * length_scale(spec) * j,
-                      colour=colour)
+                      colour=colour, label_row=j % 2)
         if hist.hysteretic_force is not None:
             _log_loops(rec, name, hist, spec, colour)
     for name, text, time_s in events_of(runs):
@@ -146,7 +146,7 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
     return out
 
 
-def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, colour) -> None:
+def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, colour, label_row: int = 0) -> None:
     heights = np.cumsum(spec.story_height_m)
     every = max(1, int(round(FRAME_DT / (hist.t[1] - hist.t[0])))) if len(hist.t) > 1 else 1
     idx = np.arange(0, len(hist.t), every)
@@ -157,6 +157,9 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
     name = root.split("/")[-1]
     s = length_scale(spec)
     rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0 * s, 7.0 * s, 0.25 * s]], centers=[[x_offset, 0, -0.25 * s]],
+                                        colors=[colour]), static=True)
+    # the name under the table, neighbours on alternate rows: a dozen names side by side do not run together
+    rec.log(f"{root}/name", rr.Points3D([[x_offset, -7.0 * s, -(2.5 + 3.0 * label_row) * s]], radii=[0.01],
                                         colors=[colour], labels=[name], show_labels=True), static=True)
     rec.send_columns(f"{root}/table", indexes=time_col,
                      columns=rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])))
