@@ -1,15 +1,18 @@
 """`python -m atmd_mujoco.tune_mpc`: how controllers/params/mpc.yaml's weights were chosen.
 
-Differential evolution (scipy, worker processes) over six of mpc's parameters: the force weight (log), the roof
-velocity weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the disturbance model
-(zero, kanai-tajimi, persistent) and the persistent model's fading time; the solve period (10 ms) and the
-horizon (1 s) fixed. Objective, nominal plant, the device as built, the four records:
+Differential evolution (scipy, worker processes) over eleven of mpc's parameters: the force weight (log), the roof
+velocity weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the forecast (`mixed`:
+the weights of the Kanai-Tajimi and the persistent forecasts, which span zero, either model and their blends), the
+persistent model's fading time, the Kanai-Tajimi filter's frequency and damping, the horizon and the Kalman
+filter's process noise (log); the solve period (10 ms) fixed. Objective, nominal plant, the device as built, the
+four records:
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
-(+ 0.05 for an end-stop impact): the worst record decides, so the weights do not buy one record with another.
-Writes every evaluation to mpc_search.csv in --out (the shipped one is in controllers/params/) and prints the best;
-the YAML is edited by hand from it (the rounding is stated there).
+(+ 0.05 for an end-stop impact, + 0.01 per second of stroke-guard action beyond 1.5 s): the worst record decides,
+so the weights do not buy one record with another. Writes every evaluation to mpc_search.csv in --out (the shipped
+one is in controllers/params/) and prints the best; the YAML is edited by hand from it (the rounding is stated
+there).
 """
 from __future__ import annotations
 
@@ -22,20 +25,21 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution
 
-DISTURBANCES = ("zero", "kanai-tajimi", "persistent")
-BOUNDS = [(-1, 1.5), (0, 3), (-1.5, 1), (1.15, 1.4), (0, 2.999), (0.05, 0.5)]
-X0 = [0.6, 0.0, 0.0, 1.35, 2.5, 0.2]
+BOUNDS = [(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
+          (0.6, 1.5), (-1, 1)]
+X0 = [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]  # the configuration of the first search
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 
 def decode(x) -> dict:
     return {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
             "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-            "disturbance": DISTURBANCES[min(2, int(x[4]))], "persistence_s": float(x[5]),
-            "solve_every": 10, "horizon_s": 1.0}
+            "disturbance": "mixed", "mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
+            "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
+            "sigma_process": float(10 ** x[10]), "solve_every": 10}
 
 
-def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int]:
+def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
     from controllers.mpc import MPC, PARAMS
     from controllers.params import load_params
     from .case import run_case
@@ -47,7 +51,7 @@ def _roof(record: str, controller: str, records_dir, params: dict | None = None)
         ctl = MPC(load_params("mpc", PARAMS) | params)
     s = run_case(load_spec(), load_record(record, records_dir), controller, Plant(), SimSettings(),
                  controller_object=ctl).summary
-    return s["peak_displacement_m"][-1], s.get("stroke_impacts") or 0
+    return s["peak_displacement_m"][-1], s.get("stroke_impacts") or 0, s.get("stroke_guard_active_s") or 0.0
 
 
 def best_others(records_dir) -> dict[str, float]:
@@ -59,13 +63,13 @@ def best_others(records_dir) -> dict[str, float]:
 
 def objective(x, best: dict, records_dir, log: str) -> float:
     p = decode(x)
-    ratios = {}
+    ratios, guard = {}, {}
     for q in RECORDS:
-        roof, impacts = _roof(q, "mpc", records_dir, p)
-        ratios[q] = roof / best[q] + (0.05 if impacts else 0.0)
+        roof, impacts, guard[q] = _roof(q, "mpc", records_dir, p)
+        ratios[q] = roof / best[q] + (0.05 if impacts else 0.0) + 0.01 * max(0.0, guard[q] - 1.5)
     value = max(ratios.values())
     with open(log, "a", newline="") as f:
-        csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], value])
+        csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], *[guard[q] for q in RECORDS], value])
     return value
 
 
@@ -81,7 +85,8 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     log = str(out / "mpc_search.csv")
     with open(log, "w", newline="") as f:
-        csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], "J"])
+        csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
+                                "J"])
     best = best_others(args.records_dir)
     res = differential_evolution(objective, BOUNDS, args=(best, args.records_dir, log), popsize=4,
                                  maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",

@@ -25,6 +25,7 @@ acceleration is the disturbance model's prediction (`disturbance`):
   the table's accelerometer, predicted by the filter's free response;
 - `persistent`: a first-order (Ornstein-Uhlenbeck) noise model: the present ground acceleration, fading as
   exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
+- `mixed`: w_kt times the Kanai-Tajimi forecast plus w_p times the persistent one (`mix: [w_kt, w_p]`);
 and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
@@ -58,7 +59,7 @@ from .lqg import kalman_gain
 from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
 from .params import integer, load_params, number, numbers
 
-DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "autoregressive")
+DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "mixed", "autoregressive")
 
 
 def _disturbance(value, key, where) -> str:
@@ -81,6 +82,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "disturbance": _disturbance,
     "kanai_tajimi": numbers(2, number(positive=True)),
     "persistence_s": number(positive=True),
+    "mix": numbers(2, number(0.0)),
     "ar_order": integer(1),
     "ar_forgetting": number(positive=True),
     "sigma_process": number(positive=True),
@@ -211,7 +213,7 @@ class MPC:
         self.solves, self.iterations, self.solve_failures = 0, 0, 0
         self.solve_s = self.max_solve_s = 0.0
 
-        if p["disturbance"] == "kanai-tajimi" and self.preview_s == 0:
+        if p["disturbance"] in ("kanai-tajimi", "mixed") and self.preview_s == 0:
             om, ze = p["kanai_tajimi"]
             self.kt = kanai_tajimi(om, ze, dt)
             Af, cf, gf = self.kt
@@ -308,8 +310,8 @@ class MPC:
         shapes = []  # the forecasts of a fixed shape, their QP terms computed once
         if self.preview_s == 0 and self.kt is not None:
             shapes = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
-        elif self.preview_s == 0 and p["disturbance"] == "persistent":
-            shapes = [self.decay]
+        if self.preview_s == 0 and p["disturbance"] in ("persistent", "mixed"):
+            shapes.append(self.decay)
         self.shape_terms = [self._ground_terms(a) for a in shapes]
         nv = self.A.shape[1]
         self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
@@ -352,10 +354,14 @@ class MPC:
         H, N = self.H, self.N
         if self.preview_s > 0:
             return self.preview.window(self.k, H * N)
-        if self.kt is not None:
+        kind = self.p["disturbance"]
+        if kind == "kanai-tajimi":
             return (self.kt_hat[0], self.kt_hat[1])  # the filter's free response: kt_rows @ kt_hat
-        if self.p["disturbance"] == "persistent":
+        if kind == "persistent":
             return (self.a_prev,)  # the present ground acceleration, fading (decay)
+        if kind == "mixed":  # w_kt (Kanai-Tajimi) + w_p (persistent)
+            w_kt, w_p = self.p["mix"]
+            return (w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev)
         if self.p["disturbance"] == "autoregressive":
             return np.repeat(self.ar.forecast(H), N) * self.decay
         return None

@@ -1,11 +1,16 @@
 # Model-predictive control (controllers/mpc.py). One configuration for every record and plant, the device as
 # built. The weights, the stroke limit and the disturbance model are the best of a differential-evolution search
-# (python -m atmd_mujoco.tune_mpc; its 185 evaluations in mpc_search.csv): the worst record's peak roof over the
-# best other causal controller's, 1.159 (El Centro 1.16, Kobe 1.06, Hachinohe 1.13, Northridge 1.16), rounded
-# here to two digits (then 1.16, 1.06, 1.13, 1.15). Measured against it: the LQR's weights (r = 4) with the
-# building's energy (1) and a Kanai-Tajimi forecast win El Centro (0.97) but lose Hachinohe (1.29) and Northridge
-# (1.23); the persistent model (0.2 s) alone wins Northridge (0.93) and loses El Centro (1.38) and Kobe (1.22):
-# each record prefers its own disturbance model, and no weighting of a quadratic cost wins all four.
+# over six parameters (tune_mpc.py as of commit 97fb821; its 185 evaluations in mpc_search.csv): the worst record's
+# peak roof over the best other causal controller's, 1.159 (El Centro 1.16, Kobe 1.06, Hachinohe 1.13, Northridge
+# 1.16), rounded here to two digits (then 1.16, 1.06, 1.13, 1.15). Measured against it: the LQR's weights (r = 4)
+# with the building's energy (1) and a Kanai-Tajimi forecast win El Centro (0.97) but lose Hachinohe (1.29) and
+# Northridge (1.23); the persistent model (0.2 s) alone wins Northridge (0.93) and loses El Centro (1.38) and Kobe
+# (1.22): each record prefers its own disturbance model, and no weighting of a quadratic cost wins all four.
+# A wider search (python -m atmd_mujoco.tune_mpc as it is now: eleven parameters, with blends of the two forecasts,
+# the Kanai-Tajimi filter, the horizon and the Kalman filter's process noise; 576 evaluations in
+# mpc_search_wide.csv) confirms it: best 1.137 (1.13, 1.06, 1.12, 1.14), 2 % better, not adopted (every table
+# would move for it); of its 576 configurations 18 win El Centro, 3 Kobe, 27 Hachinohe, 17 Northridge, one wins
+# two records, none three.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   horizon_s: 1.0           # s, the prediction horizon (about one period of the first mode, 0.95 s)
@@ -19,6 +24,7 @@ parameters:
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   disturbance: persistent  # the future ground acceleration: zero | kanai-tajimi | persistent | autoregressive
   persistence_s: 0.12      # s, the persistent model's fading time (and the autoregressive forecast's)
+  mix: [0.0, 1.0]          # mixed: the weights of the Kanai-Tajimi and the persistent forecasts
   ar_order: 4              # the autoregressive model: its order (one sample per solve period)
   ar_forgetting: 0.98      # and its forgetting factor per sample
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
@@ -28,4 +34,6 @@ parameters:
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
   lp_grid_s: 0.02          # its grid (the bound's)
   lp_stroke_limit_m: 1.40  # its stroke limit: below the guard's reach
-  lp_lookahead_s: 0.0      # s, it keeps s + lp_lookahead_s * s' within that limit (the guard's reaction time)
+  lp_lookahead_s: 0.0      # s, it keeps s + lp_lookahead_s * s' within that limit (a guard-aware plan); measured,
+                           # Kobe whole record: 0 -> 19.57 cm (guard 1.97 s), 0.15 -> 18.41 (1.28 s), 0.3 -> 19.98
+                           # (0.02 s): a linear look-ahead also caps a swing's amplitude, |s + T s'| = A sqrt(1 + (T w)^2)
