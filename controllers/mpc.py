@@ -92,6 +92,8 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
     "lp_lookahead_s": number(0.0),
+    "replan_off_plan_N": number(positive=True),
+    "replan_min_s": number(0.0),
 }
 
 
@@ -229,6 +231,7 @@ class MPC:
         if self.whole:
             self.plan = np.zeros(0)
             self.plan_start = 0
+            self.last_forced = -10**9
             return
 
         # the block model on xi = [z; f_(k-1)] and the condensed QP
@@ -427,7 +430,11 @@ class MPC:
         """The whole-record LP, re-solved every replan_s from the state, the force and the peak so far."""
         p = self.p
         i = self.k - self.plan_start
-        if self.k == 0 or i >= round(p["replan_s"] / self.dt) or i >= len(self.plan):
+        off_plan = 0 < i <= len(self.plan) and abs(self.f - self.plan[i - 1]) > p["replan_off_plan_N"] \
+            and self.k - self.last_forced >= round(p["replan_min_s"] / self.dt)
+        if self.k == 0 or i >= round(p["replan_s"] / self.dt) or i >= len(self.plan) or off_plan:
+            if off_plan:  # the guard changed the force: the plan's state is not the building's any more
+                self.last_forced = self.k
             self._replan(z_hat)
             i = 0
         target = self.plan[i] if i < len(self.plan) else 0.0

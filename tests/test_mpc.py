@@ -122,6 +122,25 @@ def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     assert run["stroke_impacts"] == 0
 
 
+def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
+    """The whole-record follower re-solves its LP as soon as the applied force (the load cell) leaves the plan by
+    more than replan_off_plan_N (the stroke guard cut it), but not again within replan_min_s."""
+    from dataclasses import replace
+    p = load_params("mpc", PARAMS) | {"replan_off_plan_N": 5000.0, "replan_min_s": 0.1}
+    m = MPC(p, preview_s=math.inf)
+    m.reset(replace(_context(spec), ground_preview=GroundPreview(np.zeros(3000), 1e-3, math.inf)))
+    starts = []
+
+    def replan(z_hat):
+        starts.append(m.k)
+        m.plan_start, m.plan = m.k, np.zeros(3000 - m.k)
+    m._replan = replan
+    for k in range(400):
+        off = 1e4 if 100 <= k < 400 else 0.0  # the force held 10 kN off a zero plan from period 100 on
+        m.update(np.array([0.0, 0.0, 0.0, 0.0, off]))
+    assert starts == [0, 100, 200, 300]
+
+
 def test_preview_table_rows():
     def summary(c, roof, **extra):
         return {"quake": "q", "plant": "nominal", "controller": c, "peak_displacement_m": [roof],

@@ -32,6 +32,9 @@ parameters:
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
+  replan_off_plan_N: 5000.0  # N, and as soon as the applied force is this far off the plan (the guard cut it):
+                           # measured, Northridge whole record 11.04 -> 9.94 cm (1.04x the bound), Kobe 19.57 -> 19.31
+  replan_min_s: 0.1        # but not sooner than this after the last such re-solve
   lp_grid_s: 0.02          # its grid (the bound's)
   lp_stroke_limit_m: 1.40  # its stroke limit: below the guard's reach
   lp_lookahead_s: 0.0      # s, it keeps s + lp_lookahead_s * s' within that limit (a guard-aware plan); measured,
