@@ -365,14 +365,13 @@ class MPC:
         if kind == "mixed":  # w_kt (Kanai-Tajimi) + w_p (persistent)
             w_kt, w_p = self.p["mix"]
             return (w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev)
-        if self.p["disturbance"] == "autoregressive":
+        if kind == "autoregressive":
             return np.repeat(self.ar.forecast(H), N) * self.decay
         return None
 
     def _ground_terms(self, a: np.ndarray) -> np.ndarray:
         """The forecast a's share of the QP, stacked [linear term (H); stroke (H); force at the blocks' starts (H);
-        roof (H)],
-        from W_j (j = 0..H), the state the ground motion alone drives the block model to."""
+        roof (H)], from W_j (j = 0..H), the state the ground motion alone drives the block model to."""
         H, N = self.H, self.N
         D = self.Ga_cols @ a.reshape(H, N).T  # (nx, H): each block's ground term
         W = np.zeros((H + 1, D.shape[0]))

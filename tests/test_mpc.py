@@ -42,6 +42,23 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy):
     assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
 
 
+def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
+    """The QP's share of a persistent, Kanai-Tajimi or mixed forecast, from the terms computed at reset, equals
+    that of the explicit forecast over the horizon (the share is linear in the forecast)."""
+    for kind, mix in (("persistent", [0.0, 1.0]), ("kanai-tajimi", [1.0, 0.0]), ("mixed", [0.4, 0.7])):
+        m = MPC(load_params("mpc", PARAMS) | {"disturbance": kind, "mix": mix})
+        m.reset(_context(spec))
+        m.a_prev, m.kt_hat = 1.3, np.array([0.02, -0.4])
+        w_kt, w_p = mix if kind == "mixed" else (1.0, 1.0)
+        a = np.zeros(m.H * m.N)
+        if kind != "persistent":
+            a += w_kt * (m.kt_rows @ m.kt_hat)
+        if kind != "kanai-tajimi":
+            a += w_p * m.a_prev * m.decay
+        g = sum(w * t for w, t in zip(m._forecast(), m.shape_terms))
+        assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
+
+
 def test_block_model_is_n_steps_of_the_period_model():
     rng = np.random.default_rng(0)
     Phi = 0.3 * rng.normal(size=(4, 4))
