@@ -11,8 +11,8 @@ import math
 import os
 import sys
 import textwrap
-import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from datetime import datetime
 from pathlib import Path
 
@@ -292,26 +292,6 @@ def imperfections_from_args(args):
     return Imperfections.from_dict(raw, where=f"imperfections{' ' + args.imperfections if args.imperfections else ''}")
 
 
-class _Background(threading.Thread):
-    """fn(*args) in a thread; result() waits and raises what it raised (an error is never lost in the thread)."""
-
-    def __init__(self, fn, *args):
-        super().__init__(daemon=True)
-        self.fn, self.args, self.error = fn, args, None
-        self.start()
-
-    def run(self):
-        try:
-            self.fn(*self.args)
-        except BaseException as exc:  # noqa: BLE001 (re-raised in the caller's thread)
-            self.error = exc
-
-    def result(self):
-        self.join()
-        if self.error is not None:
-            raise self.error
-
-
 def _import_recording() -> None:
     from . import recording  # noqa: F401, PLC0415
 
@@ -347,8 +327,9 @@ def run(args: argparse.Namespace) -> dict:
         return 0 if entry.clairvoyant else 1 if name.startswith("mpc") else 3 if entry.is_reference else 2
     order = sorted(range(len(names)), key=lambda i: rank(names[i]))
     jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device) for i in order]
+    background = ThreadPoolExecutor(max_workers=1)  # work of this process while its workers run or it writes
     if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
-        threading.Thread(target=_import_recording, daemon=True).start()
+        background.submit(_import_recording)
     done = run_cases(jobs, args.workers or os.cpu_count() or 1, f"{record.name} ({plant.name})", quiet=args.json)
     results = [None] * len(names)
     for i, res in zip(order, done):
@@ -370,14 +351,15 @@ def run(args: argparse.Namespace) -> dict:
         arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
                                      with_time=i == 0))
     # the histories' compression (zlib lets go of the GIL) beside the recording
-    saving = _Background(atomic_savez, out / "histories.npz", arrays)
+    saving = background.submit(atomic_savez, out / "histories.npz", arrays)
     try:
         if not args.no_rerun:
             from .recording import write_recording
             write_recording(out / "recording.rrd", spec, [(r.summary["controller"], r.hist) for r in results],
                             title=f"{record.name}-{plant.name}")
     finally:
-        saving.result()
+        saving.result()  # its error, if any, raised here
+        background.shutdown()
     wall = time.perf_counter() - t0
     summary["wall_s"] = wall
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))

@@ -350,8 +350,6 @@ def _is_int(v) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
-
-
 def building_dirs() -> list[Path]:
     """Where building names are looked up: $ATMD_BUILDINGS_DIR (a user's folder of YAMLs), then the shipped models/."""
     import os

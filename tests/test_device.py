@@ -12,7 +12,6 @@ from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
 
 
-
 def test_guard_and_actuator_stay_within_the_force_and_rate_limits(spec):
     dev = DeviceForce(spec, Device(), 1e-3)
     F, step = spec.force_limit_N, spec.actuator_rate_limit_N_per_s * 1e-3
