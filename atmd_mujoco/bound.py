@@ -50,7 +50,7 @@ import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from . import UserError
-from .device import IDEAL, Device
+from .device import IDEAL, Device, StrokeGuard
 from .io import atomic_savez
 from .records import Record
 from .spec import BuildingSpec, Plant
@@ -169,9 +169,92 @@ class PeakLP:
     peak_m: float        # the optimum: the peak |roof| on the grid
 
 
+@dataclass
+class GuardCuts:
+    """Keeps a plan clear of the stroke guard (atmd_mujoco/device.py). At each grid point t_j the guard reads the
+    plan's stroke s, rate v and acceleration a0 and the actuator's force u_a, and passes the command u the
+    follower sends (the one whose lagged response is the plan's force) when, on each side sigma = +-1,
+
+        g = h_zone ((1 + sigma u / F) / 2 + margin) - W(sigma s_p) + max(sigma v_p, 0)^2 / 2  <=  0
+
+    (the guard's cap u <= -F + 2 F h / h_zone with `margin` h_zone to spare, s_p, v_p its prediction through its
+    reaction, W the stopping capacity), or it predicts the mass back inside L (v_p <= 0, s_p <= L). For a fixed
+    reaction time T the prediction is linear in the plan and g convex in it; T = (u_a + F) / R depends on the
+    force and is taken from the iterate. Kelley's cutting planes: solve, add g's linearisation at every grid
+    point where the plan breaks it, solve again, until no point breaks it by more than `tolerance` h_zone."""
+    guard: StrokeGuard
+    z_free: np.ndarray       # (J, 2n) the free response's state at the grid points
+    ag: np.ndarray           # (J,) the ground acceleration there
+    c_stroke: np.ndarray     # the stroke's and the stroke rate's rows on the state
+    c_rate: np.ndarray
+    margin: float = 0.1
+    tolerance: float = 0.05
+    max_rounds: int = 8
+    rounds: int = 0          # filled in: the LP solves, the cuts added
+    cuts: int = 0
+
+    def refine(self, res, solve, *, T, ss, J, nz, nw, m_c, u_max, a0, alpha):
+        """The plan res re-solved with cuts (solve(rows, rhs) solves the LP with extra rows) until it keeps g."""
+        gd, F = self.guard, u_max
+        beta = 1.0 / alpha - 1.0  # the follower's command u = a_(k-1) + (a_k - a_(k-1)) / alpha
+        s_w, v_w = self.c_stroke @ T, self.c_rate @ T
+        a_w, b_a = self.c_rate @ ss.A @ T, float(self.c_rate @ ss.B)
+        s_free, v_free = self.z_free @ self.c_stroke, self.z_free @ self.c_rate
+        a_free = self.z_free @ (ss.A.T @ self.c_rate) + self.ag * float(self.c_rate @ ss.H)
+        rows, rhs = [], []
+        self.rounds = 1
+        while True:
+            x = res.x
+            W = x[:nw].reshape(J, nz)
+            f = x[nw:nw + J]
+            f_prev = np.concatenate([[a0 / u_max], f[:-1]])
+            d = (f - f_prev) / m_c
+            u_a, u = u_max * (f - d), u_max * (f + beta * d)
+            s, v = s_free + W @ s_w, v_free + W @ v_w
+            acc = a_free + W @ a_w + b_a * u_a
+            worst = -np.inf
+            for sigma in (1.0, -1.0):
+                s1, s_p, v_p = gd.predict(sigma * s, sigma * v, sigma * u_a, sigma * acc)
+                theta = gd.lag + (sigma * u_a + gd.F) * gd.per_rate
+                vp = np.maximum(v_p, 0.0)
+                h = gd.decel * (gd.L - s_p) + 0.5 * gd.w2 * (gd.L ** 2 - s_p ** 2) - 0.5 * vp ** 2
+                g = gd.h_zone * ((1.0 + sigma * u / F) / 2.0 + self.margin) - h
+                # the guard passes any force while the mass comes back inside L (its first branch): not convex,
+                # so it is taken where the iterate has it (a cut follows if the next iterate leaves it)
+                g[(v_p <= 0.0) & (s_p <= gd.L) & (s1 <= gd.L)] = -gd.h_zone
+                worst = max(worst, float(g.max()) / gd.h_zone)
+                bad = np.flatnonzero(g > 0.0)
+                if len(bad) == 0:
+                    continue
+                g_sp = gd.decel + gd.w2 * s_p[bad]  # dg/ds_p, dg/dv_p
+                g_vp = vp[bad]
+                th = theta[bad]
+                Gs = sigma * g_sp
+                Gv = sigma * (g_sp * th + g_vp)
+                Ga = sigma * (0.5 * g_sp * th * th + g_vp * th)
+                Gu = sigma * gd.h_zone / (2.0 * F)
+                row_w = Gs[:, None] * s_w + Gv[:, None] * v_w + Ga[:, None] * a_w
+                row_f = u_max * (Ga * b_a * (1 - 1 / m_c) + Gu * (1 + beta / m_c))
+                row_fp = u_max * (Ga * b_a / m_c - Gu * beta / m_c)
+                n_bad = len(bad)
+                # the row on w_j, f_j and f_(j-1) (f_0 = a0 is no variable: its entry, zero, lands on f_1)
+                cols = np.column_stack([bad[:, None] * nz + np.arange(nz), nw + bad, nw + np.maximum(bad - 1, 0)])
+                vals = np.column_stack([row_w, row_f, np.where(bad > 0, row_fp, 0.0)])
+                M = sp.csr_matrix((vals.ravel(), (np.repeat(np.arange(n_bad), nz + 2), cols.ravel())),
+                                  shape=(n_bad, len(x)))
+                rows.append(M)
+                rhs.append(M @ x - g[bad])  # row . x <= row . x_k - g(x_k): g's linearisation <= 0
+                self.cuts += n_bad
+            if worst <= self.tolerance or self.rounds >= self.max_rounds:
+                self.worst = worst
+                return res
+            res = solve(sp.vstack(rows, format="csr"), np.concatenate(rhs))
+            self.rounds += 1
+
+
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
-            c_roof: np.ndarray, c_stroke: np.ndarray) -> PeakLP:
+            c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
         minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
@@ -180,7 +263,8 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     motion and any initial state); c_roof, c_stroke: those outputs' rows on the state (atmd_mujoco/outputs.py). The force starts from a0 (N; the actuator's present force, 0 for the bound)
     and, when `shaped`, is linear between nodes within the rate limit r_step and the lag alpha (units of u_max per
     control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
-    estimated state and the actuator's force. Raises ArithmeticError when HiGHS fails."""
+    estimated state and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
+    acting at the grid points (cutting planes, see there). Raises ArithmeticError when HiGHS fails."""
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
@@ -248,16 +332,11 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     c = np.zeros(nvar)
     c[-1] = 1.0
     bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
-    res = None
-    # IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve error
-    # (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
-    # simplex took more than 10 minutes: simplex is the last resort
-    for method, options in (("highs-ipm", {}), ("highs-ipm", {"presolve": False}), ("highs-ds", {}), ("highs", {})):
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
-        if res.status == 0:
-            break
-    if res.status != 0:
-        raise ArithmeticError(res.message)
+    res = _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds)
+    if guard is not None:
+        res = guard.refine(res, lambda rows, rhs: _solve_lp(c, sp.vstack([A_ub, rows], format="csr"),
+                                                             np.concatenate([b_ub, rhs]), A_eq, b_eq, bounds),
+                           T=T, ss=ss, J=J, nz=nz, nw=nw, m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
     v = res.x[nw:nw + nu]
     if shaped:
         nodes = np.concatenate([[a0s], v]) * u_max
@@ -266,6 +345,18 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     else:
         force = np.repeat(v * u_max, m_c)
     return PeakLP(res, force, float(res.x[-1]))
+
+
+def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds):
+    """HiGHS. IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve
+    error (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
+    simplex took more than 10 minutes: simplex is the last resort. Raises ArithmeticError when all fail."""
+    res = None
+    for method, options in (("highs-ipm", {}), ("highs-ipm", {"presolve": False}), ("highs-ds", {}), ("highs", {})):
+        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
+        if res.status == 0:
+            return res
+    raise ArithmeticError(res.message)
 
 
 def _adjoint(Phi, Gam, c_roof, c_stroke, w_roof, w_stroke, m_c, K) -> np.ndarray:

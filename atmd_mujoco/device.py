@@ -118,18 +118,24 @@ class StrokeGuard:
         self.per_rate = 1.0 / rate_limit if limited else 0.0  # T = (u_a + F) / rate: the slew to -F
         self.jerk = rate_limit / self.m if limited else 0.0    # the ramp's jerk on the stroke
 
-    def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
-        """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""
-        F, m = self.F, self.m
-        a0 = (u_a - self.k * s - self.c * v) / m - a_roof  # the stroke's acceleration now
-        # reaction: the force holds for the lag, then ramps from u_a to -F at the rate limit
+    def predict(self, s, v, u_a, a0):
+        """The stroke and its rate through the reaction (the force held for the lag, then ramping from u_a to -F at
+        the rate limit), from the stroke s, its rate v and acceleration a0 now: (s1, s_p, v_p), s1 at the lag's
+        end. Plain arithmetic: floats here, arrays in the whole-record LP's guard cuts (atmd_mujoco/bound.py)."""
         tau = self.lag
+        T = (u_a + self.F) * self.per_rate
+        j = self.jerk
         s1 = s + v * tau + 0.5 * a0 * tau * tau
         v1 = v + a0 * tau
-        T = (u_a + F) * self.per_rate
-        j = self.jerk
         s_p = s1 + v1 * T + 0.5 * a0 * T * T - j * T * T * T / 6.0
         v_p = v1 + a0 * T - 0.5 * j * T * T
+        return s1, s_p, v_p
+
+    def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
+        """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""
+        F = self.F
+        a0 = (u_a - self.k * s - self.c * v) / self.m - a_roof  # the stroke's acceleration now
+        s1, s_p, v_p = self.predict(s, v, u_a, a0)
         L = self.L
         if v_p <= 0.0 and s_p <= L and s1 <= L:
             return F
@@ -198,7 +204,7 @@ class DeviceController:
         # the controller's designer knows the actuator it commands (a model-based design may include it)
         self.inner.reset(replace(context, actuator_lag_s=self.device.lag(self.spec),
                                  actuator_rate_limit_N_per_s=self.device.rate_limit(self.spec),
-                                 ground_preview=self.preview))
+                                 ground_preview=self.preview, stroke_guard=self.device.stroke_guard))
         self.n_inner = len(self.inner.sensors)
         self.force = DeviceForce(self.spec, self.device, context.control_dt)
         self.has_signals = hasattr(self.inner, "signals")

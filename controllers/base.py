@@ -58,6 +58,7 @@ class ControlContext:
     actuator_lag_s: float = 0.0  # the device's actuator (a first-order lag of the command, per control period)
     actuator_rate_limit_N_per_s: float = math.inf  # and its rate limit
     ground_preview: GroundPreview | None = None    # only for a controller with a preview (mpc-preview)
+    stroke_guard: bool = False  # the device's stroke guard stands between the controller and the actuator
 
 
 class Controller(Protocol):

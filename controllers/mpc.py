@@ -53,6 +53,7 @@ import numpy as np
 import scipy.linalg
 
 from atmd_mujoco import UserError
+from atmd_mujoco.device import StrokeGuard
 
 from .base import ControlContext, register
 from .lqg import kalman_gain
@@ -91,7 +92,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "replan_s": number(positive=True),
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
-    "lp_lookahead_s": number(0.0),
+    "lp_guard_margin": number(0.0),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
 }
@@ -200,8 +201,7 @@ class MPC:
         n2 = len(d.Gu)
         self.C = out.rows(self.sensors[:3])
         self.c_roof_z, self.c_stroke_z = self.C[0], self.C[2]
-        # the whole-record LP keeps the stroke looked ahead by lp_lookahead_s within its limit: s + T_b s'
-        self.c_lookahead_z = self.C[2] + p["lp_lookahead_s"] * out.rows(("stroke_rate",))[0]
+        self.c_rate_z = out.row("stroke_rate")
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
         self.L = kalman_gain(d.Phi, self.C, Qn, np.diag(np.square(p["sigma_sensors"])))
         self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
@@ -229,6 +229,9 @@ class MPC:
             self.ar = AutoRegressive(p["ar_order"], p["ar_forgetting"])
             self.ar_acc = 0.0
         if self.whole:
+            # the plan keeps the device's stroke guard from acting (it knows the guard it commands through)
+            self.guard = StrokeGuard(spec, lag, rate) if context.stroke_guard else None
+            self.guard_rounds = self.guard_cuts = 0
             self.plan = np.zeros(0)
             self.plan_start = 0
             self.last_forced = -10**9
@@ -442,7 +445,7 @@ class MPC:
         return min(max(u, -self.u_max), self.u_max)
 
     def _replan(self, z_hat: np.ndarray) -> None:
-        from atmd_mujoco.bound import peak_lp  # noqa: PLC0415 (the bound's LP: atmd_mujoco imports controllers)
+        from atmd_mujoco.bound import GuardCuts, peak_lp  # noqa: PLC0415 (atmd_mujoco imports controllers)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
         t0 = time.perf_counter()
         p, dt = self.p, self.dt
@@ -455,13 +458,21 @@ class MPC:
             return
         free = simulate(self.ss, dt, ag[:J * m_c + 1], z0=z_hat)
         z_free = np.hstack([free.x[m_c::m_c], free.v[m_c::m_c]])[:J]  # the grid points' states only
-        roof_free, stroke_free = z_free @ self.c_roof_z, z_free @ self.c_lookahead_z
+        roof_free, stroke_free = z_free @ self.c_roof_z, z_free @ self.c_stroke_z
         r_step = self.step / self.u_max
+        cuts = None
+        if self.guard is not None:
+            cuts = GuardCuts(self.guard, z_free, ag[m_c::m_c][:J], self.c_stroke_z, self.c_rate_z,
+                             margin=p["lp_guard_margin"])
         try:
-            lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max, p["lp_stroke_limit_m"] * self.stroke_scale, r_step,
-                         self.alpha, self.alpha < 1.0 or math.isfinite(r_step), a0=self.f,
-                         c_roof=self.c_roof_z, c_stroke=self.c_lookahead_z)
+            lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max,
+                         p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
+                         self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
+                         c_stroke=self.c_stroke_z, guard=cuts)
             self.plan = lp.force
+            if cuts is not None:
+                self.guard_rounds += cuts.rounds
+                self.guard_cuts += cuts.cuts
         except ArithmeticError:
             self.solve_failures += 1
             self.plan = np.full(J * m_c, self.f)
@@ -476,7 +487,9 @@ class MPC:
     def stats(self) -> dict:
         return {"solves": self.solves, "solve_failures": self.solve_failures, "solve_s": self.solve_s,
                 "max_solve_s": self.max_solve_s,
-                "mean_iterations": self.iterations / self.solves if self.solves else 0.0}
+                "mean_iterations": self.iterations / self.solves if self.solves else 0.0,
+                **({"guard_lp_rounds": self.guard_rounds, "guard_cuts": self.guard_cuts}
+                   if self.whole and self.guard is not None else {})}
 
 
 def preview_variant(arg: str) -> MPC:

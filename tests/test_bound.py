@@ -123,3 +123,47 @@ def test_no_controller_beats_the_bound_nor_shakes_the_building_after(spec, setti
 def test_no_controller_beats_the_bound_on_other_records(spec, quake):
     rec = sine_record() if quake == "sine" else load_record(quake)
     _no_controller_beats(spec, rec, SimSettings(duration=min(15.0, rec.npts * rec.dt)))
+
+
+def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
+    """The LP's plan on the first `seconds` of rec (device as built, stroke limit 1.44 m), with or without the guard
+    cuts; replayed through the analytic model, the number of control periods in which the stroke guard
+    (StrokeGuard.limit, given the follower's command: the one whose lagged response is the plan) changes it."""
+    from atmd_mujoco.bound import GuardCuts, peak_lp
+    from atmd_mujoco.device import StrokeGuard
+    from atmd_mujoco.statespace import simulate, state_space
+    from atmd_mujoco.structure import structural_matrices
+    dt, m_c, F = 1e-3, 20, spec.force_limit_N
+    ss = state_space(structural_matrices(spec, Plant(), with_tmd=True))
+    out = spec.outputs()
+    c_roof, c_stroke, c_rate = out.row("roof_displacement"), out.row("stroke"), out.row("stroke_rate")
+    ag = rec.ground_acceleration(dt, int(round(seconds / dt)))
+    free = simulate(ss, dt, ag)
+    J = (len(ag) - 1) // m_c
+    z = np.hstack([free.x[m_c::m_c], free.v[m_c::m_c]])[:J]
+    dev = Device()
+    lag, rate = dev.lag(spec), dev.rate_limit(spec)
+    alpha = 1 - math.exp(-dt / lag)
+    guard = StrokeGuard(spec, lag, rate)
+    cuts = GuardCuts(guard, z, ag[m_c::m_c][:J], c_stroke, c_rate) if with_cuts else None
+    lp = peak_lp(ss, dt, m_c, z @ c_roof, z @ c_stroke, F, 1.44, rate * dt / F, alpha, True, c_roof=c_roof,
+                 c_stroke=c_stroke, guard=cuts)
+    f = lp.force
+    r = simulate(ss, dt, ag[:len(f) + 1], f)
+    zz = np.hstack([r.x, r.v])
+    s, v, a_roof = zz @ c_stroke, zz @ c_rate, r.a_abs[:, int(np.argmax(c_roof))]
+    cut = 0
+    for k in range(1, len(f)):
+        u = float(np.clip(f[k - 1] + (f[k] - f[k - 1]) / alpha, -F, F))
+        cut += abs(guard.limit(u, s[k], v[k], f[k - 1], a_roof[k]) - u) > 1.0
+    return lp.peak_m, cut, np.abs(s).max()
+
+
+def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):
+    """The LP with GuardCuts plans a force the stroke guard never changes, at every control period (not only at
+    the grid points where the cuts stand), where the plain LP's plan would be cut; it costs peak roof (Kobe's
+    first 8 s: 3.28 -> 4.35 cm, stroke 1.41 -> 1.18 m)."""
+    plain_peak, plain_cut, plain_stroke = _guard_cut_periods(spec, records["kobe"], 8.0, False)
+    peak, cut, stroke = _guard_cut_periods(spec, records["kobe"], 8.0, True)
+    assert plain_cut > 100 and cut == 0
+    assert peak > plain_peak and stroke < plain_stroke

@@ -37,6 +37,5 @@ parameters:
   replan_min_s: 0.1        # but not sooner than this after the last such re-solve
   lp_grid_s: 0.02          # its grid (the bound's)
   lp_stroke_limit_m: 1.40  # its stroke limit: below the guard's reach
-  lp_lookahead_s: 0.0      # s, it keeps s + lp_lookahead_s * s' within that limit (a guard-aware plan); measured,
-                           # Kobe whole record: 0 -> 19.57 cm (guard 1.97 s), 0.15 -> 18.41 (1.28 s), 0.3 -> 19.98
-                           # (0.02 s): a linear look-ahead also caps a swing's amplitude, |s + T s'| = A sqrt(1 + (T w)^2)
+  lp_guard_margin: 0.0      # the plan keeps the stroke guard from acting (atmd_mujoco/bound.py GuardCuts), with
+                           # this many h_zone of its headroom to spare
