@@ -169,7 +169,6 @@ class PeakLP:
     peak_m: float        # the optimum: the peak |roof| on the grid
 
 
-@dataclass
 class GuardCuts:
     """Keeps a plan clear of the stroke guard (atmd_mujoco/device.py). At each grid point t_j the guard reads the
     plan's stroke s, rate v and acceleration a0 and the actuator's force u_a, and passes the command u the
@@ -181,44 +180,73 @@ class GuardCuts:
     reaction, W the stopping capacity), or it predicts the mass back inside L (v_p <= 0, s_p <= L). For a fixed
     reaction time T the prediction is linear in the plan and g convex in it; T = (u_a + F) / R depends on the
     force and is taken from the iterate. Kelley's cutting planes: solve, add g's linearisation at every grid
-    point where the plan breaks it, solve again, until no point breaks it by more than `tolerance` h_zone."""
-    guard: StrokeGuard
-    z_free: np.ndarray       # (J, 2n) the free response's state at the grid points
-    ag: np.ndarray           # (J,) the ground acceleration there
-    c_stroke: np.ndarray     # the stroke's and the stroke rate's rows on the state
-    c_rate: np.ndarray
-    margin: float = 0.1
-    tolerance: float = 0.05
-    max_rounds: int = 8
-    rounds: int = 0          # filled in: the LP solves, the cuts added
-    cuts: int = 0
+    point where the plan breaks it, solve again, until no point breaks it by more than `tolerance` h_zone.
 
-    def refine(self, res, solve, *, T, ss, J, nz, nw, m_c, u_max, a0, alpha):
-        """The plan res re-solved with cuts (solve(rows, rhs) solves the LP with extra rows) until it keeps g."""
-        gd, F = self.guard, u_max
+    A cut is kept in physical terms, G . (s, v, a0, u) <= c at a control period: the shrinking-horizon follower
+    (mpc-preview:whole) keeps one GuardCuts over its re-solves, and each re-solve starts from the earlier cuts
+    still ahead (at the nearest grid point), so it rarely needs more than one round."""
+
+    def __init__(self, guard: StrokeGuard, c_stroke: np.ndarray, c_rate: np.ndarray, margin: float = 0.0,
+                 tolerance: float = 0.05, max_rounds: int = 8):
+        self.guard, self.c_stroke, self.c_rate = guard, c_stroke, c_rate
+        self.margin, self.tolerance, self.max_rounds = margin, tolerance, max_rounds
+        self.kept: list[tuple[np.ndarray, np.ndarray, float]] = []  # (control periods, G (n, 4), c (n,)) per round
+        self.rounds = self.cuts = 0  # LP solves and cuts, over every refine
+        self.worst = -np.inf         # the last plan's largest g / h_zone
+
+    def refine(self, res, solve, *, z_free, ag, start, T, ss, J, nz, nw, m_c, u_max, a0, alpha):
+        """The plan res re-solved with cuts (solve(rows, rhs): the LP with extra rows) until it keeps g <= 0.
+        z_free, ag: the free response's state and the ground acceleration at the grid points t_1..t_J, which are
+        control periods start + j m_c."""
+        gd = self.guard
         beta = 1.0 / alpha - 1.0  # the follower's command u = a_(k-1) + (a_k - a_(k-1)) / alpha
         s_w, v_w = self.c_stroke @ T, self.c_rate @ T
         a_w, b_a = self.c_rate @ ss.A @ T, float(self.c_rate @ ss.B)
-        s_free, v_free = self.z_free @ self.c_stroke, self.z_free @ self.c_rate
-        a_free = self.z_free @ (ss.A.T @ self.c_rate) + self.ag * float(self.c_rate @ ss.H)
-        rows, rhs = [], []
-        self.rounds = 1
-        while True:
+        s_free, v_free = z_free @ self.c_stroke, z_free @ self.c_rate
+        a_free = z_free @ (ss.A.T @ self.c_rate) + ag * float(self.c_rate @ ss.H)
+        f0 = a0 / u_max
+        # q = (s, v, a0, u) at grid point j: q_const,j + rows on (w_j, f_j, f_(j-1)); f_0 = a0 is no variable
+        q_const = np.column_stack([s_free, v_free, a_free, np.zeros(J)])
+        q_const[0, 2] += b_a * u_max * f0 / m_c
+        q_const[0, 3] -= u_max * beta * f0 / m_c
+        on_w = np.stack([s_w, v_w, a_w, np.zeros(nz)])                            # (4, nz)
+        on_f = u_max * np.array([0.0, 0.0, b_a * (1 - 1 / m_c), 1 + beta / m_c])  # f_j
+        on_fp = u_max * np.array([0.0, 0.0, b_a / m_c, -beta / m_c])              # f_(j-1)
+
+        def rows(j, G, c):  # G . q_j <= c as rows on the LP's variables
+            n = len(j)
+            cols = np.column_stack([j[:, None] * nz + np.arange(nz), nw + j, nw + np.maximum(j - 1, 0)])
+            vals = np.column_stack([G @ on_w, G @ on_f, np.where(j > 0, G @ on_fp, 0.0)])
+            M = sp.csr_matrix((vals.ravel(), (np.repeat(np.arange(n), nz + 2), cols.ravel())), shape=(n, len(res.x)))
+            return M, c - np.einsum("ij,ij->i", G, q_const[j])
+
+        A_cut, b_cut = [], []
+        for k, G, c in self.kept:  # the earlier re-solves' cuts still ahead, at the nearest grid point
+            j = np.rint((k - start) / m_c).astype(int) - 1
+            ok = (j >= 0) & (j < J)
+            if ok.any():
+                M, b = rows(j[ok], G[ok], c[ok])
+                A_cut.append(M)
+                b_cut.append(b)
+        if A_cut:
+            res = solve(sp.vstack(A_cut, format="csr"), np.concatenate(b_cut))
+        self.rounds += 1
+        for r in range(self.max_rounds):
             x = res.x
             W = x[:nw].reshape(J, nz)
             f = x[nw:nw + J]
-            f_prev = np.concatenate([[a0 / u_max], f[:-1]])
-            d = (f - f_prev) / m_c
+            fp = np.concatenate([[f0], f[:-1]])
+            d = (f - fp) / m_c
             u_a, u = u_max * (f - d), u_max * (f + beta * d)
             s, v = s_free + W @ s_w, v_free + W @ v_w
             acc = a_free + W @ a_w + b_a * u_a
-            worst = -np.inf
+            worst, new = -np.inf, 0
             for sigma in (1.0, -1.0):
                 s1, s_p, v_p = gd.predict(sigma * s, sigma * v, sigma * u_a, sigma * acc)
                 theta = gd.lag + (sigma * u_a + gd.F) * gd.per_rate
                 vp = np.maximum(v_p, 0.0)
                 h = gd.decel * (gd.L - s_p) + 0.5 * gd.w2 * (gd.L ** 2 - s_p ** 2) - 0.5 * vp ** 2
-                g = gd.h_zone * ((1.0 + sigma * u / F) / 2.0 + self.margin) - h
+                g = gd.h_zone * ((1.0 + sigma * u / gd.F) / 2.0 + self.margin) - h
                 # the guard passes any force while the mass comes back inside L (its first branch): not convex,
                 # so it is taken where the iterate has it (a cut follows if the next iterate leaves it)
                 g[(v_p <= 0.0) & (s_p <= gd.L) & (s1 <= gd.L)] = -gd.h_zone
@@ -226,35 +254,30 @@ class GuardCuts:
                 bad = np.flatnonzero(g > 0.0)
                 if len(bad) == 0:
                     continue
-                g_sp = gd.decel + gd.w2 * s_p[bad]  # dg/ds_p, dg/dv_p
-                g_vp = vp[bad]
-                th = theta[bad]
-                Gs = sigma * g_sp
-                Gv = sigma * (g_sp * th + g_vp)
-                Ga = sigma * (0.5 * g_sp * th * th + g_vp * th)
-                Gu = sigma * gd.h_zone / (2.0 * F)
-                row_w = Gs[:, None] * s_w + Gv[:, None] * v_w + Ga[:, None] * a_w
-                row_f = u_max * (Ga * b_a * (1 - 1 / m_c) + Gu * (1 + beta / m_c))
-                row_fp = u_max * (Ga * b_a / m_c - Gu * beta / m_c)
-                n_bad = len(bad)
-                # the row on w_j, f_j and f_(j-1) (f_0 = a0 is no variable: its entry, zero, lands on f_1)
-                cols = np.column_stack([bad[:, None] * nz + np.arange(nz), nw + bad, nw + np.maximum(bad - 1, 0)])
-                vals = np.column_stack([row_w, row_f, np.where(bad > 0, row_fp, 0.0)])
-                M = sp.csr_matrix((vals.ravel(), (np.repeat(np.arange(n_bad), nz + 2), cols.ravel())),
-                                  shape=(n_bad, len(x)))
-                rows.append(M)
-                rhs.append(M @ x - g[bad])  # row . x <= row . x_k - g(x_k): g's linearisation <= 0
-                self.cuts += n_bad
-            if worst <= self.tolerance or self.rounds >= self.max_rounds:
-                self.worst = worst
+                g_sp, g_vp, th = gd.decel + gd.w2 * s_p[bad], vp[bad], theta[bad]  # dg/ds_p, dg/dv_p
+                # dg/d(s, v, a0, u) through s_p = s + v th + a0 th^2 / 2 - ..., v_p = v + a0 th - ...
+                G = sigma * np.column_stack([g_sp, g_sp * th + g_vp, 0.5 * g_sp * th * th + g_vp * th,
+                                             np.full(len(bad), gd.h_zone / (2.0 * gd.F))])
+                q = np.column_stack([s[bad], v[bad], acc[bad], u[bad]])
+                c = np.einsum("ij,ij->i", G, q) - g[bad]  # g(q_k) + G (q - q_k) <= 0
+                self.kept.append((start + (bad + 1) * m_c, G, c))
+                M, b = rows(bad, G, c)
+                A_cut.append(M)
+                b_cut.append(b)
+                new += len(bad)
+            self.worst = worst
+            self.cuts += new
+            if worst <= self.tolerance or new == 0 or r == self.max_rounds - 1:
                 return res
-            res = solve(sp.vstack(rows, format="csr"), np.concatenate(rhs))
+            res = solve(sp.vstack(A_cut, format="csr"), np.concatenate(b_cut))
             self.rounds += 1
+        return res
 
 
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
-            c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None) -> PeakLP:
+            c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None,
+            guard_at: tuple = ()) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
         minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
@@ -264,7 +287,9 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     and, when `shaped`, is linear between nodes within the rate limit r_step and the lag alpha (units of u_max per
     control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
     estimated state and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
-    acting at the grid points (cutting planes, see there). Raises ArithmeticError when HiGHS fails."""
+    acting at the grid points (cutting planes, see there); guard_at = (z_free, ag, start): the free response's
+    state and the ground acceleration at the grid points, and the control period the plan starts at. Raises
+    ArithmeticError when HiGHS fails."""
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
@@ -336,7 +361,8 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     if guard is not None:
         res = guard.refine(res, lambda rows, rhs: _solve_lp(c, sp.vstack([A_ub, rows], format="csr"),
                                                              np.concatenate([b_ub, rhs]), A_eq, b_eq, bounds),
-                           T=T, ss=ss, J=J, nz=nz, nw=nw, m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
+                           z_free=guard_at[0], ag=guard_at[1], start=guard_at[2], T=T, ss=ss, J=J, nz=nz, nw=nw,
+                           m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
     v = res.x[nw:nw + nu]
     if shaped:
         nodes = np.concatenate([[a0s], v]) * u_max

@@ -119,7 +119,8 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         imperfections=imp.to_dict() if imp != Imperfections() else None,
         partial_reason=hist.partial["reason"] if hist.partial else None,
         stopped_at_s=hist.partial["time_s"] if hist.partial else None,
-        end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec))
+        end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec),
+        solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None)
     return CaseResult(run, hist)
 
 

@@ -37,7 +37,8 @@ def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     ctls = preview_controllers(summaries)
     header = ["record"] + [f"P = {_label(preview_seconds(c))} (cm)" for c in ctls] + \
-             ["bound (cm)", "mpc / bound", "whole / bound", "guard active (s, max)", "impacts"]
+             ["whole-record plan (cm)", "bound (cm)", "mpc / bound", "whole / bound", "guard active (s, max)",
+              "impacts"]
     rows = []
     for q in quakes:
         runs = [by.get((q, "nominal", c)) for c in ctls]
@@ -46,7 +47,9 @@ def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
         roofs = [r["peak_displacement_m"][-1] if r else None for r in runs]
         first = roofs[0] if ctls and ctls[0] == "mpc" else None
         last = roofs[-1] if ctls and preview_seconds(ctls[-1]) == math.inf else None
-        rows.append([q] + [None if x is None else 100 * x for x in roofs] + [None if b is None else 100 * b,
+        plan = ((runs[-1] or {}).get("solver") or {}).get("first_plan_peak_m") if last is not None else None
+        rows.append([q] + [None if x is None else 100 * x for x in roofs] + [
+                     None if plan is None else 100 * plan, None if b is None else 100 * b,
                      first / b if first is not None and b else None, last / b if last is not None and b else None,
                      max((r["stroke_guard_active_s"] for r in runs if r), default=None),
                      sum(r.get("stroke_impacts", 0) or 0 for r in runs if r)])
@@ -64,8 +67,10 @@ def write_preview(summaries: list[dict], out: Path) -> str | None:
     header, rows = preview_rows(summaries)
     text = ("# Preview: peak roof displacement against the seconds of ground motion known ahead\n\n"
             "Nominal plant, the device as built. P = 0 is `mpc`; `whole` is `mpc-preview:whole` (the bound's LP "
-            "re-solved with a shrinking horizon); the bound is the certified one (no force history on this device "
-            "does better).\n\n" + _md(header, rows) + "\n")
+            "re-solved with a shrinking horizon, its plan kept clear of the stroke guard); `whole-record plan` is "
+            "that LP's first optimum, from rest (the least peak, on the LP's grid, of a force plan the guard "
+            "passes: not a bound); the bound is the certified one (no force history on this device does better; "
+            "it knows the force, rate and stroke limits, not the guard).\n\n" + _md(header, rows) + "\n")
     atomic_write_text(out / "preview.md", text)
     atomic_write_text(out / "preview.csv", _csv(header, rows))
     _figure(summaries, out / "figures" / "preview.png")

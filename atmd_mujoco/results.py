@@ -77,6 +77,7 @@ class RunSummary:
     end_stops: EndStops | None = None
     bound: dict | None = None     # the clairvoyant bound's numbers (bound.py), for the bound's rows
     damage: Damage | None = None  # a yielding building's
+    solver: dict | None = None    # the controller's own counters when it keeps them (mpc: solves, solve time)
 
     @property
     def partial(self) -> bool:
@@ -91,7 +92,7 @@ class RunSummary:
                 if value is not None:
                     out.update({k: v for k, v in asdict(value).items()
                                 if not (k == "crossval_note" and v is None)})
-            elif f.name in ("partial_reason", "stopped_at_s", "bound"):
+            elif f.name in ("partial_reason", "stopped_at_s", "bound", "solver"):
                 if value is not None:
                     out[f.name] = value
             else:

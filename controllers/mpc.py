@@ -40,7 +40,8 @@ solved by DAQP (a dual active-set QP solver), warm-started from the previous act
 `mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
 peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every
 replan_s, and follows the LP's force through the actuator (the command that makes the lagged actuator produce
-it). The run's peak is max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor
+it). On a device with a stroke guard the plan is one the guard passes (GuardCuts: the guard's cap as cutting
+planes, kept over the re-solves), so the guard does not cut it and throw the plan off. The run's peak is max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor
 at the peak so far, and with one it would be degenerate (any plan below the floor is optimal) and let the peak
 creep up by a grid's worth at every re-solve (El Centro measured 1.57 cm with the floor, against the bound's 1.47).
 """
@@ -230,9 +231,13 @@ class MPC:
             self.ar_acc = 0.0
         if self.whole:
             # the plan keeps the device's stroke guard from acting (it knows the guard it commands through)
-            self.guard = StrokeGuard(spec, lag, rate) if context.stroke_guard else None
-            self.guard_rounds = self.guard_cuts = 0
+            self.guard = None
+            if context.stroke_guard:
+                from atmd_mujoco.bound import GuardCuts  # noqa: PLC0415 (atmd_mujoco imports controllers)
+                self.guard = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z,
+                                       margin=p["lp_guard_margin"])
             self.plan = np.zeros(0)
+            self.first_plan_peak = None
             self.plan_start = 0
             self.last_forced = -10**9
             return
@@ -445,7 +450,7 @@ class MPC:
         return min(max(u, -self.u_max), self.u_max)
 
     def _replan(self, z_hat: np.ndarray) -> None:
-        from atmd_mujoco.bound import GuardCuts, peak_lp  # noqa: PLC0415 (atmd_mujoco imports controllers)
+        from atmd_mujoco.bound import peak_lp  # noqa: PLC0415 (the bound's LP: atmd_mujoco imports controllers)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
         t0 = time.perf_counter()
         p, dt = self.p, self.dt
@@ -460,19 +465,14 @@ class MPC:
         z_free = np.hstack([free.x[m_c::m_c], free.v[m_c::m_c]])[:J]  # the grid points' states only
         roof_free, stroke_free = z_free @ self.c_roof_z, z_free @ self.c_stroke_z
         r_step = self.step / self.u_max
-        cuts = None
-        if self.guard is not None:
-            cuts = GuardCuts(self.guard, z_free, ag[m_c::m_c][:J], self.c_stroke_z, self.c_rate_z,
-                             margin=p["lp_guard_margin"])
         try:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max,
                          p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
-                         c_stroke=self.c_stroke_z, guard=cuts)
+                         c_stroke=self.c_stroke_z, guard=self.guard, guard_at=(z_free, ag[m_c::m_c][:J], self.k))
             self.plan = lp.force
-            if cuts is not None:
-                self.guard_rounds += cuts.rounds
-                self.guard_cuts += cuts.cuts
+            if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
+                self.first_plan_peak = lp.peak_m
         except ArithmeticError:
             self.solve_failures += 1
             self.plan = np.full(J * m_c, self.f)
@@ -488,7 +488,8 @@ class MPC:
         return {"solves": self.solves, "solve_failures": self.solve_failures, "solve_s": self.solve_s,
                 "max_solve_s": self.max_solve_s,
                 "mean_iterations": self.iterations / self.solves if self.solves else 0.0,
-                **({"guard_lp_rounds": self.guard_rounds, "guard_cuts": self.guard_cuts}
+                **({"first_plan_peak_m": self.first_plan_peak} if self.whole else {}),
+                **({"guard_lp_rounds": self.guard.rounds, "guard_cuts": self.guard.cuts}
                    if self.whole and self.guard is not None else {})}
 
 

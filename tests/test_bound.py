@@ -145,9 +145,9 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     lag, rate = dev.lag(spec), dev.rate_limit(spec)
     alpha = 1 - math.exp(-dt / lag)
     guard = StrokeGuard(spec, lag, rate)
-    cuts = GuardCuts(guard, z, ag[m_c::m_c][:J], c_stroke, c_rate) if with_cuts else None
+    cuts = GuardCuts(guard, c_stroke, c_rate) if with_cuts else None
     lp = peak_lp(ss, dt, m_c, z @ c_roof, z @ c_stroke, F, 1.44, rate * dt / F, alpha, True, c_roof=c_roof,
-                 c_stroke=c_stroke, guard=cuts)
+                 c_stroke=c_stroke, guard=cuts, guard_at=(z, ag[m_c::m_c][:J], 0))
     f = lp.force
     r = simulate(ss, dt, ag[:len(f) + 1], f)
     zz = np.hstack([r.x, r.v])

@@ -137,6 +137,10 @@ def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     roof = run["peak_displacement_m"][-1]
     assert b.certified_m <= roof <= 1.05 * b.certified_m
     assert run["stroke_impacts"] == 0
+    # its first plan (from rest, the same grid, a smaller stroke limit and the guard's cuts) is no better than the
+    # bound's LP optimum, and the guard rarely acts on it
+    assert run["solver"]["first_plan_peak_m"] >= b.peak_roof_m - 1e-9
+    assert run["stroke_guard_active_s"] <= 0.05
 
 
 def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
@@ -162,10 +166,12 @@ def test_preview_table_rows():
     def summary(c, roof, **extra):
         return {"quake": "q", "plant": "nominal", "controller": c, "peak_displacement_m": [roof],
                 "stroke_guard_active_s": 0.0, "stroke_impacts": 0, **extra}
-    runs = [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03), summary("mpc-preview:whole", 0.0105),
+    runs = [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03),
+            summary("mpc-preview:whole", 0.0105, solver={"first_plan_peak_m": 0.0103}),
             summary("bound", 0.0101, bound={"certified_peak_roof_displacement_m": 0.01})]
     header, rows = preview_rows(runs)
-    assert header[1:4] == ["P = 0 s (cm)", "P = 0.5 s (cm)", "P = whole (cm)"]
-    assert rows[0][1:5] == pytest.approx([4.0, 3.0, 1.05, 1.0])
-    assert rows[0][5:7] == pytest.approx([4.0, 1.05])
+    assert header[1:6] == ["P = 0 s (cm)", "P = 0.5 s (cm)", "P = whole (cm)", "whole-record plan (cm)",
+                           "bound (cm)"]
+    assert rows[0][1:6] == pytest.approx([4.0, 3.0, 1.05, 1.03, 1.0])
+    assert rows[0][6:8] == pytest.approx([4.0, 1.05])
     assert preview_seconds("mpc-preview:whole") == math.inf and preview_seconds("lqr") is None

@@ -36,6 +36,8 @@ parameters:
                            # measured, Northridge whole record 11.04 -> 9.94 cm (1.04x the bound), Kobe 19.57 -> 19.31
   replan_min_s: 0.1        # but not sooner than this after the last such re-solve
   lp_grid_s: 0.02          # its grid (the bound's)
-  lp_stroke_limit_m: 1.40  # its stroke limit: below the guard's reach
-  lp_guard_margin: 0.0      # the plan keeps the stroke guard from acting (atmd_mujoco/bound.py GuardCuts), with
-                           # this many h_zone of its headroom to spare
+  lp_stroke_limit_m: 1.40  # its stroke limit (with the guard cuts the plan keeps below ~1.25 m: 1.44 measured 14.39
+                           # cm on Kobe against 14.46)
+  lp_guard_margin: 0.0     # on a guarded device the plan keeps the stroke guard from acting (GuardCuts in
+                           # atmd_mujoco/bound.py) with this many h_zone of headroom to spare: Kobe whole record
+                           # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
