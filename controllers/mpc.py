@@ -469,7 +469,8 @@ class MPC:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max,
                          p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
-                         c_stroke=self.c_stroke_z, guard=self.guard, guard_at=(z_free, ag[m_c::m_c][:J], self.k))
+                         c_stroke=self.c_stroke_z, guard=self.guard, guard_at=(z_free, ag[m_c::m_c][:J], self.k),
+                         presolve=False)
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
                 self.first_plan_peak = lp.peak_m
