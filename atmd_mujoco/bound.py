@@ -221,6 +221,7 @@ class GuardCuts:
             return M, c - np.einsum("ij,ij->i", G, q_const[j])
 
         A_cut, b_cut = [], []
+        self.kept = [(k, G, c) for k, G, c in self.kept if k.max() > start]  # those behind are spent
         for k, G, c in self.kept:  # the earlier re-solves' cuts still ahead, at the nearest grid point
             j = np.rint((k - start) / m_c).astype(int) - 1
             ok = (j >= 0) & (j < J)

@@ -41,9 +41,10 @@ solved by DAQP (a dual active-set QP solver), warm-started from the previous act
 peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every
 replan_s, and follows the LP's force through the actuator (the command that makes the lagged actuator produce
 it). On a device with a stroke guard the plan is one the guard passes (GuardCuts: the guard's cap as cutting
-planes, kept over the re-solves), so the guard does not cut it and throw the plan off. The run's peak is max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor
-at the peak so far, and with one it would be degenerate (any plan below the floor is optimal) and let the peak
-creep up by a grid's worth at every re-solve (El Centro measured 1.57 cm with the floor, against the bound's 1.47).
+planes, kept over the re-solves), so the guard does not cut it and throw the plan off. The run's peak is
+max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor at the peak so far, and
+with one it would be degenerate (any plan below the floor is optimal) and let the peak creep up by a grid's worth
+at every re-solve (El Centro measured 1.57 cm with the floor, against the bound's 1.47).
 """
 from __future__ import annotations
 
