@@ -96,6 +96,9 @@ def _figure(summaries: list[dict], path: Path) -> None:
         whole = by.get((q, "nominal", f"mpc-preview:{WHOLE}"))
         if whole:
             ax.plot([x_whole], [100 * whole["peak_displacement_m"][-1]], "s", color=colour)
+            plan = (whole.get("solver") or {}).get("first_plan_peak_m")
+            if plan:  # the whole-record plan from rest (a plan the guard passes): hollow
+                ax.plot([x_whole], [100 * plan], "o", mfc="none", ms=11, color=colour)
         bound = by.get((q, "nominal", "bound"))
         if bound:
             ax.axhline(100 * bound["bound"]["certified_peak_roof_displacement_m"], color=colour, ls=":", lw=1)
@@ -106,7 +109,8 @@ def _figure(summaries: list[dict], path: Path) -> None:
     ax.set_yscale("log")
     ax.set_xlabel("preview P (s of ground acceleration known ahead)")
     ax.set_ylabel("peak roof displacement (cm)")
-    ax.set_title("mpc-preview, nominal plant, device as built (dotted: certified bound)")
+    ax.set_title("mpc-preview, nominal plant, device as built (dotted: certified bound;\n"
+                 "at 'whole', square: the run, ring: its first plan, from rest)", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()

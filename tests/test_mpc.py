@@ -162,13 +162,25 @@ def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
     assert starts == [0, 100, 200, 300]
 
 
-def test_preview_table_rows():
+def _preview_runs():
     def summary(c, roof, **extra):
         return {"quake": "q", "plant": "nominal", "controller": c, "peak_displacement_m": [roof],
                 "stroke_guard_active_s": 0.0, "stroke_impacts": 0, **extra}
-    runs = [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03),
+    return [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03),
             summary("mpc-preview:whole", 0.0105, solver={"first_plan_peak_m": 0.0103}),
             summary("bound", 0.0101, bound={"certified_peak_roof_displacement_m": 0.01})]
+
+
+def test_preview_report_files(tmp_path):
+    from atmd_mujoco.preview import write_preview
+    text = write_preview(_preview_runs(), tmp_path)
+    assert "| q | 4.00 | 3.00 | 1.05 | 1.03 | 1.00 | 4.00 | 1.05 | 0 | 0 |" in text
+    assert (tmp_path / "preview.csv").read_text().splitlines()[1] == "q,4.0,3.0,1.05,1.03,1.0,4.0,1.05,0.0,0"
+    assert (tmp_path / "figures" / "preview.png").stat().st_size > 10_000
+
+
+def test_preview_table_rows():
+    runs = _preview_runs()
     header, rows = preview_rows(runs)
     assert header[1:6] == ["P = 0 s (cm)", "P = 0.5 s (cm)", "P = whole (cm)", "whole-record plan (cm)",
                            "bound (cm)"]
