@@ -245,8 +245,8 @@ class GuardCuts:
             for sigma in (1.0, -1.0):
                 s1, s_p, v_p = gd.predict(sigma * s, sigma * v, sigma * u_a, sigma * acc)
                 theta = gd.lag + (sigma * u_a + gd.F) * gd.per_rate
-                vp = np.maximum(v_p, 0.0)
-                h = gd.decel * (gd.L - s_p) + 0.5 * gd.w2 * (gd.L ** 2 - s_p ** 2) - 0.5 * vp ** 2
+                vp = np.maximum(v_p, 0.0)  # an inward motion counted as none: the outward case, stricter
+                h = gd.headroom(s_p, vp)
                 g = gd.h_zone * ((1.0 + sigma * u / gd.F) / 2.0 + self.margin) - h
                 # the guard passes any force while the mass comes back inside L (its first branch): not convex,
                 # so it is taken where the iterate has it (a cut follows if the next iterate leaves it)
@@ -284,9 +284,9 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
         minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
 
     roof_free, stroke_free: the response at the grid points t_1..t_J to everything but the force (the ground
-    motion and any initial state); c_roof, c_stroke: those outputs' rows on the state (atmd_mujoco/outputs.py). The force starts from a0 (N; the actuator's present force, 0 for the bound)
-    and, when `shaped`, is linear between nodes within the rate limit r_step and the lag alpha (units of u_max per
-    control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
+    motion and any initial state); c_roof, c_stroke: those outputs' rows on the state (atmd_mujoco/outputs.py).
+    The force starts from a0 (N; the actuator's present force, 0 for the bound) and, when `shaped`, is linear
+    between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
     estimated state and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
     acting at the grid points (cutting planes, see there); guard_at = (z_free, ag, start): the free response's
     state and the ground acceleration at the grid points, and the control period the plan starts at; presolve:

@@ -131,6 +131,12 @@ class StrokeGuard:
         v_p = v1 + a0 * T - 0.5 * j * T * T
         return s1, s_p, v_p
 
+    def headroom(self, s_p, v_p):
+        """h = W(s_p) - v_p |v_p| / 2: the stopping capacity left after the reaction, less the kinetic energy of an
+        outward motion (per unit of damper mass). Floats or arrays, like predict."""
+        L = self.L
+        return self.decel * (L - s_p) + 0.5 * self.w2 * (L * L - s_p * s_p) - 0.5 * v_p * abs(v_p)
+
     def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
         """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""
         F = self.F
@@ -141,8 +147,7 @@ class StrokeGuard:
             return F
         if s >= L and v >= 0.0:  # at the guard's limit and still moving out: brake (no spring may do it for us)
             return -F
-        h = self.decel * (L - s_p) + 0.5 * self.w2 * (L * L - s_p * s_p) - 0.5 * v_p * abs(v_p)
-        r = h / self.h_zone
+        r = self.headroom(s_p, v_p) / self.h_zone
         return F if r >= 1.0 else (-F if r <= 0.0 else F * (2.0 * r - 1.0))
 
     def limit(self, u: float, s: float, v: float, u_a: float, a_roof: float) -> float:

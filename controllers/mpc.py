@@ -232,10 +232,10 @@ class MPC:
             self.ar_acc = 0.0
         if self.whole:
             # the plan keeps the device's stroke guard from acting (it knows the guard it commands through)
-            self.guard = None
+            self.guard_cuts = None
             if context.stroke_guard:
                 from atmd_mujoco.bound import GuardCuts  # noqa: PLC0415 (atmd_mujoco imports controllers)
-                self.guard = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z,
+                self.guard_cuts = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z,
                                        margin=p["lp_guard_margin"])
             self.plan = np.zeros(0)
             self.first_plan_peak = None
@@ -470,7 +470,7 @@ class MPC:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max,
                          p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
-                         c_stroke=self.c_stroke_z, guard=self.guard, guard_at=(z_free, ag[m_c::m_c][:J], self.k),
+                         c_stroke=self.c_stroke_z, guard=self.guard_cuts, guard_at=(z_free, ag[m_c::m_c][:J], self.k),
                          presolve=False)
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
@@ -491,8 +491,8 @@ class MPC:
                 "max_solve_s": self.max_solve_s,
                 "mean_iterations": self.iterations / self.solves if self.solves else 0.0,
                 **({"first_plan_peak_m": self.first_plan_peak} if self.whole else {}),
-                **({"guard_lp_rounds": self.guard.rounds, "guard_cuts": self.guard.cuts}
-                   if self.whole and self.guard is not None else {})}
+                **({"guard_lp_rounds": self.guard_cuts.rounds, "guard_cuts": self.guard_cuts.cuts}
+                   if self.whole and self.guard_cuts is not None else {})}
 
 
 def preview_variant(arg: str) -> MPC:
