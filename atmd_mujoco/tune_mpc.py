@@ -1,10 +1,11 @@
 """`python -m atmd_mujoco.tune_mpc`: how controllers/params/mpc.yaml's weights were chosen.
 
-Differential evolution (scipy, worker processes) over eleven of mpc's parameters: the force weight (log), the roof
-velocity weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the forecast (`mixed`:
-the weights of the Kanai-Tajimi and the persistent forecasts, which span zero, either model and their blends), the
-persistent model's fading time, the Kanai-Tajimi filter's frequency and damping, the horizon and the Kalman
-filter's process noise (log); the solve period (10 ms) fixed. Objective, nominal plant, the device as built, the
+Differential evolution (scipy, worker processes) over mpc's parameters: the force weight (log), the roof velocity
+weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the horizon, the Kalman filter's
+process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven in all) the weights of the
+Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
+fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
+forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the device as built, the
 four records:
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
@@ -25,18 +26,32 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution
 
-BOUNDS = [(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
-          (0.6, 1.5), (-1, 1)]
-X0 = [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]  # the configuration of the first search
+# one search space per forecast: [(low, high)], the first point (the configuration searched from) and the decoding
+SPACES = {
+    # the blends of the Kanai-Tajimi and persistent forecasts (and the filter's frequency and damping)
+    "mixed": ([(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
+               (0.6, 1.5), (-1, 1)],
+              [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]),
+    # the autoregressive model fitted online (its order, forgetting factor and the fading of its forecast)
+    # (searched from the best of a first search over a narrower box: 66 evaluations)
+    "autoregressive": ([(-2.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0),
+                        (0.6, 1.5), (-1, 1)],
+                       [-1.377, 2.758, -1.5, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
+}
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 
-def decode(x) -> dict:
-    return {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
-            "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-            "disturbance": "mixed", "mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
-            "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
-            "sigma_process": float(10 ** x[10]), "solve_every": 10}
+def decode(x, forecast: str = "mixed") -> dict:
+    """The search point x as mpc.yaml's parameters (weights and process noise searched in log10)."""
+    common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
+              "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
+              "disturbance": forecast, "solve_every": 10}
+    if forecast == "mixed":
+        return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
+                         "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
+                         "sigma_process": float(10 ** x[10])}
+    return common | {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
+                     "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
 
 
 def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
@@ -61,8 +76,8 @@ def best_others(records_dir) -> dict[str, float]:
     return {q: min(_roof(q, c, records_dir)[0] for c in causal) for q in RECORDS}
 
 
-def objective(x, best: dict, records_dir, log: str) -> float:
-    p = decode(x)
+def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed") -> float:
+    p = decode(x, forecast)
     ratios, guard = {}, {}
     for q in RECORDS:
         roof, impacts, guard[q] = _roof(q, "mpc", records_dir, p)
@@ -80,6 +95,8 @@ def main(argv=None) -> int:
     ap.add_argument("--records-dir")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--generations", type=int, default=6)
+    ap.add_argument("--forecast", choices=sorted(SPACES), default="mixed",
+                    help="the disturbance model searched over, with its own parameters")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -88,10 +105,11 @@ def main(argv=None) -> int:
         csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
                                 "J"])
     best = best_others(args.records_dir)
-    res = differential_evolution(objective, BOUNDS, args=(best, args.records_dir, log), popsize=4,
+    bounds, x0 = SPACES[args.forecast]
+    res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast), popsize=4,
                                  maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",
-                                 polish=False, init="sobol", x0=X0)
-    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x))}; the best others: {best}; log {log}")
+                                 polish=False, init="sobol", x0=x0)
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast)}; the best others: {best}; log {log}")
     return 0
 
 

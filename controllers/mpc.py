@@ -20,12 +20,16 @@ Prediction. Every N = solve_every control periods (T = N dt) the command is re-o
 on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
 xi_(j+1) = Phi_T xi_j + G_T u_j + sum_i Phi^(N-1-i) G_a a_(jN+i), exact for a held command. The future ground
 acceleration is the disturbance model's prediction (`disturbance`):
-- `zero`: none (the default: measured best, see mpc.yaml);
+- `zero`: none;
 - `kanai-tajimi`: the Kanai-Tajimi filter (omega_g, zeta_g) whose two states a second Kalman filter estimates from
   the table's accelerometer, predicted by the filter's free response;
 - `persistent`: a first-order (Ornstein-Uhlenbeck) noise model: the present ground acceleration, fading as
   exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
 - `mixed`: w_kt times the Kanai-Tajimi forecast plus w_p times the persistent one (`mix: [w_kt, w_p]`);
+- `autoregressive` (the default: measured best, see mpc.yaml): an AR(p) model of the ground acceleration (one
+  sample per solve period, the block's mean), fitted online by recursive least squares with forgetting, iterated
+  over the horizon and faded like the persistent model (exp(-tau / persistence_s): its forecast is trusted for
+  about that long); its share of the QP is linear in the H block values, computed once at reset as a matrix;
 and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
@@ -48,6 +52,7 @@ at every re-solve (El Centro measured 1.57 cm with the floor, against the bound'
 """
 from __future__ import annotations
 
+import collections
 import math
 import time
 
@@ -103,13 +108,16 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
 class AutoRegressive:
     """a_j = theta' [a_(j-1) .. a_(j-p)] + e_j, theta by recursive least squares with forgetting lambda:
     k = P phi / (lambda + phi' P phi), theta += k (a - theta' phi), P = (P - k phi' P) / lambda.
-    `forecast(n)` iterates the model n samples ahead from the last p (zeros before any data)."""
+    `forecast(n)` iterates the model n samples ahead from the last p (zeros before any data), each clipped at
+    twice the largest |a| of the last `window` samples: an unstable fit is not trusted beyond the recent amplitude
+    (over the last p samples alone that would clip a slow wave's forecast near its zero crossings)."""
 
-    def __init__(self, order: int, forgetting: float):
+    def __init__(self, order: int, forgetting: float, window: int):
         self.theta = np.zeros(order)
         self.P = np.eye(order) * 1e2
         self.lam = forgetting
         self.hist = np.zeros(order)   # the last p samples, newest first
+        self.recent = collections.deque([0.0], maxlen=max(window, order))   # the last |a|
 
     def add(self, a: float) -> None:
         phi = self.hist
@@ -118,16 +126,18 @@ class AutoRegressive:
         self.theta = self.theta + k * (a - self.theta @ phi)
         self.P = (self.P - np.outer(k, Pphi)) / self.lam
         self.hist = np.concatenate([[a], self.hist[:-1]])
+        self.recent.append(abs(a))
 
     def forecast(self, n: int) -> np.ndarray:
-        h = self.hist.copy()
-        out = np.empty(n)
-        bound = 2.0 * np.abs(self.hist).max()  # an unstable fit is not trusted beyond the recent amplitude
-        for i in range(n):
-            a = float(np.clip(self.theta @ h, -bound, bound))
-            out[i] = a
-            h = np.concatenate([[a], h[:-1]])
-        return out
+        th, h = self.theta.tolist(), self.hist.tolist()   # plain floats: n short dot products, every solve
+        bound = 2.0 * max(self.recent)
+        out = []
+        for _ in range(n):
+            a = sum(t * x for t, x in zip(th, h))
+            a = bound if a > bound else (-bound if a < -bound else a)
+            out.append(a)
+            h = [a, *h[:-1]]
+        return np.array(out)
 
 
 def energy_weight_matrix(spec, nx: int) -> np.ndarray:
@@ -228,7 +238,7 @@ class MPC:
             self.kt = None
         self.ar = None
         if p["disturbance"] == "autoregressive" and self.preview_s == 0:
-            self.ar = AutoRegressive(p["ar_order"], p["ar_forgetting"])
+            self.ar = AutoRegressive(p["ar_order"], p["ar_forgetting"], window=round(p["horizon_s"] / (N * dt)))
             self.ar_acc = 0.0
         if self.whole:
             # the plan keeps the device's stroke guard from acting (it knows the guard it commands through)
@@ -325,6 +335,9 @@ class MPC:
         if self.preview_s == 0 and p["disturbance"] in ("persistent", "mixed"):
             shapes.append(self.decay)
         self.shape_terms = [self._ground_terms(a) for a in shapes]
+        if self.ar is not None:  # the AR forecast is its H block values held and fading: its share is linear in them
+            hold = np.kron(np.eye(H), np.ones((N, 1))) * self.decay[:, None]   # (H N, H)
+            self.ar_terms = self._ground_terms(hold)
         nv = self.A.shape[1]
         self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
@@ -361,8 +374,9 @@ class MPC:
         return u
 
     def _forecast(self) -> np.ndarray | tuple | None:
-        """The predicted ground acceleration over the horizon (H N samples), or, for a forecast of a fixed shape,
-        its weights on the shapes whose QP terms reset computed once (the terms are linear in the forecast)."""
+        """The predicted ground acceleration over the horizon (H N samples), or, for a forecast whose QP terms
+        reset computed once (they are linear in the forecast), its weights on them: on the fixed shapes, or the
+        autoregressive forecast's H block values."""
         H, N = self.H, self.N
         if self.preview_s > 0:
             return self.preview.window(self.k, H * N)
@@ -375,21 +389,24 @@ class MPC:
             w_kt, w_p = self.p["mix"]
             return (w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev)
         if kind == "autoregressive":
-            return np.repeat(self.ar.forecast(H), N) * self.decay
+            return tuple(self.ar.forecast(H))  # the weights of ar_terms' columns
         return None
 
     def _ground_terms(self, a: np.ndarray) -> np.ndarray:
         """The forecast a's share of the QP, stacked [linear term (H); stroke (H); force at the blocks' starts (H);
-        roof (H)], from W_j (j = 0..H), the state the ground motion alone drives the block model to."""
+        roof (H)], from W_j (j = 0..H), the state the ground motion alone drives the block model to. a is one
+        forecast (H N samples) or a matrix of them (H N, m): the share of each column."""
         H, N = self.H, self.N
-        D = self.Ga_cols @ a.reshape(H, N).T  # (nx, H): each block's ground term
-        W = np.zeros((H + 1, D.shape[0]))
+        a2 = a.reshape(H, N, -1)
+        D = np.einsum("xn,hnm->hxm", self.Ga_cols, a2)  # each block's ground term
+        W = np.zeros((H + 1, D.shape[1], D.shape[2]))
         for j in range(H):
-            W[j + 1] = self.Phi_T @ W[j] + D[:, j]
-        f_lin = self.Fw_r @ (W[1:H] @ self.c_roof) + self.Fw_v @ (W[1:H] @ self.c_vel) + self.Fw_H @ W[H]
+            W[j + 1] = self.Phi_T @ W[j] + D[j]
+        f_lin = self.Fw_r @ (self.c_roof @ W[1:H]) + self.Fw_v @ (self.c_vel @ W[1:H]) + self.Fw_H @ W[H]
         if self.p["energy_weight"] > 0:
-            f_lin = f_lin + 2 * self.ME_w @ W[1:H].ravel()
-        return np.concatenate([f_lin, W[1:] @ self.c_stroke, W[:-1] @ self.e_f, W[1:] @ self.c_roof])
+            f_lin = f_lin + 2 * self.ME_w @ W[1:H].reshape(-1, W.shape[2])
+        out = np.concatenate([f_lin, self.c_stroke @ W[1:], self.e_f @ W[:-1], self.c_roof @ W[1:]])
+        return out[:, 0] if a.ndim == 1 else out
 
     def _solve(self, z_hat: np.ndarray) -> float:
         t0 = time.perf_counter()
@@ -407,7 +424,12 @@ class MPC:
         stroke0, force0 = self.Os @ xi0, self.Of @ xi0
         a = self._forecast()
         if a is not None:
-            g = sum(w * t for w, t in zip(a, self.shape_terms)) if isinstance(a, tuple) else self._ground_terms(a)
+            if isinstance(a, np.ndarray):
+                g = self._ground_terms(a)
+            elif self.ar is not None:
+                g = self.ar_terms @ np.asarray(a)
+            else:
+                g = sum(w * t for w, t in zip(a, self.shape_terms))
             f_lin += g[:H]
             stroke0 = stroke0 + g[H:2 * H]
             force0 = force0 + g[2 * H:3 * H]

@@ -59,6 +59,22 @@ def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
         assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 
+def test_autoregressive_forecast_terms_computed_once_equal_the_forecast_itself(spec):
+    """The AR forecast is its H block values, each held over its block and fading: its share of the QP from the
+    matrix computed at reset equals that of the explicit forecast; and the model fitted to a sampled sine
+    (an AR(2) process exactly) forecasts it."""
+    m = MPC(load_params("mpc", PARAMS) | {"disturbance": "autoregressive", "ar_order": 2, "ar_forgetting": 0.99})
+    m.reset(_context(spec))
+    w, dt = 2 * np.pi * 1.3, m.N * m.dt
+    for j in range(1000):
+        m.ar.add(np.sin(w * j * dt))
+    ahead = m.ar.forecast(m.H)  # over the whole horizon: not clipped near the wave's zero crossings
+    assert np.allclose(ahead, np.sin(w * (1000 + np.arange(m.H)) * dt), atol=1e-3)
+    g = m.ar_terms @ np.asarray(m._forecast())
+    a = np.repeat(ahead, m.N) * m.decay
+    assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
+
+
 def test_block_model_is_n_steps_of_the_period_model():
     rng = np.random.default_rng(0)
     Phi = 0.3 * rng.normal(size=(4, 4))

@@ -1,34 +1,33 @@
 # Model-predictive control (controllers/mpc.py). One configuration for every record and plant, the device as
-# built. The weights, the stroke limit and the disturbance model are the best of a differential-evolution search
-# over six parameters (tune_mpc.py as of commit 97fb821; its 185 evaluations in mpc_search.csv): the worst record's
-# peak roof over the best other causal controller's, 1.159 (El Centro 1.16, Kobe 1.06, Hachinohe 1.13, Northridge
-# 1.16), rounded here to two digits (then 1.16, 1.06, 1.13, 1.15). Measured against it: the LQR's weights (r = 4)
-# with the building's energy (1) and a Kanai-Tajimi forecast win El Centro (0.97) but lose Hachinohe (1.29) and
-# Northridge (1.23); the persistent model (0.2 s) alone wins Northridge (0.93) and loses El Centro (1.38) and Kobe
-# (1.22): each record prefers its own disturbance model, and no weighting of a quadratic cost wins all four.
-# A wider search (python -m atmd_mujoco.tune_mpc as it is now: eleven parameters, with blends of the two forecasts,
-# the Kanai-Tajimi filter, the horizon and the Kalman filter's process noise; 576 evaluations in
-# mpc_search_wide.csv) confirms it: best 1.137 (1.13, 1.06, 1.12, 1.14), 2 % better, not adopted (every table
-# would move for it); of its 576 configurations 18 win El Centro, 3 Kobe, 27 Hachinohe, 17 Northridge, one wins
-# two records, none three.
+# built. The weights, the stroke limit and the forecast are the best of a differential-evolution search over nine
+# parameters with the autoregressive forecast (python -m atmd_mujoco.tune_mpc --forecast autoregressive; its 384
+# evaluations in mpc_search_ar.csv): the worst record's peak roof over the best other causal controller's, 1.053
+# (El Centro 1.01, Kobe 1.01, Hachinohe 0.91, Northridge 1.05), rounded here to two digits (then 1.01, 1.01, 0.91,
+# 1.055). Of its 384 configurations 140 win El Centro, 35 Hachinohe, 10 Northridge and 2 Kobe; 9 win two records,
+# none three. The forecast decides: the best of the earlier searches, with fixed-shape forecasts (the
+# Kanai-Tajimi filter, the persistent model and their blends), was 1.159 (six parameters, 185 evaluations in
+# mpc_search.csv: r 0.5, q_v 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in
+# mpc_search_wide.csv, --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi
+# filter, Northridge the persistent one); a model fitted online to the record adapts to it.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
-  horizon_s: 1.0           # s, the prediction horizon (about one period of the first mode, 0.95 s)
+  horizon_s: 0.92          # s, the prediction horizon (about one period of the first mode, 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 0.5        # r: weight of (u / u_max)^2 per block
+  force_weight: 0.3        # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
-  velocity_weight: 2.4     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
-  energy_weight: 0.4       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
+  velocity_weight: 3.6     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
+  energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  stroke_limit_m: 1.27     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
+  stroke_limit_m: 1.18     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
-  disturbance: persistent  # the future ground acceleration: zero | kanai-tajimi | persistent | autoregressive
-  persistence_s: 0.12      # s, the persistent model's fading time (and the autoregressive forecast's)
+  disturbance: autoregressive  # the future ground acceleration: zero | kanai-tajimi | persistent | mixed |
+                           # autoregressive
+  persistence_s: 0.56      # s, the persistent model's fading time (and the autoregressive forecast's)
   mix: [0.0, 1.0]          # mixed: the weights of the Kanai-Tajimi and the persistent forecasts
-  ar_order: 4              # the autoregressive model: its order (one sample per solve period)
-  ar_forgetting: 0.98      # and its forgetting factor per sample
+  ar_order: 7              # the autoregressive model: its order (one sample per solve period: 70 ms of past)
+  ar_forgetting: 0.995     # and its forgetting factor per sample (a memory of about 2 s)
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
-  sigma_process: 1.0       # m/s^2, the Kalman filter's process noise through the ground-influence vector
+  sigma_process: 0.12      # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
