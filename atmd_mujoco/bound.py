@@ -278,7 +278,8 @@ class GuardCuts:
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
             c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None,
-            guard_at: tuple = (), presolve: bool = True) -> PeakLP:
+            guard_at: tuple = (), presolve: bool = True,
+            time_limit_s: float | None = None) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
         minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
@@ -289,8 +290,8 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
     estimated state and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
     acting at the grid points (cutting planes, see there); guard_at = (z_free, ag, start): the free response's
-    state and the ground acceleration at the grid points, and the control period the plan starts at; presolve:
-    see _solve_lp. Raises ArithmeticError when HiGHS fails."""
+    state and the ground acceleration at the grid points, and the control period the plan starts at; presolve and
+    time_limit_s: see _solve_lp. Raises ArithmeticError when HiGHS fails."""
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
@@ -358,11 +359,11 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     c = np.zeros(nvar)
     c[-1] = 1.0
     bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
-    res = _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve)
+    res = _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve, time_limit_s)
     if guard is not None:
         res = guard.refine(res, lambda rows, rhs: _solve_lp(c, sp.vstack([A_ub, rows], format="csr"),
                                                              np.concatenate([b_ub, rhs]), A_eq, b_eq, bounds,
-                                                             presolve),
+                                                             presolve, time_limit_s),
                            z_free=guard_at[0], ag=guard_at[1], start=guard_at[2], T=T, ss=ss, J=J, nz=nz, nw=nw,
                            m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
     v = res.x[nw:nw + nu]
@@ -375,16 +376,19 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     return PeakLP(res, force, float(res.x[-1]))
 
 
-def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True):
+def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, time_limit_s: float | None = None):
     """HiGHS. IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve
     error (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
     simplex took more than 10 minutes: simplex is the last resort. presolve=False tries the IPM without presolve
     first: on some of the follower's re-solves the presolved IPM ends in a simplex clean-up of minutes (El Centro,
-    mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). Raises
-    ArithmeticError when all fail."""
+    mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). time_limit_s
+    bounds each attempt's wall time (the follower's: on Northridge one of its re-solves failed without presolve and
+    then ran over 30 minutes with it); the bound has none. Raises ArithmeticError when all fail."""
     res = None
     ipm = [("highs-ipm", {}), ("highs-ipm", {"presolve": False})]
+    limit = {} if time_limit_s is None else {"time_limit": time_limit_s}
     for method, options in (ipm if presolve else ipm[::-1]) + [("highs-ds", {}), ("highs", {})]:
+        options = options | limit
         res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
         if res.status == 0:
             return res

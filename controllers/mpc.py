@@ -100,6 +100,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
     "lp_guard_margin": number(0.0),
+    "lp_time_limit_s": number(positive=True),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
 }
@@ -493,7 +494,7 @@ class MPC:
                          p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
                          c_stroke=self.c_stroke_z, guard=self.guard_cuts, guard_at=(z_free, ag[m_c::m_c][:J], self.k),
-                         presolve=False)
+                         presolve=False, time_limit_s=p["lp_time_limit_s"])
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
                 self.first_plan_peak = lp.peak_m

@@ -40,3 +40,6 @@ parameters:
   lp_guard_margin: 0.0     # on a guarded device the plan keeps the stroke guard from acting (GuardCuts in
                            # atmd_mujoco/bound.py) with this many h_zone of headroom to spare: Kobe whole record
                            # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
+  lp_time_limit_s: 120.0   # s of wall time per attempt at one re-solve (HiGHS), then the next method; all failing,
+                           # the force is held until the next re-solve (counted in solver.solve_failures). Normal
+                           # re-solves take 5-40 s; one of Northridge's ran over 30 minutes without this
