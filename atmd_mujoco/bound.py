@@ -287,8 +287,9 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     roof_free, stroke_free: the response at the grid points t_1..t_J to everything but the force (the ground
     motion and any initial state); c_roof, c_stroke: those outputs' rows on the state (atmd_mujoco/outputs.py).
     The force starts from a0 (N; the actuator's present force, 0 for the bound) and, when `shaped`, is linear
-    between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the
-    estimated state and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
+    between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The
+    shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the estimated state and the
+    actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
     acting at the grid points (cutting planes, see there); guard_at = (z_free, ag, start): the free response's
     state and the ground acceleration at the grid points, and the control period the plan starts at; presolve and
     time_limit_s: see _solve_lp. Raises ArithmeticError when HiGHS fails."""

@@ -5,8 +5,8 @@ weight, the building-energy weight (log; below 0.1: none), the soft stroke limit
 process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven in all) the weights of the
 Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
-forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the device as built, the
-four records:
+forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the
+device as built, the four records:
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution
 
-# one search space per forecast: [(low, high)], the first point (the configuration searched from) and the decoding
+# one search space per forecast (--forecast): its [(low, high)] and the first point (the configuration searched from)
 SPACES = {
     # the blends of the Kanai-Tajimi and persistent forecasts (and the filter's frequency and damping)
     "mixed": ([(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),

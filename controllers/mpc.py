@@ -330,15 +330,17 @@ class MPC:
                 x = x @ Af
             self.kt_rows = np.array(rows)
         self.decay = np.exp(-np.arange(H * N) * dt / p["persistence_s"])
-        shapes = []  # the forecasts of a fixed shape, their QP terms computed once
+        # a forecast whose QP share is computed once (the share is linear in it) is a weighted sum of columns,
+        # the weights from _forecast at each solve: the fixed shapes, or the AR forecast's H block values, each held
+        # over its block and fading
+        columns = []
         if self.preview_s == 0 and self.kt is not None:
-            shapes = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
+            columns = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
         if self.preview_s == 0 and p["disturbance"] in ("persistent", "mixed"):
-            shapes.append(self.decay)
-        self.shape_terms = [self._ground_terms(a) for a in shapes]
-        if self.ar is not None:  # the AR forecast is its H block values held and fading: its share is linear in them
-            hold = np.kron(np.eye(H), np.ones((N, 1))) * self.decay[:, None]   # (H N, H)
-            self.ar_terms = self._ground_terms(hold)
+            columns.append(self.decay)
+        if self.ar is not None:
+            columns = list((np.kron(np.eye(H), np.ones((N, 1))) * self.decay[:, None]).T)
+        self.ground_basis = self._ground_terms(np.column_stack(columns)) if columns else None
         nv = self.A.shape[1]
         self.sense = np.zeros(nv + len(self.A), dtype=np.int32)
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
@@ -390,7 +392,7 @@ class MPC:
             w_kt, w_p = self.p["mix"]
             return (w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev)
         if kind == "autoregressive":
-            return tuple(self.ar.forecast(H))  # the weights of ar_terms' columns
+            return tuple(self.ar.forecast(H))  # the weights of ground_basis' columns
         return None
 
     def _ground_terms(self, a: np.ndarray) -> np.ndarray:
@@ -425,12 +427,7 @@ class MPC:
         stroke0, force0 = self.Os @ xi0, self.Of @ xi0
         a = self._forecast()
         if a is not None:
-            if isinstance(a, np.ndarray):
-                g = self._ground_terms(a)
-            elif self.ar is not None:
-                g = self.ar_terms @ np.asarray(a)
-            else:
-                g = sum(w * t for w, t in zip(a, self.shape_terms))
+            g = self._ground_terms(a) if isinstance(a, np.ndarray) else self.ground_basis @ np.asarray(a)
             f_lin += g[:H]
             stroke0 = stroke0 + g[H:2 * H]
             force0 = force0 + g[2 * H:3 * H]
