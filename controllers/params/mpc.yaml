@@ -3,8 +3,8 @@
 # parameters with the autoregressive forecast (python -m atmd_mujoco.tune_mpc --forecast autoregressive
 # --generations 5; its 384 evaluations in mpc_search_ar.csv): the worst record's peak roof over the best other
 # causal controller's, 1.053 (El Centro 1.01, Kobe 1.01, Hachinohe 0.91, Northridge 1.05), rounded here to two
-# digits (then 1.01, 1.01, 0.91, 1.055). Of its 384 configurations 140 win El Centro, 35 Hachinohe, 10 Northridge and 2 Kobe; 9 win two records,
-# none three. The forecast decides: the best of the earlier searches, with fixed-shape forecasts (the
+# digits (then 1.01, 1.01, 0.91, 1.055). Of its 384 configurations 140 win El Centro, 35 Hachinohe, 10
+# Northridge and 2 Kobe; 9 win two records, none three. The forecast decides: the best of the earlier searches, with fixed-shape forecasts (the
 # Kanai-Tajimi filter, the persistent model and their blends), was 1.159 (six parameters, 185 evaluations in
 # mpc_search.csv: r 0.5, q_v 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in
 # mpc_search_wide.csv, --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi
