@@ -44,6 +44,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -169,6 +170,14 @@ class PeakLP:
     peak_m: float        # the optimum: the peak |roof| on the grid
 
 
+class GuardPoints(NamedTuple):
+    """Where GuardCuts reads the plan: the free response's state z_free and the ground acceleration ag at the grid
+    points t_1..t_J, which are the control periods start + j m_c."""
+    z_free: np.ndarray
+    ag: np.ndarray
+    start: int
+
+
 class GuardCuts:
     """Keeps a plan clear of the stroke guard (atmd_mujoco/device.py). At each grid point t_j the guard reads the
     plan's stroke s, rate v and acceleration a0 and the actuator's force u_a, and passes the command u the
@@ -194,10 +203,10 @@ class GuardCuts:
         self.rounds = self.cuts = 0  # LP solves and cuts, over every refine
         self.worst = -np.inf         # the last plan's largest g / h_zone
 
-    def refine(self, res, solve, *, z_free, ag, start, T, ss, J, nz, nw, m_c, u_max, a0, alpha):
-        """The plan res re-solved with cuts (solve(rows, rhs): the LP with extra rows) until it keeps g <= 0.
-        z_free, ag: the free response's state and the ground acceleration at the grid points t_1..t_J, which are
-        control periods start + j m_c."""
+    def refine(self, res, solve, at: GuardPoints, *, T, ss, J, nz, nw, m_c, u_max, a0, alpha):
+        """The plan res re-solved with cuts (solve(rows, rhs): the LP with extra rows) until it keeps g <= 0 at
+        the grid points `at`."""
+        z_free, ag, start = at
         gd = self.guard
         beta = 1.0 / alpha - 1.0  # the follower's command u = a_(k-1) + (a_k - a_(k-1)) / alpha
         s_w, v_w = self.c_stroke @ T, self.c_rate @ T
@@ -278,7 +287,7 @@ class GuardCuts:
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
             c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None,
-            guard_at: tuple = (), presolve: bool = True,
+            guard_at: GuardPoints | None = None, presolve: bool = True,
             time_limit_s: float | None = None) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
@@ -289,10 +298,9 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     The force starts from a0 (N; the actuator's present force, 0 for the bound) and, when `shaped`, is linear
     between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The
     shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the estimated state and the
-    actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from
-    acting at the grid points (cutting planes, see there); guard_at = (z_free, ag, start): the free response's
-    state and the ground acceleration at the grid points, and the control period the plan starts at; presolve and
-    time_limit_s: see _solve_lp. Raises ArithmeticError when HiGHS fails."""
+    actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from acting at the grid points
+    guard_at (cutting planes, see there); presolve and time_limit_s: see _solve_lp. Raises ArithmeticError when
+    HiGHS fails."""
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
@@ -365,7 +373,7 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
         res = guard.refine(res, lambda rows, rhs: _solve_lp(c, sp.vstack([A_ub, rows], format="csr"),
                                                              np.concatenate([b_ub, rhs]), A_eq, b_eq, bounds,
                                                              presolve, time_limit_s),
-                           z_free=guard_at[0], ag=guard_at[1], start=guard_at[2], T=T, ss=ss, J=J, nz=nz, nw=nw,
+                           guard_at, T=T, ss=ss, J=J, nz=nz, nw=nw,
                            m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
     v = res.x[nw:nw + nu]
     if shaped:

@@ -331,8 +331,8 @@ class MPC:
             self.kt_rows = np.array(rows)
         self.decay = np.exp(-np.arange(H * N) * dt / p["persistence_s"])
         # a forecast whose QP share is computed once (the share is linear in it) is a weighted sum of columns,
-        # the weights from _forecast at each solve: the fixed shapes, or the AR forecast's H block values, each held
-        # over its block and fading
+        # the weights from _forecast_weights at each solve: the fixed shapes, or the AR forecast's H block values,
+        # each held over its block and fading
         columns = []
         if self.preview_s == 0 and self.kt is not None:
             columns = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
@@ -376,24 +376,29 @@ class MPC:
         self.k += 1
         return u
 
-    def _forecast(self) -> np.ndarray | tuple | None:
-        """The predicted ground acceleration over the horizon (H N samples), or, for a forecast whose QP terms
-        reset computed once (they are linear in the forecast), its weights on them: on the fixed shapes, or the
-        autoregressive forecast's H block values."""
-        H, N = self.H, self.N
-        if self.preview_s > 0:
-            return self.preview.window(self.k, H * N)
+    def _forecast_weights(self) -> np.ndarray | None:
+        """The causal forecast as its weights on ground_basis' columns (None: no forecast): the fixed shapes' (the
+        Kanai-Tajimi filter's state, the present ground acceleration) or the autoregressive forecast's H block
+        values."""
         kind = self.p["disturbance"]
         if kind == "kanai-tajimi":
-            return (self.kt_hat[0], self.kt_hat[1])  # the filter's free response: kt_rows @ kt_hat
+            return self.kt_hat  # the filter's free response: kt_rows @ kt_hat
         if kind == "persistent":
-            return (self.a_prev,)  # the present ground acceleration, fading (decay)
+            return np.array([self.a_prev])  # the present ground acceleration, fading (decay)
         if kind == "mixed":  # w_kt (Kanai-Tajimi) + w_p (persistent)
             w_kt, w_p = self.p["mix"]
-            return (w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev)
+            return np.array([w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev])
         if kind == "autoregressive":
-            return tuple(self.ar.forecast(H))  # the weights of ground_basis' columns
+            return self.ar.forecast(self.H)
         return None
+
+    def _ground_share(self) -> np.ndarray | None:
+        """The predicted ground motion's share of the QP (_ground_terms): of the true ground acceleration over the
+        preview window for mpc-preview; of the causal forecast, from the terms computed at reset, for mpc."""
+        if self.preview_s > 0:
+            return self._ground_terms(self.preview.window(self.k, self.H * self.N))
+        w = self._forecast_weights()
+        return None if w is None else self.ground_basis @ w
 
     def _ground_terms(self, a: np.ndarray) -> np.ndarray:
         """The forecast a's share of the QP, stacked [linear term (H); stroke (H); force at the blocks' starts (H);
@@ -425,9 +430,8 @@ class MPC:
         f_lin = self.F0 @ xi0
         f_lin[0] -= 2 * self.r_d * self.u / self.u_max
         stroke0, force0 = self.Os @ xi0, self.Of @ xi0
-        a = self._forecast()
-        if a is not None:
-            g = self._ground_terms(a) if isinstance(a, np.ndarray) else self.ground_basis @ np.asarray(a)
+        g = self._ground_share()
+        if g is not None:
             f_lin += g[:H]
             stroke0 = stroke0 + g[H:2 * H]
             force0 = force0 + g[2 * H:3 * H]
@@ -436,7 +440,7 @@ class MPC:
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
         if self.peak_w > 0:
             f_lin = np.append(f_lin, self.peak_w)
-            roof = (self.Or @ xi0 + (g[3 * H:] if a is not None else 0.0)) / X_REF
+            roof = (self.Or @ xi0 + (g[3 * H:] if g is not None else 0.0)) / X_REF
             bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
             bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
         bu, bl = np.concatenate(bu), np.concatenate(bl)
@@ -471,7 +475,7 @@ class MPC:
         return min(max(u, -self.u_max), self.u_max)
 
     def _replan(self, z_hat: np.ndarray) -> None:
-        from atmd_mujoco.bound import peak_lp  # noqa: PLC0415 (the bound's LP: atmd_mujoco imports controllers)
+        from atmd_mujoco.bound import GuardPoints, peak_lp  # noqa: PLC0415 (atmd_mujoco imports controllers)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
         t0 = time.perf_counter()
         p, dt = self.p, self.dt
@@ -490,7 +494,8 @@ class MPC:
             lp = peak_lp(self.ss, dt, m_c, roof_free, stroke_free, self.u_max,
                          p["lp_stroke_limit_m"] * self.stroke_scale, r_step, self.alpha,
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
-                         c_stroke=self.c_stroke_z, guard=self.guard_cuts, guard_at=(z_free, ag[m_c::m_c][:J], self.k),
+                         c_stroke=self.c_stroke_z, guard=self.guard_cuts,
+                         guard_at=GuardPoints(z_free, ag[m_c::m_c][:J], self.k),
                          presolve=False, time_limit_s=p["lp_time_limit_s"])
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes

@@ -129,7 +129,7 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     """The LP's plan on the first `seconds` of rec (device as built, stroke limit 1.44 m), with or without the guard
     cuts; replayed through the analytic model, the number of control periods in which the stroke guard
     (StrokeGuard.limit, given the follower's command: the one whose lagged response is the plan) changes it."""
-    from atmd_mujoco.bound import GuardCuts, peak_lp
+    from atmd_mujoco.bound import GuardCuts, GuardPoints, peak_lp
     from atmd_mujoco.device import StrokeGuard
     from atmd_mujoco.statespace import simulate, state_space
     from atmd_mujoco.structure import structural_matrices
@@ -147,7 +147,7 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     guard = StrokeGuard(spec, lag, rate)
     cuts = GuardCuts(guard, c_stroke, c_rate) if with_cuts else None
     lp = peak_lp(ss, dt, m_c, z @ c_roof, z @ c_stroke, F, 1.44, rate * dt / F, alpha, True, c_roof=c_roof,
-                 c_stroke=c_stroke, guard=cuts, guard_at=(z, ag[m_c::m_c][:J], 0))
+                 c_stroke=c_stroke, guard=cuts, guard_at=GuardPoints(z, ag[m_c::m_c][:J], 0))
     f = lp.force
     r = simulate(ss, dt, ag[:len(f) + 1], f)
     zz = np.hstack([r.x, r.v])

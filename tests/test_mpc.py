@@ -55,7 +55,7 @@ def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
             a += w_kt * (m.kt_rows @ m.kt_hat)
         if kind != "kanai-tajimi":
             a += w_p * m.a_prev * m.decay
-        g = m.ground_basis @ np.asarray(m._forecast())
+        g = m._ground_share()
         assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 
@@ -70,7 +70,7 @@ def test_autoregressive_forecast_terms_computed_once_equal_the_forecast_itself(s
         m.ar.add(np.sin(w * j * dt))
     ahead = m.ar.forecast(m.H)  # over the whole horizon: not clipped near the wave's zero crossings
     assert np.allclose(ahead, np.sin(w * (1000 + np.arange(m.H)) * dt), atol=1e-3)
-    g = m.ground_basis @ np.asarray(m._forecast())
+    g = m._ground_share()
     a = np.repeat(ahead, m.N) * m.decay
     assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
