@@ -6,7 +6,7 @@ process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven i
 Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
 forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the
-device as built, the four records:
+device as built, the four records (`--near`: a narrower box around the wide search's best, a second search):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -37,6 +37,12 @@ SPACES = {
     "autoregressive": ([(-2.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0),
                         (0.6, 1.5), (-1, 1)],
                        [-1.377, 2.758, -1.5, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
+}
+# --near: a box around the wide search's best (controllers/params/mpc.yaml before this search), searched from it
+NEAR = {
+    "autoregressive": ([(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
+                        (0.75, 1.15), (-1.3, -0.5)],
+                       [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -97,7 +103,12 @@ def main(argv=None) -> int:
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--forecast", choices=sorted(SPACES), default="mixed",
                     help="the disturbance model searched over, with its own parameters")
+    ap.add_argument("--near", action="store_true",
+                    help="search the box around the wide search's best (autoregressive only) instead of the wide one")
     args = ap.parse_args(argv)
+    if args.near and args.forecast not in NEAR:
+        print(f"error: --near has a box for --forecast {', '.join(NEAR)} only", file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = str(out / "mpc_search.csv")
@@ -105,7 +116,7 @@ def main(argv=None) -> int:
         csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
                                 "J"])
     best = best_others(args.records_dir)
-    bounds, x0 = SPACES[args.forecast]
+    bounds, x0 = (NEAR if args.near else SPACES)[args.forecast]
     res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast), popsize=4,
                                  maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",
                                  polish=False, init="sobol", x0=x0)

@@ -1,33 +1,36 @@
 # Model-predictive control (controllers/mpc.py). One configuration for every record and plant, the device as
-# built. The weights, the stroke limit and the forecast are the best of a differential-evolution search over nine
-# parameters with the autoregressive forecast (python -m atmd_mujoco.tune_mpc --forecast autoregressive
-# --generations 5; its 384 evaluations in mpc_search_ar.csv): the worst record's peak roof over the best other
-# causal controller's, 1.053 (El Centro 1.01, Kobe 1.01, Hachinohe 0.91, Northridge 1.05), rounded here to two
-# digits (then 1.01, 1.01, 0.91, 1.055). Of its 384 configurations 140 win El Centro, 35 Hachinohe, 10
-# Northridge and 2 Kobe; 9 win two records, none three. The forecast decides: the best of the earlier searches, with fixed-shape forecasts (the
-# Kanai-Tajimi filter, the persistent model and their blends), was 1.159 (six parameters, 185 evaluations in
-# mpc_search.csv: r 0.5, q_v 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in
-# mpc_search_wide.csv, --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi
-# filter, Northridge the persistent one); a model fitted online to the record adapts to it.
+# built. The weights, the stroke limit and the forecast are the best of two differential-evolution searches over
+# nine parameters with the autoregressive forecast, to four significant digits: the worst record's peak roof over
+# the best other causal controller's, 1.024 (El Centro 1.023, Northridge 1.023, Kobe 1.024, Hachinohe 0.978; the
+# search's own digits 1.031). First a search over a wide box (python -m atmd_mujoco.tune_mpc --forecast
+# autoregressive --generations 5; 384 evaluations in mpc_search_ar.csv, best 1.053), then one over a box around
+# its best (the same with --near --generations 6; 448 evaluations in mpc_search_ar_near.csv). Of the 448, 170 win
+# El Centro, 124 Hachinohe, 23 Northridge and none Kobe; 3 win three records, none four. The result is sensitive
+# to the last digits: the forgetting factor at 0.984 instead of 0.9843 takes Northridge from 1.023 to 1.041. The
+# forecast decides: the best of the earlier searches, with fixed-shape forecasts (the Kanai-Tajimi filter, the
+# persistent model and their blends), was 1.159 (six parameters, 185 evaluations in mpc_search.csv: r 0.5, q_v
+# 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in mpc_search_wide.csv,
+# --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi filter, Northridge the
+# persistent one); a model fitted online to the record adapts to it.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
-  horizon_s: 0.92          # s, the prediction horizon (about one period of the first mode, 0.95 s)
+  horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 0.3        # r: weight of (u / u_max)^2 per block
+  force_weight: 0.1484     # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
-  velocity_weight: 3.6     # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
+  velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  stroke_limit_m: 1.18     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
+  stroke_limit_m: 1.259    # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   disturbance: autoregressive  # the future ground acceleration: zero | kanai-tajimi | persistent | mixed |
                            # autoregressive
-  persistence_s: 0.56      # s, the persistent model's fading time (and the autoregressive forecast's)
+  persistence_s: 0.3387    # s, the persistent model's fading time (and the autoregressive forecast's)
   mix: [0.0, 1.0]          # mixed: the weights of the Kanai-Tajimi and the persistent forecasts
   ar_order: 7              # the autoregressive model: its order (one sample per solve period: 70 ms of past)
-  ar_forgetting: 0.995     # and its forgetting factor per sample (a memory of about 2 s)
+  ar_forgetting: 0.9843    # and its forgetting factor per sample (a memory of about 0.6 s)
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
-  sigma_process: 0.12      # m/s^2, the Kalman filter's process noise through the ground-influence vector
+  sigma_process: 0.1148    # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
