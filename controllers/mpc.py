@@ -482,6 +482,7 @@ class MPC:
         m_c = max(1, int(round(p["lp_grid_s"] / dt)))
         ag = self.preview.accel[self.k:]
         J = (len(ag) - 1) // m_c
+        rest = self.plan[self.k - self.plan_start:]  # what the last plan still has ahead
         self.plan_start = self.k
         if J < 1:
             self.plan = np.zeros(0)
@@ -500,9 +501,9 @@ class MPC:
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
                 self.first_plan_peak = lp.peak_m
-        except ArithmeticError:
+        except ArithmeticError:  # HiGHS failed (or ran out of time): keep to the last plan, else hold the force
             self.solve_failures += 1
-            self.plan = np.full(J * m_c, self.f)
+            self.plan = rest if len(rest) else np.full(J * m_c, self.f)
         self.solves += 1
         took = time.perf_counter() - t0
         self.solve_s += took

@@ -44,5 +44,7 @@ parameters:
                            # atmd_mujoco/bound.py) with this many h_zone of headroom to spare: Kobe whole record
                            # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
   lp_time_limit_s: 120.0   # s of wall time per attempt at one re-solve (HiGHS), then the next method; all failing,
-                           # the force is held until the next re-solve (counted in solver.solve_failures). Normal
-                           # re-solves take 5-40 s; one of Northridge's ran over 30 minutes without this
+                           # the last plan is kept (counted in solver.solve_failures). Normal re-solves take 5-40 s
+                           # on a quiet 2-core machine; one of Northridge's ran over 30 minutes without this. Wall
+                           # time depends on the machine: with both cores shared, Hachinohe's whole record had
+                           # one re-solve fail all four attempts, and holding the force then took it to 7.48 cm
