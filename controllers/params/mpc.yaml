@@ -5,7 +5,7 @@
 # search's own digits 1.031). First a search over a wide box (python -m atmd_mujoco.tune_mpc --forecast
 # autoregressive --generations 5; 384 evaluations in mpc_search_ar.csv, best 1.053), then one over a box around
 # its best (the same with --near --generations 6; 448 evaluations in mpc_search_ar_near.csv). Of the 448, 170 win
-# El Centro, 124 Hachinohe, 23 Northridge and none Kobe; 3 win three records, none four. The result is sensitive
+# El Centro, 124 Hachinohe, 23 Northridge and none Kobe; 4 win three (not Kobe), none four. The result is sensitive
 # to the last digits: the forgetting factor at 0.984 instead of 0.9843 takes Northridge from 1.023 to 1.041. The
 # forecast decides: the best of the earlier searches, with fixed-shape forecasts (the Kanai-Tajimi filter, the
 # persistent model and their blends), was 1.159 (six parameters, 185 evaluations in mpc_search.csv: r 0.5, q_v
