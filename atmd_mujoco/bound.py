@@ -178,6 +178,15 @@ class GuardPoints(NamedTuple):
     start: int
 
 
+class LPIterations(NamedTuple):
+    """Iteration limits per HiGHS attempt (a count, not a wall time: the same problem fails or solves the same way
+    on every machine and under any load). `ipm` bounds an interior-point attempt's iterations and the simplex
+    clean-up after its crossover (the crossover itself is finite and not counted); `simplex`, a dual-simplex
+    attempt's."""
+    ipm: int
+    simplex: int
+
+
 class GuardCuts:
     """Keeps a plan clear of the stroke guard (atmd_mujoco/device.py). At each grid point t_j the guard reads the
     plan's stroke s, rate v and acceleration a0 and the actuator's force u_a, and passes the command u the
@@ -288,7 +297,7 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
             c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None,
             guard_at: GuardPoints | None = None, presolve: bool = True,
-            time_limit_s: float | None = None) -> PeakLP:
+            iterations: LPIterations | None = None) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:
 
         minimise t  subject to  |roof_free_j + r' w_j| <= t,  |stroke_free_j + s' w_j| <= s_max
@@ -299,8 +308,10 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The
     shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the estimated state and the
     actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from acting at the grid points
-    guard_at (cutting planes, see there); presolve and time_limit_s: see _solve_lp. Raises ArithmeticError when
+    guard_at (cutting planes, see there); presolve and iterations: see _solve_lp. Raises ArithmeticError when
     HiGHS fails."""
+    if guard is not None and guard_at is None:
+        raise ValueError("peak_lp: guard cuts need guard_at, the grid points where the guard reads the plan")
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0
     J = len(roof_free)
     n2 = ss.A.shape[0]
@@ -368,11 +379,11 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     c = np.zeros(nvar)
     c[-1] = 1.0
     bounds = [(None, None)] * nw + [(-1.0, 1.0)] * nu + [(0, None)]
-    res = _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve, time_limit_s)
+    res = _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve, iterations)
     if guard is not None:
         res = guard.refine(res, lambda rows, rhs: _solve_lp(c, sp.vstack([A_ub, rows], format="csr"),
                                                              np.concatenate([b_ub, rhs]), A_eq, b_eq, bounds,
-                                                             presolve, time_limit_s),
+                                                             presolve, iterations),
                            guard_at, T=T, ss=ss, J=J, nz=nz, nw=nw,
                            m_c=m_c, u_max=u_max, a0=a0, alpha=alpha)
     v = res.x[nw:nw + nu]
@@ -385,19 +396,19 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     return PeakLP(res, force, float(res.x[-1]))
 
 
-def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, time_limit_s: float | None = None):
+def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, iterations: LPIterations | None = None):
     """HiGHS. IPM (with crossover) is 10x faster here than simplex; on a few problems its presolve ends in a solve
     error (Hachinohe, model 3, device as built) and the same IPM without presolve solves it in 30 s, where the dual
     simplex took more than 10 minutes: simplex is the last resort. presolve=False tries the IPM without presolve
     first: on some of the follower's re-solves the presolved IPM ends in a simplex clean-up of minutes (El Centro,
-    mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). time_limit_s
-    bounds each attempt's wall time (the follower's: on Northridge one of its re-solves failed without presolve and
-    then ran over 30 minutes with it); the bound has none. Raises ArithmeticError when all fail."""
+    mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). `iterations`
+    bounds each attempt (the follower's: on Northridge one of its re-solves failed without presolve and then ran
+    over 30 minutes with it); the bound has none. Raises ArithmeticError when all fail."""
     res = None
     ipm = [("highs-ipm", {}), ("highs-ipm", {"presolve": False})]
-    limit = {} if time_limit_s is None else {"time_limit": time_limit_s}
     for method, options in (ipm if presolve else ipm[::-1]) + [("highs-ds", {}), ("highs", {})]:
-        options = options | limit
+        if iterations is not None:
+            options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
         res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
         if res.status == 0:
             return res

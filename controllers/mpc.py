@@ -100,7 +100,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
     "lp_guard_margin": number(0.0),
-    "lp_time_limit_s": number(positive=True),
+    "lp_iterations": numbers(2, integer(1)),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
 }
@@ -475,7 +475,7 @@ class MPC:
         return min(max(u, -self.u_max), self.u_max)
 
     def _replan(self, z_hat: np.ndarray) -> None:
-        from atmd_mujoco.bound import GuardPoints, peak_lp  # noqa: PLC0415 (atmd_mujoco imports controllers)
+        from atmd_mujoco.bound import GuardPoints, LPIterations, peak_lp  # noqa: PLC0415 (atmd_mujoco imports us)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
         t0 = time.perf_counter()
         p, dt = self.p, self.dt
@@ -497,11 +497,11 @@ class MPC:
                          self.alpha < 1.0 or math.isfinite(r_step), a0=self.f, c_roof=self.c_roof_z,
                          c_stroke=self.c_stroke_z, guard=self.guard_cuts,
                          guard_at=GuardPoints(z_free, ag[m_c::m_c][:J], self.k),
-                         presolve=False, time_limit_s=p["lp_time_limit_s"])
+                         presolve=False, iterations=LPIterations(*p["lp_iterations"]))
             self.plan = lp.force
             if self.k == 0:  # from rest, the whole record ahead: the least grid peak of a plan this device passes
                 self.first_plan_peak = lp.peak_m
-        except ArithmeticError:  # HiGHS failed (or ran out of time): keep to the last plan, else hold the force
+        except ArithmeticError:  # HiGHS failed (or ran out of iterations): keep to the last plan, else hold the force
             self.solve_failures += 1
             self.plan = rest if len(rest) else np.full(J * m_c, self.f)
         self.solves += 1

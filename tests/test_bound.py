@@ -125,10 +125,9 @@ def test_no_controller_beats_the_bound_on_other_records(spec, quake):
     _no_controller_beats(spec, rec, SimSettings(duration=min(15.0, rec.npts * rec.dt)))
 
 
-def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
-    """The LP's plan on the first `seconds` of rec (device as built, stroke limit 1.44 m), with or without the guard
-    cuts; replayed through the analytic model, the number of control periods in which the stroke guard
-    (StrokeGuard.limit, given the follower's command: the one whose lagged response is the plan) changes it."""
+def _plan(spec, rec, seconds: float, with_cuts: bool = False, **options):
+    """The follower's LP (peak_lp) on the first `seconds` of rec, from rest (device as built, stroke limit 1.44 m),
+    with or without the guard cuts; options go to peak_lp. Returns (lp, guard, ss, ag, c_roof, c_stroke, c_rate)."""
     from atmd_mujoco.bound import GuardCuts, GuardPoints, peak_lp
     from atmd_mujoco.device import StrokeGuard
     from atmd_mujoco.statespace import simulate, state_space
@@ -147,7 +146,17 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     guard = StrokeGuard(spec, lag, rate)
     cuts = GuardCuts(guard, c_stroke, c_rate) if with_cuts else None
     lp = peak_lp(ss, dt, m_c, z @ c_roof, z @ c_stroke, F, 1.44, rate * dt / F, alpha, True, c_roof=c_roof,
-                 c_stroke=c_stroke, guard=cuts, guard_at=GuardPoints(z, ag[m_c::m_c][:J], 0))
+                 c_stroke=c_stroke, guard=cuts, guard_at=GuardPoints(z, ag[m_c::m_c][:J], 0), **options)
+    return lp, guard, ss, ag, c_roof, c_stroke, c_rate
+
+
+def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
+    """The LP's plan (_plan) replayed through the analytic model: its grid peak, the number of control periods in
+    which the stroke guard (StrokeGuard.limit, given the follower's command: the one whose lagged response is the
+    plan) changes it, and its largest stroke."""
+    from atmd_mujoco.statespace import simulate
+    lp, guard, ss, ag, c_roof, c_stroke, c_rate = _plan(spec, rec, seconds, with_cuts)
+    dt, F, alpha = 1e-3, spec.force_limit_N, 1 - math.exp(-1e-3 / Device().lag(spec))
     f = lp.force
     r = simulate(ss, dt, ag[:len(f) + 1], f)
     zz = np.hstack([r.x, r.v])
@@ -157,6 +166,21 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
         u = float(np.clip(f[k - 1] + (f[k] - f[k - 1]) / alpha, -F, F))
         cut += abs(guard.limit(u, s[k], v[k], f[k - 1], a_roof[k]) - u) > 1.0
     return lp.peak_m, cut, np.abs(s).max()
+
+
+def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
+    """The follower's LP is limited by iteration counts (LPIterations), not wall time, so that it fails or solves
+    the same way on any machine: too few and every HiGHS attempt stops (ArithmeticError: the follower keeps its
+    last plan); mpc.yaml's and the optimum is the unlimited one, to the last digit."""
+    from atmd_mujoco.bound import LPIterations
+    from controllers.mpc import PARAMS
+    from controllers.params import load_params
+    free = _plan(spec, records["kobe"], 6.0)[0]
+    shipped = LPIterations(*load_params("mpc", PARAMS)["lp_iterations"])
+    limited = _plan(spec, records["kobe"], 6.0, iterations=shipped)[0]
+    assert limited.peak_m == free.peak_m and np.array_equal(limited.force, free.force)
+    with pytest.raises(ArithmeticError, match="[Ii]teration limit"):
+        _plan(spec, records["kobe"], 6.0, iterations=LPIterations(2, 2))
 
 
 def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):

@@ -43,8 +43,10 @@ parameters:
   lp_guard_margin: 0.0     # on a guarded device the plan keeps the stroke guard from acting (GuardCuts in
                            # atmd_mujoco/bound.py) with this many h_zone of headroom to spare: Kobe whole record
                            # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
-  lp_time_limit_s: 120.0   # s of wall time per attempt at one re-solve (HiGHS), then the next method; all failing,
-                           # the last plan is kept (counted in solver.solve_failures). Normal re-solves take 5-40 s
-                           # on a quiet 2-core machine; one of Northridge's ran over 30 minutes without this. Wall
-                           # time depends on the machine: with both cores shared, Hachinohe's whole record had
-                           # one re-solve fail all four attempts, and holding the force then took it to 7.48 cm
+  lp_iterations: [1000, 20000]  # HiGHS iterations per attempt at one re-solve (interior point with its simplex
+                           # clean-up; dual simplex), then the next method; all failing, the last plan is kept
+                           # (counted in solver.solve_failures). A count, not a wall time, so that a re-solve fails
+                           # or solves the same way on any machine and under any load (with a 120 s wall-time limit
+                           # one of Hachinohe's re-solves solved on a quiet machine and failed on a busy one).
+                           # Successful attempts take at most 38 interior-point iterations (95 simplex); that
+                           # re-solve's presolved IPM needs a clean-up of over 30000, and now always fails
