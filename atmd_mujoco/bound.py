@@ -295,7 +295,7 @@ class GuardCuts:
 
 def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndarray, u_max: float,
             s_max: float | None, r_step: float, alpha: float, shaped: bool, a0: float = 0.0, *,
-            c_roof: np.ndarray, c_stroke: np.ndarray, guard: "GuardCuts | None" = None,
+            c_roof: np.ndarray, c_stroke: np.ndarray, guard: GuardCuts | None = None,
             guard_at: GuardPoints | None = None, presolve: bool = True,
             iterations: LPIterations | None = None) -> PeakLP:
     """The LP of the module docstring on J = len(roof_free) grid intervals of m_c control periods dt:

@@ -4,6 +4,7 @@ control period). The replayed history peaks above the LP's grid optimum between 
 1/cos(w_max Delta / 2) - 1; its stroke may pass s_max between grid points by at most STROKE_OVERSHOOT.
 """
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -127,7 +128,8 @@ def test_no_controller_beats_the_bound_on_other_records(spec, quake):
 
 def _plan(spec, rec, seconds: float, with_cuts: bool = False, **options):
     """The follower's LP (peak_lp) on the first `seconds` of rec, from rest (device as built, stroke limit 1.44 m),
-    with or without the guard cuts; options go to peak_lp. Returns (lp, guard, ss, ag, c_roof, c_stroke, c_rate)."""
+    with or without the guard cuts; options go to peak_lp. Returns the LP and what a replay of it needs (a
+    namespace: lp, guard, ss, ag, dt, F, alpha and the outputs' rows c_roof, c_stroke, c_rate)."""
     from atmd_mujoco.bound import GuardCuts, GuardPoints, peak_lp
     from atmd_mujoco.device import StrokeGuard
     from atmd_mujoco.statespace import simulate, state_space
@@ -147,7 +149,8 @@ def _plan(spec, rec, seconds: float, with_cuts: bool = False, **options):
     cuts = GuardCuts(guard, c_stroke, c_rate) if with_cuts else None
     lp = peak_lp(ss, dt, m_c, z @ c_roof, z @ c_stroke, F, 1.44, rate * dt / F, alpha, True, c_roof=c_roof,
                  c_stroke=c_stroke, guard=cuts, guard_at=GuardPoints(z, ag[m_c::m_c][:J], 0), **options)
-    return lp, guard, ss, ag, c_roof, c_stroke, c_rate
+    return SimpleNamespace(lp=lp, guard=guard, ss=ss, ag=ag, dt=dt, F=F, alpha=alpha, c_roof=c_roof,
+                           c_stroke=c_stroke, c_rate=c_rate)
 
 
 def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
@@ -155,17 +158,17 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     which the stroke guard (StrokeGuard.limit, given the follower's command: the one whose lagged response is the
     plan) changes it, and its largest stroke."""
     from atmd_mujoco.statespace import simulate
-    lp, guard, ss, ag, c_roof, c_stroke, c_rate = _plan(spec, rec, seconds, with_cuts)
-    dt, F, alpha = 1e-3, spec.force_limit_N, 1 - math.exp(-1e-3 / Device().lag(spec))
-    f = lp.force
-    r = simulate(ss, dt, ag[:len(f) + 1], f)
+    p = _plan(spec, rec, seconds, with_cuts)
+    F, alpha, guard = p.F, p.alpha, p.guard
+    f = p.lp.force
+    r = simulate(p.ss, p.dt, p.ag[:len(f) + 1], f)
     zz = np.hstack([r.x, r.v])
-    s, v, a_roof = zz @ c_stroke, zz @ c_rate, r.a_abs[:, int(np.argmax(c_roof))]
+    s, v, a_roof = zz @ p.c_stroke, zz @ p.c_rate, r.a_abs[:, int(np.argmax(p.c_roof))]
     cut = 0
     for k in range(1, len(f)):
         u = float(np.clip(f[k - 1] + (f[k] - f[k - 1]) / alpha, -F, F))
         cut += abs(guard.limit(u, s[k], v[k], f[k - 1], a_roof[k]) - u) > 1.0
-    return lp.peak_m, cut, np.abs(s).max()
+    return p.lp.peak_m, cut, np.abs(s).max()
 
 
 def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
@@ -175,9 +178,9 @@ def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
     from atmd_mujoco.bound import LPIterations
     from controllers.mpc import PARAMS
     from controllers.params import load_params
-    free = _plan(spec, records["kobe"], 6.0)[0]
+    free = _plan(spec, records["kobe"], 6.0).lp
     shipped = LPIterations(*load_params("mpc", PARAMS)["lp_iterations"])
-    limited = _plan(spec, records["kobe"], 6.0, iterations=shipped)[0]
+    limited = _plan(spec, records["kobe"], 6.0, iterations=shipped).lp
     assert limited.peak_m == free.peak_m and np.array_equal(limited.force, free.force)
     with pytest.raises(ArithmeticError, match="[Ii]teration limit"):
         _plan(spec, records["kobe"], 6.0, iterations=LPIterations(2, 2))
