@@ -195,7 +195,8 @@ class GuardCuts:
         g = h_zone ((1 + sigma u / F) / 2 + margin) - W(sigma s_p) + max(sigma v_p, 0)^2 / 2  <=  0
 
     (the guard's cap u <= -F + 2 F h / h_zone with `margin` h_zone to spare, s_p, v_p its prediction through its
-    reaction, W the stopping capacity), or it predicts the mass back inside L (v_p <= 0, s_p <= L). For a fixed
+    reaction, W the stopping capacity; StrokeGuard.cut), or it predicts the mass back inside L (v_p <= 0,
+    s_p <= L). For a fixed
     reaction time T the prediction is linear in the plan and g convex in it; T = (u_a + F) / R depends on the
     force and is taken from the iterate. Kelley's cutting planes: solve, add g's linearisation at every grid
     point where the plan breaks it, solve again, until no point breaks it by more than `tolerance` h_zone.
@@ -261,22 +262,12 @@ class GuardCuts:
             acc = a_free + W @ a_w + b_a * u_a
             worst, new = -np.inf, 0
             for sigma in (1.0, -1.0):
-                s1, s_p, v_p = gd.predict(sigma * s, sigma * v, sigma * u_a, sigma * acc)
-                theta = gd.lag + (sigma * u_a + gd.F) * gd.per_rate
-                vp = np.maximum(v_p, 0.0)  # an inward motion counted as none: the outward case, stricter
-                h = gd.headroom(s_p, vp)
-                g = gd.h_zone * ((1.0 + sigma * u / gd.F) / 2.0 + self.margin) - h
-                # the guard passes any force while the mass comes back inside L (its first branch): not convex,
-                # so it is taken where the iterate has it (a cut follows if the next iterate leaves it)
-                g[(v_p <= 0.0) & (s_p <= gd.L) & (s1 <= gd.L)] = -gd.h_zone
+                g, G = gd.cut(sigma, s, v, u_a, acc, u, self.margin)
                 worst = max(worst, float(g.max()) / gd.h_zone)
                 bad = np.flatnonzero(g > 0.0)
                 if len(bad) == 0:
                     continue
-                g_sp, g_vp, th = gd.decel + gd.w2 * s_p[bad], vp[bad], theta[bad]  # dg/ds_p, dg/dv_p
-                # dg/d(s, v, a0, u) through s_p = s + v th + a0 th^2 / 2 - ..., v_p = v + a0 th - ...
-                G = sigma * np.column_stack([g_sp, g_sp * th + g_vp, 0.5 * g_sp * th * th + g_vp * th,
-                                             np.full(len(bad), gd.h_zone / (2.0 * gd.F))])
+                G = G[bad]
                 q = np.column_stack([s[bad], v[bad], acc[bad], u[bad]])
                 c = np.einsum("ij,ij->i", G, q) - g[bad]  # g(q_k) + G (q - q_k) <= 0
                 self.kept.append((start + (bad + 1) * m_c, G, c))

@@ -45,6 +45,8 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, replace
 
+import numpy as np
+
 from .spec import BuildingSpec
 
 def guard_sensors(spec: BuildingSpec) -> tuple[str, ...]:
@@ -136,6 +138,26 @@ class StrokeGuard:
         outward motion (per unit of damper mass). Floats or arrays, like predict."""
         L = self.L
         return self.decel * (L - s_p) + 0.5 * self.w2 * (L * L - s_p * s_p) - 0.5 * v_p * abs(v_p)
+
+    def cut(self, sigma: float, s, v, u_a, a0, u, margin: float = 0.0):
+        """The guard's cap on side sigma (+-1) as a convex constraint g <= 0 on arrays of (s, v, u_a, a0, u) (the
+        stroke, its rate, the actuator's force, the stroke's acceleration, the command), and g's gradient G (n, 4)
+        in (s, v, a0, u) with the reaction time T held at its value (a linearisation: g(q) + G (q' - q) <= 0):
+
+            g = h_zone ((1 + sigma u / F) / 2 + margin) - W(sigma s_p) + max(sigma v_p, 0)^2 / 2
+
+        g <= 0 is u <= the cap with `margin` h_zone to spare (an inward motion counted as none: stricter). Where
+        the guard predicts the mass back inside L it passes any force (not convex): g = -h_zone there. Used by the
+        plans that keep clear of the guard (GuardCuts in atmd_mujoco/bound.py, mpc's QP)."""
+        s1, s_p, v_p = self.predict(sigma * s, sigma * v, sigma * u_a, sigma * a0)
+        theta = self.lag + (sigma * u_a + self.F) * self.per_rate
+        vp = np.maximum(v_p, 0.0)
+        g = self.h_zone * ((1.0 + sigma * u / self.F) / 2.0 + margin) - self.headroom(s_p, vp)
+        g[(v_p <= 0.0) & (s_p <= self.L) & (s1 <= self.L)] = -self.h_zone
+        g_sp = self.decel + self.w2 * s_p  # dg/ds_p; dg/dv_p = vp; through s_p = s + v T + a0 T^2 / 2 - ...
+        G = sigma * np.column_stack([g_sp, g_sp * theta + vp, 0.5 * g_sp * theta * theta + vp * theta,
+                                     np.full(len(g), self.h_zone / (2.0 * self.F))])
+        return g, G
 
     def ceiling(self, s: float, v: float, u_a: float, a_roof: float) -> float:
         """The largest force allowed towards +L (call with -s, -v, -u_a, -a_roof for the mirror side, and negate)."""

@@ -6,7 +6,8 @@ process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven i
 Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
 forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the
-device as built, the four records (`--near`: a narrower box around the wide search's best, a second search):
+device as built, the four records (`--near`: a narrower box around the wide search's best, a second search;
+`--guard`: around the configuration it found, with the stroke guard's rows in the QP and their two parameters):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -44,20 +45,30 @@ NEAR = {
                         (0.75, 1.15), (-1.3, -0.5)],
                        [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
 }
+# --guard: the box of --near around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up to
+# 1.45 m: the rows keep the plan clear of the guard), searched from it with the rows over 20 blocks, no margin, and
+# two more parameters: the rows' blocks and margin (h_zone)
+GUARD = {
+    "autoregressive": ([(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
+                        (0.75, 1.15), (-1.3, -0.5), (0, 40.49), (0.0, 0.3)],
+                       [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
+}
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 
-def decode(x, forecast: str = "mixed") -> dict:
-    """The search point x as mpc.yaml's parameters (weights and process noise searched in log10)."""
+def decode(x, forecast: str = "mixed", guard: bool = False) -> dict:
+    """The search point x as mpc.yaml's parameters (weights and process noise searched in log10); without `guard`
+    no stroke-guard rows (as the searches before them)."""
     common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
               "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-              "disturbance": forecast, "solve_every": 10}
+              "disturbance": forecast, "solve_every": 10, "guard_blocks": 0}
     if forecast == "mixed":
         return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
                          "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
                          "sigma_process": float(10 ** x[10])}
-    return common | {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
-                     "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
+    ar = {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
+          "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
+    return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {})
 
 
 def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
@@ -82,15 +93,16 @@ def best_others(records_dir) -> dict[str, float]:
     return {q: min(_roof(q, c, records_dir)[0] for c in causal) for q in RECORDS}
 
 
-def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed") -> float:
-    p = decode(x, forecast)
-    ratios, guard = {}, {}
+def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", guard: bool = False) -> float:
+    p = decode(x, forecast, guard)
+    ratios, guard_s = {}, {}
     for q in RECORDS:
-        roof, impacts, guard[q] = _roof(q, "mpc", records_dir, p)
-        ratios[q] = roof / best[q] + (0.05 if impacts else 0.0) + 0.01 * max(0.0, guard[q] - 1.5)
+        roof, impacts, guard_s[q] = _roof(q, "mpc", records_dir, p)
+        ratios[q] = roof / best[q] + (0.05 if impacts else 0.0) + 0.01 * max(0.0, guard_s[q] - 1.5)
     value = max(ratios.values())
     with open(log, "a", newline="") as f:
-        csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], *[guard[q] for q in RECORDS], value])
+        csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], *[guard_s[q] for q in RECORDS],
+                                value])
     return value
 
 
@@ -103,12 +115,16 @@ def main(argv=None) -> int:
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--forecast", choices=sorted(SPACES), default="mixed",
                     help="the disturbance model searched over, with its own parameters")
-    ap.add_argument("--near", action="store_true",
-                    help="search the box around the wide search's best (autoregressive only) instead of the wide one")
+    box = ap.add_mutually_exclusive_group()
+    box.add_argument("--near", action="store_true",
+                     help="search the box around the wide search's best (autoregressive only) instead of the wide one")
+    box.add_argument("--guard", action="store_true",
+                     help="search around mpc.yaml's configuration with the stroke guard's rows (autoregressive only)")
     args = ap.parse_args(argv)
-    if args.near and args.forecast not in NEAR:
-        print(f"error: --near has a box for --forecast {', '.join(NEAR)} only", file=sys.stderr)
-        return 2
+    for flag, boxes in (("near", NEAR), ("guard", GUARD)):
+        if getattr(args, flag) and args.forecast not in boxes:
+            print(f"error: --{flag} has a box for --forecast {', '.join(boxes)} only", file=sys.stderr)
+            return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = str(out / "mpc_search.csv")
@@ -116,11 +132,13 @@ def main(argv=None) -> int:
         csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
                                 "J"])
     best = best_others(args.records_dir)
-    bounds, x0 = (NEAR if args.near else SPACES)[args.forecast]
-    res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast), popsize=4,
+    bounds, x0 = (NEAR if args.near else GUARD if args.guard else SPACES)[args.forecast]
+    res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast, args.guard),
+                                 popsize=4,
                                  maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",
                                  polish=False, init="sobol", x0=x0)
-    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast)}; the best others: {best}; log {log}")
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, args.guard)}; the best others: {best}; "
+          f"log {log}")
     return 0
 
 

@@ -87,6 +87,8 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "energy_weight": number(0.0),
     "stroke_limit_m": number(positive=True),
     "stroke_rho": number(positive=True),
+    "guard_blocks": integer(0),
+    "guard_margin": number(0.0),
     "disturbance": _disturbance,
     "kanai_tajimi": numbers(2, number(positive=True)),
     "persistence_s": number(positive=True),
@@ -317,6 +319,21 @@ class MPC:
             rows_ = [np.hstack([R_, np.zeros((H, 1))]) for R_ in rows_]
             rows_ += [np.hstack([Mr / X_REF, -np.ones((H, 1))]), np.hstack([-Mr / X_REF, -np.ones((H, 1))])]
         self.Hqp = 0.5 * (Hqp + Hqp.T)
+        # the stroke guard's cap over the first guard_blocks blocks, linearised at each solve (_guard_rows): the
+        # state, the actuator's force and the stroke's acceleration at the blocks' starts on [xi0; v]
+        self.guard, self.Hg = None, min(H, p["guard_blocks"])
+        if context.stroke_guard and self.Hg > 0:
+            self.guard = StrokeGuard(spec, lag, rate)
+            c_rate = np.append(self.c_rate_z, 0.0)
+            e_u = np.zeros(nx)
+            e_u[-1] = 1.0   # the actuator's force (N)
+            ss = self.ss
+            c_acc = np.append(ss.A.T @ self.c_rate_z, float(self.c_rate_z @ ss.B))
+            self.guard_c = np.stack([c_stroke, c_rate, c_acc, e_u])      # (4, nx): s, v, a0 (less the ground), u_a
+            self.guard_ag = float(self.c_rate_z @ ss.H)                  # the ground's share of a0
+            self.guard_O = np.einsum("cx,jxy->jcy", self.guard_c, O[:self.Hg])   # (Hg, 4, nx)
+            self.guard_M = np.einsum("cx,jxh->jch", self.guard_c, M[:self.Hg])   # (Hg, 4, H)
+            rows_.append(np.zeros((2 * self.Hg, rows_[0].shape[1])))  # filled at each solve
         self.A = np.vstack(rows_)
         self.rate_b = (self.step / self.alpha / self.u_max) if math.isfinite(self.step) else 1e30
         self.s_lim = p["stroke_limit_m"] * self.stroke_scale
@@ -346,6 +363,10 @@ class MPC:
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
         self.rho = np.full(len(self.sense), 1e-6)
         self.rho[nv + H:nv + 2 * H] = p["stroke_rho"]
+        if self.guard is not None:  # the guard's rows (the last 2 Hg) soft like the stroke's
+            self.sense[-2 * self.Hg:] = 8
+            self.rho[-2 * self.Hg:] = p["stroke_rho"]
+        self.v_plan = np.zeros(H)   # the last solve's commands (the guard rows' linearisation point)
         self.model = None
 
     # --- every control period ----------------------------------------------------------------------------------
@@ -413,7 +434,13 @@ class MPC:
         f_lin = self.Fw_r @ (self.c_roof @ W[1:H]) + self.Fw_v @ (self.c_vel @ W[1:H]) + self.Fw_H @ W[H]
         if self.p["energy_weight"] > 0:
             f_lin = f_lin + 2 * self.ME_w @ W[1:H].reshape(-1, W.shape[2])
-        out = np.concatenate([f_lin, self.c_stroke @ W[1:], self.e_f @ W[:-1], self.c_roof @ W[1:]])
+        parts = [f_lin, self.c_stroke @ W[1:], self.e_f @ W[:-1], self.c_roof @ W[1:]]
+        if self.guard is not None:  # the guard rows' s, v, a0 at the first Hg blocks' starts (their first sample)
+            Hg = self.Hg
+            q = np.einsum("cx,jxm->jcm", self.guard_c[:3], W[:Hg])
+            q[:, 2] += self.guard_ag * a2[:Hg, 0]
+            parts.append(q.reshape(3 * Hg, -1))
+        out = np.concatenate(parts)
         return out[:, 0] if a.ndim == 1 else out
 
     def _solve(self, z_hat: np.ndarray) -> float:
@@ -440,23 +467,60 @@ class MPC:
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
         if self.peak_w > 0:
             f_lin = np.append(f_lin, self.peak_w)
-            roof = (self.Or @ xi0 + (g[3 * H:] if g is not None else 0.0)) / X_REF
+            roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
             bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
             bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
+        A = None
+        if self.guard is not None:
+            rows, b_g = self._guard_rows(xi0, g)
+            A = self.A
+            A[-len(rows):, :H] = rows
+            bu.append(b_g)
+            bl.append(np.full(len(b_g), -1e30))
         bu, bl = np.concatenate(bu), np.concatenate(bl)
         if self.model is None:
             self.model = self.daqp.Model()
             self.model.setup(self.Hqp, f_lin, self.A, bu, bl, self.sense)
             self.model.soft_weights(rho_l=self.rho, rho_u=self.rho)
         else:
-            self.model.update(f=f_lin, bupper=bu, blower=bl)
+            self.model.update(f=f_lin, A=A, bupper=bu, blower=bl)
         v, _, flag, info = self.model.solve()
         self.solves += 1
         self.iterations += int(info.get("iterations", 0)) if isinstance(info, dict) else 0
         if flag < 0:  # keep the present force (always feasible); counted in the summary's signals
             self.solve_failures += 1
             return self.f
-        return float(np.clip(v[0], -1.0, 1.0)) * self.u_max
+        self.v_plan = np.clip(v[:H], -1.0, 1.0)
+        return float(self.v_plan[0]) * self.u_max
+
+    def _guard_rows(self, xi0: np.ndarray, g: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """The stroke guard's cap at the first Hg blocks' starts as rows R v <= b (both sides): StrokeGuard.cut
+        linearised at the last solve's commands, shifted a block, at blocks within one h_zone of the cap (the
+        others, and where the guard would pass any force, get an empty row). q_j = (s, v, a0, u_a)_j =
+        Q0_j xi0 + Q_j v (+ the forecast's share), and the command u_j = u_max v_j. Over the first blocks only: a
+        cap linearised far along an open-loop prediction binds where the closed loop never goes (measured: over
+        the whole 0.82 s horizon Northridge's peak rises 3 %)."""
+        gd, Hg, F = self.guard, self.Hg, self.u_max
+        q0 = self.guard_O @ xi0                                   # (Hg, 4)
+        if g is not None:
+            q0[:, :3] += g[4 * self.H:].reshape(Hg, 3)
+        v_lin = np.append(self.v_plan[1:], self.v_plan[-1])
+        q = q0 + self.guard_M @ v_lin
+        s, v, a0, u_a = q.T
+        u = F * v_lin[:Hg]
+        rows, b = np.zeros((2, Hg, self.H)), np.full((2, Hg), 1e30)
+        for side, sigma in enumerate((1.0, -1.0)):
+            g_cap, G = gd.cut(sigma, s, v, u_a, a0, u, self.p["guard_margin"])
+            near = np.flatnonzero(g_cap > -gd.h_zone)
+            if len(near) == 0:
+                continue
+            Gq = G[near][:, [0, 1, 2]]    # on (s, v, a0); u_a enters through T only (held)
+            R = np.einsum("jc,jch->jh", Gq, self.guard_M[near, :3])
+            R[np.arange(len(near)), near] += G[near, 3] * F
+            lin = np.einsum("jc,jc->j", Gq, q[near, :3]) + G[near, 3] * u[near]
+            rows[side, near] = R
+            b[side, near] = lin - g_cap[near] - np.einsum("jc,jc->j", Gq, q0[near, :3])
+        return rows.reshape(2 * Hg, self.H), b.ravel()
 
     def _follow_plan(self, z_hat: np.ndarray) -> float:
         """The whole-record LP, re-solved every replan_s from the state, the force and the peak so far."""

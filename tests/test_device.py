@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from atmd_mujoco.case import run_case
-from atmd_mujoco.device import IDEAL, Device, DeviceForce
+from atmd_mujoco.device import IDEAL, Device, DeviceForce, StrokeGuard
 from atmd_mujoco.records import Record
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
@@ -57,6 +57,35 @@ def test_guard_stops_the_mass_before_the_end_stop(spec, a_roof_sign):
         assert peak <= spec.stroke_limit_m, (side, a_roof_sign, peak)
         if a_roof_sign == 1:  # with the roof pushing outwards the guard still lets the mass use its stroke
             assert peak > 0.5 * spec.stroke_limit_m
+
+
+def test_guard_cut_is_the_guards_cap_and_its_gradient(spec):
+    """StrokeGuard.cut: g <= 0 exactly where the guard passes the command (inside L, the mass not predicted back
+    inside), and G is g's gradient in (s, v, a0, u) with the reaction time held (central differences)."""
+    g_ = StrokeGuard(spec, spec.actuator_lag_s, spec.actuator_rate_limit_N_per_s)
+    rng = np.random.default_rng(4)
+    n = 10000
+    s, v = rng.uniform(0.3, g_.L, n), rng.uniform(-2.0, 8.0, n)
+    u_a, u = rng.uniform(-1, 1, n) * g_.F, rng.uniform(-1, 1, n) * g_.F
+    a_roof = rng.uniform(-20, 20, n)
+    a0 = (u_a - g_.k * s - g_.c * v) / g_.m - a_roof
+    g, G = g_.cut(1.0, s, v, u_a, a0, u)
+    passes = np.array([u[i] <= g_.ceiling(s[i], v[i], u_a[i], a_roof[i]) for i in range(n)])
+    ramp = g > -g_.h_zone  # the first branch (back inside: g = -h_zone) passes any force
+    outward = g_.predict(s, v, u_a, a0)[2] >= 0.0
+    assert (ramp & outward).sum() > 500 and (~ramp).sum() > 100 and (ramp & ~outward).sum() > 20
+    assert np.array_equal(passes[ramp & outward], g[ramp & outward] <= 0.0)
+    assert passes[~ramp].all() and passes[g <= 0.0].all()  # moving inwards the cut is stricter than the guard
+    h = 1e-6
+    for col, (x, scale) in enumerate(((s, 1.0), (v, 1.0), (a0, 1.0), (u, g_.F))):
+        def g_at(dx):
+            q = [s, v, a0, u]
+            q[col] = x + dx * scale
+            return g_.cut(1.0, q[0], q[1], u_a, q[2], q[3])[0]
+        up, down = g_at(h), g_at(-h)
+        smooth = ramp & (up > -g_.h_zone) & (down > -g_.h_zone)
+        fd = (up - down) / (2 * h * scale)
+        np.testing.assert_allclose(G[smooth, col], fd[smooth], rtol=1e-4, atol=1e-6 * np.abs(G[:, col]).max())
 
 
 # every controller within the stroke on the device as built, on every record: tests/test_bound.py

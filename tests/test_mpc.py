@@ -15,7 +15,7 @@ from atmd_mujoco.preview import preview_rows, preview_seconds
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
 from controllers.base import ControlContext, GroundPreview, lookup
-from controllers.lqr import lqr_gain
+from controllers.lqr import lqr_gain, nominal_design
 from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
 from controllers.params import load_params
 
@@ -106,6 +106,56 @@ def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
     # the rate limit is a constraint of the QP: the actuator's per-period step stays within it
     steps = np.abs(np.diff(h.force[::st.steps_per_control]))
     assert steps.max() <= spec.actuator_rate_limit_N_per_s * st.control_dt * (1 + 1e-6)
+
+
+def test_guard_rows_predict_the_guards_readings(spec):
+    """The QP's stroke-guard rows read, at each of the first guard_blocks blocks' starts, the stroke, its rate and
+    acceleration and the actuator's force that the control-period model (with the lag) reaches under the held
+    commands and the forecast; and each row, at its linearisation point, is StrokeGuard.cut's g."""
+    p = load_params("mpc", PARAMS)
+    ctx = ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=spec.actuator_lag_s,
+                         actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s, stroke_guard=True)
+    m = MPC(p)
+    m.reset(ctx)
+    assert m.guard is not None and m.Hg == p["guard_blocks"] > 0
+    rng = np.random.default_rng(5)
+    n2 = len(m.c_stroke_z)
+    xi0 = np.concatenate([rng.normal(0, 0.1, n2), [0.3 * m.u_max]])
+    v, a = rng.uniform(-1, 1, m.H), rng.normal(0, 3.0, m.H * m.N)
+    q = m.guard_O @ xi0 + m.guard_M @ v
+    q[:, :3] += m._ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
+    d = nominal_design(ctx)
+    c_rate = m.c_rate_z
+    xi, seen = xi0.copy(), []
+    for k in range(m.Hg * m.N):
+        if k % m.N == 0:
+            z, f = xi[:n2], xi[-1]
+            seen.append([m.c_stroke_z @ z, c_rate @ z, c_rate @ (d.ss.A @ z + d.ss.B * f + d.ss.H * a[k]), f])
+        xi = d.Phi @ xi + d.Gu * m.u_max * v[k // m.N] + d.Ga * a[k]
+    seen = np.array(seen)
+    assert np.all(np.abs(q - seen) <= 1e-9 * np.abs(seen).max(axis=0)), np.abs(q - seen).max(axis=0)
+    # about the last plan (shifted a block) each row's excess is the cut's g there
+    m.v_plan = v
+    rows, b = m._guard_rows(xi0, m._ground_terms(a))
+    v_lin = np.append(v[1:], v[-1])
+    q_lin = m.guard_O @ xi0 + m.guard_M @ v_lin
+    q_lin[:, :3] += m._ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
+    g, _ = m.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], m.u_max * v_lin[:m.Hg])
+    used = b[:m.Hg] < 1e29
+    np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_mpc_keeps_clear_of_the_stroke_guard(spec, records):
+    """Kobe's first 10 s (its peak at 8.8 s), the device as built: with the guard's rows in its QP the guard
+    changes mpc's force for less than half as long as without them."""
+    st = SimSettings(duration=10.0)
+    acting = {}
+    for blocks in (0, load_params("mpc", PARAMS)["guard_blocks"]):
+        ctl = MPC(load_params("mpc", PARAMS) | {"guard_blocks": blocks})
+        acting[blocks] = run_case(spec, records["kobe"], "mpc", Plant(), st,
+                                  controller_object=ctl).summary["stroke_guard_active_s"]
+    assert acting[0] > 0.5 and acting[blocks] < 0.5 * acting[0]
 
 
 def test_mpc_is_reproducible(spec, records):

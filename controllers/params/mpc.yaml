@@ -23,6 +23,9 @@ parameters:
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   stroke_limit_m: 1.259    # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
+  guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
+                           # at each solve about the last plan: the plan keeps clear of the guard it commands through
+  guard_margin: 0.0        # with this many h_zone of the guard's headroom to spare
   disturbance: autoregressive  # the future ground acceleration: zero | kanai-tajimi | persistent | mixed |
                            # autoregressive
   persistence_s: 0.3387    # s, the persistent model's fading time (and the autoregressive forecast's)
