@@ -11,7 +11,13 @@
 # persistent model and their blends), was 1.159 (six parameters, 185 evaluations in mpc_search.csv: r 0.5, q_v
 # 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in mpc_search_wide.csv,
 # --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi filter, Northridge the
-# persistent one); a model fitted online to the record adapts to it.
+# persistent one); a model fitted online to the record adapts to it. Then the stroke guard's rows (guard_blocks):
+# over the first 20 blocks they take Kobe from 1.024 to 1.021 and the guard's time there from 1.31 to 0.24 s, the
+# other records unchanged to 0.1 % (over the whole horizon Northridge rises to 1.055: 5, 10, 15, 20, 25, 40 and 82
+# blocks measured), and with them the soft stroke limit binds less: 1.40 instead of 1.259 takes Kobe to 1.016
+# (1.30, 1.35, 1.43 and 1.45 measured; the other records unchanged). A search around this point with the rows'
+# two parameters (python -m atmd_mujoco.tune_mpc --forecast autoregressive --guard, 172 evaluations in
+# mpc_search_ar_guard.csv, stopped) found nothing better than its start, and no configuration that wins Kobe.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
@@ -21,7 +27,7 @@ parameters:
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  stroke_limit_m: 1.259    # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
+  stroke_limit_m: 1.40     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
                            # at each solve about the last plan: the plan keeps clear of the guard it commands through
