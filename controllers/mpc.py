@@ -474,11 +474,13 @@ class MPC:
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
             bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
             bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
-        A = None
+        A = None  # the constraint matrix changes only with the guard's rows (DAQP refactors it when given)
         if self.guard is not None:
             rows, b_g = self._guard_rows(xi0, g)
-            A = self.A
-            A[-len(rows):, :H] = rows
+            block = self.A[-len(rows):, :H]
+            if not np.array_equal(block, rows):  # mostly all empty, far from the guard: no refactoring then
+                block[:] = rows
+                A = self.A
             bu.append(b_g)
             bl.append(np.full(len(b_g), -1e30))
         bu, bl = np.concatenate(bu), np.concatenate(bl)
