@@ -512,15 +512,16 @@ class MPC:
             q0[:, :3] += g[4 * self.H:].reshape(Hg, 3)
         v_lin = np.append(self.v_plan[1:], self.v_plan[-1])
         q = q0 + self.guard_M @ v_lin
-        s, v, a0, u_a = q.T
+        stroke, rate, a0, u_a = q.T
         u = F * v_lin[:Hg]
         rows, b = np.zeros((2, Hg, self.H)), np.full((2, Hg), 1e30)
         for side, sigma in enumerate((1.0, -1.0)):
-            g_cap, G = gd.cut(sigma, s, v, u_a, a0, u, self.p["guard_margin"])
+            g_cap, G = gd.cut(sigma, stroke, rate, u_a, a0, u, self.p["guard_margin"])
             near = np.flatnonzero(g_cap > -gd.h_zone)
             if len(near) == 0:
                 continue
-            Gq = G[near][:, [0, 1, 2]]    # on (s, v, a0); u_a enters through T only (held)
+            # G on (s, v, a0), whose rows on v are guard_M's (u_a enters through a0; T is held), and on the command
+            Gq = G[near][:, [0, 1, 2]]
             R = np.einsum("jc,jch->jh", Gq, self.guard_M[near, :3])
             R[np.arange(len(near)), near] += G[near, 3] * F
             lin = np.einsum("jc,jc->j", Gq, q[near, :3]) + G[near, 3] * u[near]
