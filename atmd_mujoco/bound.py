@@ -190,16 +190,12 @@ class LPIterations(NamedTuple):
 class GuardCuts:
     """Keeps a plan clear of the stroke guard (atmd_mujoco/device.py). At each grid point t_j the guard reads the
     plan's stroke s, rate v and acceleration a0 and the actuator's force u_a, and passes the command u the
-    follower sends (the one whose lagged response is the plan's force) when, on each side sigma = +-1,
-
-        g = h_zone ((1 + sigma u / F) / 2 + margin) - W(sigma s_p) + max(sigma v_p, 0)^2 / 2  <=  0
-
-    (the guard's cap u <= -F + 2 F h / h_zone with `margin` h_zone to spare, s_p, v_p its prediction through its
-    reaction, W the stopping capacity; StrokeGuard.cut), or it predicts the mass back inside L (v_p <= 0,
-    s_p <= L). For a fixed
-    reaction time T the prediction is linear in the plan and g convex in it; T = (u_a + F) / R depends on the
-    force and is taken from the iterate. Kelley's cutting planes: solve, add g's linearisation at every grid
-    point where the plan breaks it, solve again, until no point breaks it by more than `tolerance` h_zone.
+    follower sends (the one whose lagged response is the plan's force) when, on each side sigma = +-1, the cap of
+    StrokeGuard.cut holds, g <= 0 (with `margin` h_zone to spare), or it predicts the mass back inside L
+    (v_p <= 0, s_p <= L). For a fixed reaction time T the prediction is linear in the plan and g convex in it;
+    T = (u_a + F) / R depends on the force and is taken from the iterate. Kelley's cutting planes: solve, add g's
+    linearisation at every grid point where the plan breaks it, solve again, until no point breaks it by more than
+    `tolerance` h_zone.
 
     A cut is kept in physical terms, G . (s, v, a0, u) <= c at a control period: the shrinking-horizon follower
     (mpc-preview:whole) keeps one GuardCuts over its re-solves, and each re-solve starts from the earlier cuts

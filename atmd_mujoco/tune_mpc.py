@@ -134,9 +134,8 @@ def main(argv=None) -> int:
     best = best_others(args.records_dir)
     bounds, x0 = (NEAR if args.near else GUARD if args.guard else SPACES)[args.forecast]
     res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast, args.guard),
-                                 popsize=4,
-                                 maxiter=args.generations, seed=2, workers=args.workers, updating="deferred",
-                                 polish=False, init="sobol", x0=x0)
+                                 popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
+                                 updating="deferred", polish=False, init="sobol", x0=x0)
     print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, args.guard)}; the best others: {best}; "
           f"log {log}")
     return 0

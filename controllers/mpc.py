@@ -524,9 +524,8 @@ class MPC:
             Gq = G[near][:, [0, 1, 2]]
             R = np.einsum("jc,jch->jh", Gq, self.guard_M[near, :3])
             R[np.arange(len(near)), near] += G[near, 3] * F
-            lin = np.einsum("jc,jc->j", Gq, q[near, :3]) + G[near, 3] * u[near]
             rows[side, near] = R
-            b[side, near] = lin - g_cap[near] - np.einsum("jc,jc->j", Gq, q0[near, :3])
+            b[side, near] = R @ v_lin - g_cap[near]  # g + G (q - q_lin) <= 0, q - q_lin = the rows on v - v_lin
         return rows.reshape(2 * Hg, self.H), b.ravel()
 
     def _follow_plan(self, z_hat: np.ndarray) -> float:
