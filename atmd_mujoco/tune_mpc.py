@@ -5,9 +5,11 @@ weight, the building-energy weight (log; below 0.1: none), the soft stroke limit
 process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven in all) the weights of the
 Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
-forgetting factor and the fading of its forecast. The solve period (10 ms) fixed. Objective, nominal plant, the
+forgetting factor and the fading of its forecast. The blocks of the plan (10 ms) fixed, the solve period too
+(`--solve-every`, 10 ms unless given). Objective, nominal plant, the
 device as built, the four records (`--near`: a narrower box around the wide search's best, a second search;
-`--guard`: around the configuration it found, with the stroke guard's rows in the QP and their two parameters):
+`--guard`: around the configuration it found, with the stroke guard's rows in the QP and their two parameters;
+`--from-yaml`: that box searched from mpc.yaml's configuration instead):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -56,12 +59,12 @@ GUARD = {
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 
-def decode(x, forecast: str = "mixed", guard: bool = False) -> dict:
+def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 10) -> dict:
     """The search point x as mpc.yaml's parameters (weights and process noise searched in log10); without `guard`
     no stroke-guard rows (as the searches before them)."""
     common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
               "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-              "disturbance": forecast, "solve_every": 10, "guard_blocks": 0}
+              "disturbance": forecast, "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0}
     if forecast == "mixed":
         return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
                          "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
@@ -69,6 +72,14 @@ def decode(x, forecast: str = "mixed", guard: bool = False) -> dict:
     ar = {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
           "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
     return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {})
+
+
+def encode(p: dict) -> list[float]:
+    """mpc.yaml's parameters as a point of the --guard box (decode's inverse there; energy weight 0 as -1.5)."""
+    return [math.log10(p["force_weight"]), p["velocity_weight"],
+            math.log10(p["energy_weight"]) if p["energy_weight"] > 0 else -1.5, p["stroke_limit_m"], p["ar_order"],
+            p["ar_forgetting"], p["persistence_s"], p["horizon_s"], math.log10(p["sigma_process"]),
+            p["guard_blocks"], p["guard_margin"]]
 
 
 def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
@@ -93,8 +104,9 @@ def best_others(records_dir) -> dict[str, float]:
     return {q: min(_roof(q, c, records_dir)[0] for c in causal) for q in RECORDS}
 
 
-def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", guard: bool = False) -> float:
-    p = decode(x, forecast, guard)
+def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", guard: bool = False,
+              solve_every: int = 10) -> float:
+    p = decode(x, forecast, guard, solve_every)
     ratios, guard_s = {}, {}
     for q in RECORDS:
         roof, impacts, guard_s[q] = _roof(q, "mpc", records_dir, p)
@@ -120,7 +132,17 @@ def main(argv=None) -> int:
                      help="search the box around the wide search's best (autoregressive only) instead of the wide one")
     box.add_argument("--guard", action="store_true",
                      help="search around mpc.yaml's configuration with the stroke guard's rows (autoregressive only)")
+    ap.add_argument("--from-yaml", action="store_true",
+                    help="with --guard: start from controllers/params/mpc.yaml's configuration")
+    ap.add_argument("--solve-every", type=int, default=10, help="control periods per solve (the blocks stay 10)")
     args = ap.parse_args(argv)
+    if args.from_yaml and not args.guard:
+        print("error: --from-yaml goes with --guard (its box)", file=sys.stderr)
+        return 2
+    if args.solve_every < 1 or 10 % args.solve_every:
+        print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
+              file=sys.stderr)
+        return 2
     for flag, boxes in (("near", NEAR), ("guard", GUARD)):
         if getattr(args, flag) and args.forecast not in boxes:
             print(f"error: --{flag} has a box for --forecast {', '.join(boxes)} only", file=sys.stderr)
@@ -133,10 +155,16 @@ def main(argv=None) -> int:
                                 "J"])
     best = best_others(args.records_dir)
     bounds, x0 = (NEAR if args.near else GUARD if args.guard else SPACES)[args.forecast]
-    res = differential_evolution(objective, bounds, args=(best, args.records_dir, log, args.forecast, args.guard),
+    if args.from_yaml:
+        from controllers.mpc import PARAMS  # noqa: PLC0415
+        from controllers.params import load_params  # noqa: PLC0415
+        x0 = [min(max(v, lo), hi) for v, (lo, hi) in zip(encode(load_params("mpc", PARAMS)), bounds)]
+    res = differential_evolution(objective, bounds,
+                                 args=(best, args.records_dir, log, args.forecast, args.guard, args.solve_every),
                                  popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
                                  updating="deferred", polish=False, init="sobol", x0=x0)
-    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, args.guard)}; the best others: {best}; "
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, args.guard, args.solve_every)}; "
+          f"the best others: {best}; "
           f"log {log}")
     return 0
 

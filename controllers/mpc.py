@@ -15,9 +15,10 @@ model's error), measurement noise sigma_sensors. The force is measured, not esti
 correction does not throw the estimate off; the prediction runs the actuator's model forward from it
 (f_k = f_(k-1) + alpha (u_k - f_(k-1)), alpha = 1 - exp(-dt / lag), the rate limit a constraint).
 
-Prediction. Every N = solve_every control periods (T = N dt) the command is re-optimised and held over the next T
-(the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it). The block model
-on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
+Prediction. The plan is H blocks of N = block_periods control periods (T = N dt), the command held over each
+(the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it); it is
+re-optimised every solve_every control periods (a divisor of N) and its first command held until then. The block
+model on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
 xi_(j+1) = Phi_T xi_j + G_T u_j + sum_i Phi^(N-1-i) G_a a_(jN+i), exact for a held command. The future ground
 acceleration is the disturbance model's prediction (`disturbance`):
 - `zero`: none;
@@ -27,7 +28,7 @@ acceleration is the disturbance model's prediction (`disturbance`):
   exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
 - `mixed`: w_kt times the Kanai-Tajimi forecast plus w_p times the persistent one (`mix: [w_kt, w_p]`);
 - `autoregressive` (the default: measured best, see mpc.yaml): an AR(p) model of the ground acceleration (one
-  sample per solve period, the block's mean), fitted online by recursive least squares with forgetting, iterated
+  sample per block, its mean; a solve between block boundaries uses the forecast from the last one), fitted online by recursive least squares with forgetting, iterated
   over the horizon and faded like the persistent model (exp(-tau / persistence_s): its forecast is trusted for
   about that long); its share of the QP is linear in the H block values, computed once at reset as a matrix;
 and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
@@ -82,6 +83,7 @@ def _disturbance(value, key, where) -> str:
 
 PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "solve_every": integer(1),
+    "block_periods": integer(1),
     "horizon_s": number(positive=True),
     "roof_weight": number(positive=True),
     "force_weight": number(positive=True),
@@ -205,7 +207,11 @@ class MPC:
         self.dt, self.u_max = dt, context.force_limit_N
         # the YAML's stroke limits are the 11-story's (s_max 1.5 m, where they were tuned): they scale with s_max
         self.stroke_scale = spec.stroke_limit_m / REFERENCE_STROKE_M
-        self.N = N = p["solve_every"]
+        self.N = N = p["block_periods"]
+        self.solve_every = p["solve_every"]
+        if N % self.solve_every:
+            raise UserError(f"mpc: block_periods ({N}) must be a multiple of solve_every ({self.solve_every}) "
+                            f"in controllers/params/mpc.yaml")
         self.preview = context.ground_preview
         if self.preview_s > 0 and self.preview is None:
             raise UserError("mpc-preview needs the ground acceleration ahead (run it through run or study)")
@@ -371,6 +377,7 @@ class MPC:
             self.sense[-2 * self.Hg:] = 8
             self.rho[-2 * self.Hg:] = p["stroke_rho"]
         self.v_plan = np.zeros(H)   # the last solve's commands (the guard rows' linearisation point)
+        self.plan_block = -1        # the block in which they were planned
         self.model = None
 
     # --- every control period ----------------------------------------------------------------------------------
@@ -392,10 +399,10 @@ class MPC:
         else:
             if self.ar is not None:
                 self.ar_acc += a_g
-                if (self.k + 1) % self.N == 0:  # one sample per solve period: the block's mean
+                if (self.k + 1) % self.N == 0:  # one sample per block: its mean
                     self.ar.add(self.ar_acc / self.N)
                     self.ar_acc = 0.0
-            if self.k % self.N == 0:
+            if self.k % self.solve_every == 0:
                 self.u = self._solve(z_hat)
             u = self.u
         self.k += 1
@@ -497,11 +504,12 @@ class MPC:
             self.solve_failures += 1
             return self.f
         self.v_plan = np.clip(v[:H], -1.0, 1.0)
+        self.plan_block = self.k // self.N
         return float(self.v_plan[0]) * self.u_max
 
     def _guard_rows(self, xi0: np.ndarray, g: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """The stroke guard's cap at the first Hg blocks' starts as rows R v <= b (both sides): StrokeGuard.cut
-        linearised at the last solve's commands, shifted a block, at blocks within one h_zone of the cap (the
+        linearised at the last solve's commands, shifted by the block boundaries passed since, at blocks within one h_zone of the cap (the
         others, and where the guard would pass any force, get an empty row). q_j = (s, v, a0, u_a)_j =
         Q0_j xi0 + Q_j v (+ the forecast's share), and the command u_j = u_max v_j. Over the first blocks only: a
         cap linearised far along an open-loop prediction binds where the closed loop never goes (measured: over
@@ -510,7 +518,8 @@ class MPC:
         q0 = self.guard_O @ xi0                                   # (Hg, 4)
         if g is not None:
             q0[:, :3] += g[4 * self.H:].reshape(Hg, 3)
-        v_lin = np.append(self.v_plan[1:], self.v_plan[-1])
+        shift = self.k // self.N - self.plan_block  # 1 at a block boundary, 0 between (solve_every < N)
+        v_lin = np.append(self.v_plan[shift:], [self.v_plan[-1]] * shift)
         q = q0 + self.guard_M @ v_lin
         stroke, rate, a0, u_a = q.T
         u = F * v_lin[:Hg]

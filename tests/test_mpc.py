@@ -145,6 +145,42 @@ def test_guard_rows_predict_the_guards_readings(spec):
     np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
 
 
+def test_solves_between_block_boundaries(spec, records):
+    """solve_every below block_periods: the plan keeps its 10 ms blocks and is re-optimised every 5 ms, the command
+    held until the next solve; the guard rows are linearised about the plan shifted by the block boundaries
+    passed (none between them); a block length that solve_every does not divide is refused."""
+    p = load_params("mpc", PARAMS) | {"solve_every": 5, "block_periods": 10}
+    commands = []
+
+    class Logged(MPC):
+        def update(self, y):
+            commands.append(super().update(y))
+            return commands[-1]
+
+    ctl = Logged(p)
+    run_case(spec, records["kobe"], "mpc", Plant(), SimSettings(duration=2.0), controller_object=ctl)
+    assert ctl.N == 10 and ctl.solves == 2000 // 5  # 2000 control periods
+    u = np.reshape(commands, (-1, 5))
+    assert np.all(u == u[:, :1]) and np.count_nonzero(np.diff(u[:, 0])) > 0.9 * len(u)  # held 5 ms, then new
+    assert ctl.H == round(p["horizon_s"] / 0.01)
+    rng = np.random.default_rng(7)
+    n2 = len(ctl.c_stroke_z)
+    xi0 = np.concatenate([rng.normal(0, 0.3, n2), [0.5 * ctl.u_max]])
+    v = rng.uniform(-1, 1, ctl.H)
+    ctl.v_plan, ctl.plan_block = v, ctl.k // ctl.N
+    for shift, k in ((0, ctl.plan_block * ctl.N + 5), (1, (ctl.plan_block + 1) * ctl.N)):
+        ctl.k = k
+        rows, b = ctl._guard_rows(xi0, None)
+        v_lin = np.append(v[shift:], [v[-1]] * shift)
+        q = ctl.guard_O @ xi0 + ctl.guard_M @ v_lin
+        g, _ = ctl.guard.cut(1.0, *q.T[[0, 1, 3, 2]], ctl.u_max * v_lin[:ctl.Hg])
+        used = b[:ctl.Hg] < 1e29
+        assert used.any()
+        np.testing.assert_allclose((rows @ v_lin - b)[:ctl.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+    with pytest.raises(UserError, match="block_periods .10. must be a multiple of solve_every .3."):
+        MPC(p | {"solve_every": 3}).reset(_context(spec))
+
+
 @pytest.mark.slow
 def test_mpc_keeps_clear_of_the_stroke_guard(spec, records):
     """Kobe's first 10 s (its peak at 8.8 s), the device as built: with the guard's rows in its QP the guard

@@ -20,6 +20,7 @@
 # mpc_search_ar_guard.csv, stopped) found nothing better than its start, and no configuration that wins Kobe.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
+  block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
   force_weight: 0.1484     # r: weight of (u / u_max)^2 per block
