@@ -30,31 +30,30 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution
 
-# one search space per forecast (--forecast): its [(low, high)] and the first point (the configuration searched from)
-SPACES = {
+# the search boxes, per (box, --forecast): [(low, high)] and the first point (the configuration searched from)
+BOXES = {
     # the blends of the Kanai-Tajimi and persistent forecasts (and the filter's frequency and damping)
-    "mixed": ([(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
-               (0.6, 1.5), (-1, 1)],
-              [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]),
+    ("wide", "mixed"): (
+        [(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
+         (0.6, 1.5), (-1, 1)],
+        [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]),
     # the autoregressive model fitted online (its order, forgetting factor and the fading of its forecast)
     # (searched from the best of a first search over a narrower box: 66 evaluations)
-    "autoregressive": ([(-2.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0),
-                        (0.6, 1.5), (-1, 1)],
-                       [-1.377, 2.758, -1.5, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
-}
-# --near: a box around the wide search's best (controllers/params/mpc.yaml before this search), searched from it
-NEAR = {
-    "autoregressive": ([(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
-                        (0.75, 1.15), (-1.3, -0.5)],
-                       [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
-}
-# --guard: the box of --near around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up to
-# 1.45 m: the rows keep the plan clear of the guard), searched from it with the rows over 20 blocks, no margin, and
-# two more parameters: the rows' blocks and margin (h_zone)
-GUARD = {
-    "autoregressive": ([(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
-                        (0.75, 1.15), (-1.3, -0.5), (0, 40.49), (0.0, 0.3)],
-                       [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
+    ("wide", "autoregressive"): (
+        [(-2.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0), (0.6, 1.5), (-1, 1)],
+        [-1.377, 2.758, -1.5, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
+    # --near: a box around the wide search's best (controllers/params/mpc.yaml before this search), searched from it
+    ("near", "autoregressive"): (
+        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
+         (-1.3, -0.5)],
+        [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
+    # --guard: the box of --near around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up
+    # to 1.45 m: the rows keep the plan clear of the guard), searched from it with the rows over 20 blocks, no
+    # margin, and two more parameters: the rows' blocks and margin (h_zone)
+    ("guard", "autoregressive"): (
+        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
+         (-1.3, -0.5), (0, 40.49), (0.0, 0.3)],
+        [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -125,7 +124,7 @@ def main(argv=None) -> int:
     ap.add_argument("--records-dir")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--generations", type=int, default=6)
-    ap.add_argument("--forecast", choices=sorted(SPACES), default="mixed",
+    ap.add_argument("--forecast", choices=sorted({f for _, f in BOXES}), default="mixed",
                     help="the disturbance model searched over, with its own parameters")
     box = ap.add_mutually_exclusive_group()
     box.add_argument("--near", action="store_true",
@@ -143,10 +142,11 @@ def main(argv=None) -> int:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
               file=sys.stderr)
         return 2
-    for flag, boxes in (("near", NEAR), ("guard", GUARD)):
-        if getattr(args, flag) and args.forecast not in boxes:
-            print(f"error: --{flag} has a box for --forecast {', '.join(boxes)} only", file=sys.stderr)
-            return 2
+    name = "near" if args.near else "guard" if args.guard else "wide"
+    if (name, args.forecast) not in BOXES:
+        print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
+              file=sys.stderr)
+        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = str(out / "mpc_search.csv")
@@ -154,7 +154,7 @@ def main(argv=None) -> int:
         csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
                                 "J"])
     best = best_others(args.records_dir)
-    bounds, x0 = (NEAR if args.near else GUARD if args.guard else SPACES)[args.forecast]
+    bounds, x0 = BOXES[name, args.forecast]
     if args.from_yaml:
         from controllers.mpc import PARAMS  # noqa: PLC0415
         from controllers.params import load_params  # noqa: PLC0415

@@ -28,9 +28,10 @@ acceleration is the disturbance model's prediction (`disturbance`):
   exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
 - `mixed`: w_kt times the Kanai-Tajimi forecast plus w_p times the persistent one (`mix: [w_kt, w_p]`);
 - `autoregressive` (the default: measured best, see mpc.yaml): an AR(p) model of the ground acceleration (one
-  sample per block, its mean; a solve between block boundaries uses the forecast from the last one), fitted online by recursive least squares with forgetting, iterated
-  over the horizon and faded like the persistent model (exp(-tau / persistence_s): its forecast is trusted for
-  about that long); its share of the QP is linear in the H block values, computed once at reset as a matrix;
+  sample per block, its mean; a solve between block boundaries uses the forecast from the last one), fitted
+  online by recursive least squares with forgetting, iterated over the horizon and faded like the persistent
+  model (exp(-tau / persistence_s): its forecast is trusted for about that long); its share of the QP is linear
+  in the H block values, computed once at reset as a matrix;
 and, for `mpc-preview`, the true ground acceleration over the preview window, the model beyond it (zero).
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
@@ -509,9 +510,10 @@ class MPC:
 
     def _guard_rows(self, xi0: np.ndarray, g: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """The stroke guard's cap at the first Hg blocks' starts as rows R v <= b (both sides): StrokeGuard.cut
-        linearised at the last solve's commands, shifted by the block boundaries passed since, at blocks within one h_zone of the cap (the
-        others, and where the guard would pass any force, get an empty row). q_j = (s, v, a0, u_a)_j =
-        Q0_j xi0 + Q_j v (+ the forecast's share), and the command u_j = u_max v_j. Over the first blocks only: a
+        linearised at the last solve's commands, shifted by the block boundaries passed since, at blocks within one
+        h_zone of the cap (the others, and where the guard would pass any force, get an empty row).
+        q_j = (s, v, a0, u_a)_j = Q0_j xi0 + Q_j v (+ the forecast's share), and the command u_j = u_max v_j. Over
+        the first blocks only: a
         cap linearised far along an open-loop prediction binds where the closed loop never goes (measured: over
         the whole 0.82 s horizon Northridge's peak rises 3 %)."""
         gd, Hg, F = self.guard, self.Hg, self.u_max
