@@ -513,9 +513,8 @@ class MPC:
         linearised at the last solve's commands, shifted by the block boundaries passed since, at blocks within one
         h_zone of the cap (the others, and where the guard would pass any force, get an empty row).
         q_j = (s, v, a0, u_a)_j = Q0_j xi0 + Q_j v (+ the forecast's share), and the command u_j = u_max v_j. Over
-        the first blocks only: a
-        cap linearised far along an open-loop prediction binds where the closed loop never goes (measured: over
-        the whole 0.82 s horizon Northridge's peak rises 3 %)."""
+        the first blocks only: a cap linearised far along an open-loop prediction binds where the closed loop never
+        goes (measured: over the whole 0.82 s horizon Northridge's peak rises 3 %)."""
         gd, Hg, F = self.guard, self.Hg, self.u_max
         q0 = self.guard_O @ xi0                                   # (Hg, 4)
         if g is not None:
