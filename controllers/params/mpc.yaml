@@ -18,6 +18,9 @@
 # (1.30, 1.35, 1.43 and 1.45 measured; the other records unchanged). A search around this point with the rows'
 # two parameters (python -m atmd_mujoco.tune_mpc --forecast autoregressive --guard, 172 evaluations in
 # mpc_search_ar_guard.csv, stopped) found nothing better than its start, and no configuration that wins Kobe.
+# Re-optimising every 5 ms with the same 10 ms blocks (solve_every 5): 1.046 here (Kobe 1.003, Northridge 1.046); a
+# search around it (the same with --from-yaml --solve-every 5, 319 evaluations in mpc_search_ar_solve5.csv,
+# stopped) found 1.044 at best: the solve period stays 10 ms.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
