@@ -54,6 +54,11 @@ BOXES = {
         [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
          (-1.3, -0.5), (0, 40.49), (0.0, 0.3)],
         [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
+    # --terminal: the --guard box and the terminal cost's factor (log10), searched from mpc.yaml's configuration
+    ("terminal", "autoregressive"): (
+        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
+         (-1.3, -0.5), (0, 40.49), (0.0, 0.3), (-0.5, 0.8)],
+        None),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -70,15 +75,17 @@ def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 1
                          "sigma_process": float(10 ** x[10])}
     ar = {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
           "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
-    return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {})
+    return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {}) \
+        | ({"terminal_weight": float(10 ** x[11])} if len(x) > 11 else {})
 
 
 def encode(p: dict) -> list[float]:
-    """mpc.yaml's parameters as a point of the --guard box (decode's inverse there; energy weight 0 as -1.5)."""
+    """mpc.yaml's parameters as a point of the --terminal box (decode's inverse there; energy weight 0 as -1.5);
+    its first 11 the --guard box's."""
     return [math.log10(p["force_weight"]), p["velocity_weight"],
             math.log10(p["energy_weight"]) if p["energy_weight"] > 0 else -1.5, p["stroke_limit_m"], p["ar_order"],
             p["ar_forgetting"], p["persistence_s"], p["horizon_s"], math.log10(p["sigma_process"]),
-            p["guard_blocks"], p["guard_margin"]]
+            p["guard_blocks"], p["guard_margin"], math.log10(p["terminal_weight"])]
 
 
 def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
@@ -131,6 +138,8 @@ def main(argv=None) -> int:
                      help="search the box around the wide search's best (autoregressive only) instead of the wide one")
     box.add_argument("--guard", action="store_true",
                      help="search around mpc.yaml's configuration with the stroke guard's rows (autoregressive only)")
+    box.add_argument("--terminal", action="store_true",
+                     help="the --guard box and the terminal cost's factor, from mpc.yaml's configuration")
     ap.add_argument("--from-yaml", action="store_true",
                     help="with --guard: start from controllers/params/mpc.yaml's configuration")
     ap.add_argument("--solve-every", type=int, default=10, help="control periods per solve (the blocks stay 10)")
@@ -142,7 +151,7 @@ def main(argv=None) -> int:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
               file=sys.stderr)
         return 2
-    name = "near" if args.near else "guard" if args.guard else "wide"
+    name = "near" if args.near else "guard" if args.guard else "terminal" if args.terminal else "wide"
     if (name, args.forecast) not in BOXES:
         print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
               file=sys.stderr)
@@ -155,15 +164,16 @@ def main(argv=None) -> int:
                                 "J"])
     best = best_others(args.records_dir)
     bounds, x0 = BOXES[name, args.forecast]
-    if args.from_yaml:
+    if args.from_yaml or x0 is None:
         from controllers.mpc import PARAMS  # noqa: PLC0415
         from controllers.params import load_params  # noqa: PLC0415
         x0 = [min(max(v, lo), hi) for v, (lo, hi) in zip(encode(load_params("mpc", PARAMS)), bounds)]
+    guard = args.guard or args.terminal
     res = differential_evolution(objective, bounds,
-                                 args=(best, args.records_dir, log, args.forecast, args.guard, args.solve_every),
+                                 args=(best, args.records_dir, log, args.forecast, guard, args.solve_every),
                                  popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
                                  updating="deferred", polish=False, init="sobol", x0=x0)
-    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, args.guard, args.solve_every)}; "
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, guard, args.solve_every)}; "
           f"the best others: {best}; "
           f"log {log}")
     return 0

@@ -36,10 +36,11 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
-    min  sum_j q (x_roof,j / X_REF)^2 + r v_j^2 + r_d (v_j - v_(j-1))^2 + xi_H' P xi_H + stroke penalty
+    min  sum_j q (x_roof,j / X_REF)^2 + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
-with P the block model's LQR cost-to-go (so that without constraints the MPC is the LQR of the same weights),
+with P the block model's LQR cost-to-go and w_T = terminal_weight (at 1, without constraints the MPC is the LQR of
+the same weights; above 1 the motion beyond the horizon weighs more than the stage cost would give it),
 the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set. On a device with a
 stroke guard the plan also keeps clear of it: the guard's cap at the first guard_blocks blocks' starts
@@ -89,6 +90,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "roof_weight": number(positive=True),
     "force_weight": number(positive=True),
     "rate_weight": number(0.0),
+    "terminal_weight": number(positive=True),
     "peak_weight": number(0.0),
     "velocity_weight": number(0.0),
     "energy_weight": number(0.0),
@@ -299,6 +301,7 @@ class MPC:
         Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx)
         Q_T = Q_T + Q_E
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
+        P = p["terminal_weight"] * P
         def rows(c, blocks):  # c' X_j for each block j
             return np.einsum("x,jxy->jy", c, blocks)
         Mr, Or = rows(c_roof, M[1:]), rows(c_roof, O[1:])   # (H, H), (H, nx): the roof at the blocks' ends

@@ -28,6 +28,7 @@ parameters:
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
   force_weight: 0.1484     # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
+  terminal_weight: 1.0     # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
