@@ -6,10 +6,11 @@ process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven i
 Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
 forgetting factor and the fading of its forecast. The blocks of the plan (10 ms) fixed, the solve period too
-(`--solve-every`, 10 ms unless given). Objective, nominal plant, the
-device as built, the four records (`--near`: a narrower box around the wide search's best, a second search;
+(`--solve-every`, 10 ms unless given). Objective, nominal plant, the device as built, the four records (`--near`:
+a narrower box around the wide search's best, a second search;
 `--guard`: around the configuration it found, with the stroke guard's rows in the QP and their two parameters;
-`--from-yaml`: that box searched from mpc.yaml's configuration instead):
+`--from-yaml`: that box searched from mpc.yaml's configuration instead; `--terminal`: that box and the terminal
+cost's factor, a twelfth parameter, from mpc.yaml's configuration):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 

@@ -20,7 +20,9 @@
 # mpc_search_ar_guard.csv, stopped) found nothing better than its start, and no configuration that wins Kobe.
 # Re-optimising every 5 ms with the same 10 ms blocks (solve_every 5): 1.046 here (Kobe 1.003, Northridge 1.046); a
 # search around it (the same with --from-yaml --solve-every 5, 319 evaluations in mpc_search_ar_solve5.csv,
-# stopped) found 1.044 at best: the solve period stays 10 ms.
+# stopped) found 1.044 at best: the solve period stays 10 ms. The terminal cost's factor (terminal_weight) trades
+# the records the other way (0.3: Kobe 1.011, Northridge 1.051; 3: Kobe 1.027, Northridge 1.005); a search with it
+# (--terminal, 175 evaluations in mpc_search_ar_terminal.csv, stopped) found nothing better than its start.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
