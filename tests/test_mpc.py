@@ -42,6 +42,21 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy):
     assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
 
 
+def test_terminal_weight_scales_the_cost_to_go(spec):
+    """terminal_weight w_T multiplies the terminal cost xi_H' P xi_H alone: the QP's Hessian and linear term are
+    affine in w_T, and change with it."""
+    parts = {}
+    for w in (0.5, 1.0, 2.0):
+        m = MPC(load_params("mpc", PARAMS) | {"terminal_weight": w})
+        m.reset(_context(spec))
+        parts[w] = (m.Hqp, m.F0)
+    for i in range(2):
+        step = parts[2.0][i] - parts[1.0][i]
+        np.testing.assert_allclose(step, 2 * (parts[1.0][i] - parts[0.5][i]), rtol=1e-9,
+                                   atol=1e-9 * np.abs(step).max())
+        assert np.abs(step).max() > 1e-3 * np.abs(parts[1.0][i]).max()
+
+
 def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
     """The QP's share of a persistent, Kanai-Tajimi or mixed forecast, from the terms computed at reset, equals
     that of the explicit forecast over the horizon (the share is linear in the forecast)."""
