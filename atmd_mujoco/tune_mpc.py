@@ -7,10 +7,10 @@ Kanai-Tajimi and the persistent forecasts (which span zero, either model and the
 fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
 forgetting factor and the fading of its forecast. The blocks of the plan (10 ms) fixed, the solve period too
 (`--solve-every`, 10 ms unless given). Objective, nominal plant, the device as built, the four records (`--near`:
-a narrower box around the wide search's best, a second search;
-`--guard`: around the configuration it found, with the stroke guard's rows in the QP and their two parameters;
-`--from-yaml`: that box searched from mpc.yaml's configuration instead; `--terminal`: that box and the terminal
-cost's factor, a twelfth parameter, from mpc.yaml's configuration):
+a narrower box around the wide search's best, a second search; `--guard`: around the configuration it found, with
+the stroke guard's rows in the QP and their two parameters; `--from-yaml`: that box searched from mpc.yaml's
+configuration instead; `--terminal`: that box and the terminal cost's factor, a twelfth parameter, from mpc.yaml's
+configuration):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -175,8 +175,7 @@ def main(argv=None) -> int:
                                  popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
                                  updating="deferred", polish=False, init="sobol", x0=x0)
     print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, guard, args.solve_every)}; "
-          f"the best others: {best}; "
-          f"log {log}")
+          f"the best others: {best}; log {log}")
     return 0
 
 

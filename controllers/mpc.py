@@ -522,7 +522,8 @@ class MPC:
         q0 = self.guard_O @ xi0                                   # (Hg, 4)
         if g is not None:
             q0[:, :3] += g[4 * self.H:].reshape(Hg, 3)
-        shift = self.k // self.N - self.plan_block  # 1 at a block boundary, 0 between (solve_every < N)
+        # the block boundaries passed since that plan: 1 at a boundary, 0 between them, more after failed solves
+        shift = min(self.k // self.N - self.plan_block, self.H)
         v_lin = np.append(self.v_plan[shift:], [self.v_plan[-1]] * shift)
         q = q0 + self.guard_M @ v_lin
         stroke, rate, a0, u_a = q.T
