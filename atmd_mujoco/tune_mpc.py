@@ -142,11 +142,11 @@ def main(argv=None) -> int:
     box.add_argument("--terminal", action="store_true",
                      help="the --guard box and the terminal cost's factor, from mpc.yaml's configuration")
     ap.add_argument("--from-yaml", action="store_true",
-                    help="with --guard: start from controllers/params/mpc.yaml's configuration")
+                    help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal does)")
     ap.add_argument("--solve-every", type=int, default=10, help="control periods per solve (the blocks stay 10)")
     args = ap.parse_args(argv)
-    if args.from_yaml and not args.guard:
-        print("error: --from-yaml goes with --guard (its box)", file=sys.stderr)
+    if args.from_yaml and not (args.guard or args.terminal):
+        print("error: --from-yaml goes with --guard or --terminal (their boxes)", file=sys.stderr)
         return 2
     if args.solve_every < 1 or 10 % args.solve_every:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",

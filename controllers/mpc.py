@@ -44,9 +44,9 @@ the same weights; above 1 the motion beyond the horizon weighs more than the sta
 the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set. On a device with a
 stroke guard the plan also keeps clear of it: the guard's cap at the first guard_blocks blocks' starts
-(StrokeGuard.cut: convex in the plan for a held reaction time), linearised about the last plan shifted a block,
-as rows softened like the stroke's; the controller knows the guard it commands through, as the whole-record LP
-does, and the guard then seldom has to change its force.
+(StrokeGuard.cut: convex in the plan for a held reaction time), linearised about the last plan shifted by the
+blocks passed since, as rows softened like the stroke's; the controller knows the guard it commands through, as
+the whole-record LP does, and the guard then seldom has to change its force.
 
 `mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
 peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every

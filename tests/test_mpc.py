@@ -123,6 +123,14 @@ def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
     assert steps.max() <= spec.actuator_rate_limit_N_per_s * st.control_dt * (1 + 1e-6)
 
 
+def _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin):
+    """Each used guard row (+ side) at its linearisation point (q_lin, v_lin) equals StrokeGuard.cut's g there."""
+    g, _ = m.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], m.u_max * v_lin[:m.Hg])
+    used = b[:m.Hg] < 1e29
+    assert used.any()
+    np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+
+
 def test_guard_rows_predict_the_guards_readings(spec):
     """The QP's stroke-guard rows read, at each of the first guard_blocks blocks' starts, the stroke, its rate and
     acceleration and the actuator's force that the control-period model (with the lag) reaches under the held
@@ -155,9 +163,7 @@ def test_guard_rows_predict_the_guards_readings(spec):
     v_lin = np.append(v[1:], v[-1])
     q_lin = m.guard_O @ xi0 + m.guard_M @ v_lin
     q_lin[:, :3] += m._ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
-    g, _ = m.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], m.u_max * v_lin[:m.Hg])
-    used = b[:m.Hg] < 1e29
-    np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+    _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin)
 
 
 def test_solves_between_block_boundaries(spec, records):
@@ -187,11 +193,7 @@ def test_solves_between_block_boundaries(spec, records):
         ctl.k = k
         rows, b = ctl._guard_rows(xi0, None)
         v_lin = np.append(v[shift:], [v[-1]] * shift)
-        q = ctl.guard_O @ xi0 + ctl.guard_M @ v_lin
-        g, _ = ctl.guard.cut(1.0, *q.T[[0, 1, 3, 2]], ctl.u_max * v_lin[:ctl.Hg])
-        used = b[:ctl.Hg] < 1e29
-        assert used.any()
-        np.testing.assert_allclose((rows @ v_lin - b)[:ctl.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+        _assert_rows_are_the_cut(ctl, rows, b, ctl.guard_O @ xi0 + ctl.guard_M @ v_lin, v_lin)
     with pytest.raises(UserError, match="block_periods .10. must be a multiple of solve_every .3."):
         MPC(p | {"solve_every": 3}).reset(_context(spec))
 
