@@ -124,11 +124,12 @@ def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
 
 
 def _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin):
-    """Each used guard row (+ side) at its linearisation point (q_lin, v_lin) equals StrokeGuard.cut's g there."""
+    """Each used guard row (+ side) at its linearisation point (q_lin, v_lin) equals StrokeGuard.cut's g there;
+    returns which rows are used."""
     g, _ = m.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], m.u_max * v_lin[:m.Hg])
     used = b[:m.Hg] < 1e29
-    assert used.any()
     np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+    return used
 
 
 def test_guard_rows_predict_the_guards_readings(spec):
@@ -193,7 +194,7 @@ def test_solves_between_block_boundaries(spec, records):
         ctl.k = k
         rows, b = ctl._guard_rows(xi0, None)
         v_lin = np.append(v[shift:], [v[-1]] * shift)
-        _assert_rows_are_the_cut(ctl, rows, b, ctl.guard_O @ xi0 + ctl.guard_M @ v_lin, v_lin)
+        assert _assert_rows_are_the_cut(ctl, rows, b, ctl.guard_O @ xi0 + ctl.guard_M @ v_lin, v_lin).any()
     with pytest.raises(UserError, match="block_periods .10. must be a multiple of solve_every .3."):
         MPC(p | {"solve_every": 3}).reset(_context(spec))
 
