@@ -10,7 +10,7 @@ forgetting factor and the fading of its forecast. The blocks of the plan (10 ms)
 a narrower box around the wide search's best, a second search; `--guard`: around the configuration it found, with
 the stroke guard's rows in the QP and their two parameters; `--from-yaml`: that box searched from mpc.yaml's
 configuration instead; `--terminal`: that box and the terminal cost's factor, a twelfth parameter, from mpc.yaml's
-configuration):
+configuration; `--stroke`: that box and the stroke's weight, a thirteenth, from mpc.yaml's configuration):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -60,6 +60,11 @@ BOXES = {
         [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
          (-1.3, -0.5), (0, 40.49), (0.0, 0.3), (-0.5, 0.8)],
         None),
+    # --stroke: the --terminal box and the stroke's weight (log10; below 0.1: none), from mpc.yaml's configuration
+    ("stroke", "autoregressive"): (
+        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
+         (-1.3, -0.5), (0, 40.49), (0.0, 0.3), (-0.5, 0.8), (-1.5, 1.5)],
+        None),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -77,16 +82,18 @@ def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 1
     ar = {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
           "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
     return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {}) \
-        | ({"terminal_weight": float(10 ** x[11])} if len(x) > 11 else {})
+        | ({"terminal_weight": float(10 ** x[11])} if len(x) > 11 else {}) \
+        | ({"stroke_weight": float(10 ** x[12]) if x[12] > -1 else 0.0} if len(x) > 12 else {})
 
 
 def encode(p: dict) -> list[float]:
-    """mpc.yaml's parameters as a point of the --terminal box (decode's inverse there; energy weight 0 as -1.5);
-    its first 11 the --guard box's."""
+    """mpc.yaml's parameters as a point of the --stroke box (decode's inverse there; an energy or stroke weight 0 as
+    -1.5); its first 12 the --terminal box's, its first 11 the --guard box's."""
     return [math.log10(p["force_weight"]), p["velocity_weight"],
             math.log10(p["energy_weight"]) if p["energy_weight"] > 0 else -1.5, p["stroke_limit_m"], p["ar_order"],
             p["ar_forgetting"], p["persistence_s"], p["horizon_s"], math.log10(p["sigma_process"]),
-            p["guard_blocks"], p["guard_margin"], math.log10(p["terminal_weight"])]
+            p["guard_blocks"], p["guard_margin"], math.log10(p["terminal_weight"]),
+            math.log10(p["stroke_weight"]) if p["stroke_weight"] > 0 else -1.5]
 
 
 def _roof(record: str, controller: str, records_dir, params: dict | None = None) -> tuple[float, int, float]:
@@ -141,18 +148,21 @@ def main(argv=None) -> int:
                      help="search around mpc.yaml's configuration with the stroke guard's rows (autoregressive only)")
     box.add_argument("--terminal", action="store_true",
                      help="the --guard box and the terminal cost's factor, from mpc.yaml's configuration")
+    box.add_argument("--stroke", action="store_true",
+                     help="the --terminal box and the stroke's weight, from mpc.yaml's configuration")
     ap.add_argument("--from-yaml", action="store_true",
-                    help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal does)")
+                    help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal and "
+                         "--stroke do)")
     ap.add_argument("--solve-every", type=int, default=10, help="control periods per solve (the blocks stay 10)")
     args = ap.parse_args(argv)
-    if args.from_yaml and not (args.guard or args.terminal):
-        print("error: --from-yaml goes with --guard or --terminal (their boxes)", file=sys.stderr)
+    if args.from_yaml and not (args.guard or args.terminal or args.stroke):
+        print("error: --from-yaml goes with --guard, --terminal or --stroke (their boxes)", file=sys.stderr)
         return 2
     if args.solve_every < 1 or 10 % args.solve_every:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
               file=sys.stderr)
         return 2
-    name = "near" if args.near else "guard" if args.guard else "terminal" if args.terminal else "wide"
+    name = next((b for b in ("near", "guard", "terminal", "stroke") if getattr(args, b)), "wide")
     if (name, args.forecast) not in BOXES:
         print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
               file=sys.stderr)
@@ -169,7 +179,7 @@ def main(argv=None) -> int:
         from controllers.mpc import PARAMS  # noqa: PLC0415
         from controllers.params import load_params  # noqa: PLC0415
         x0 = [min(max(v, lo), hi) for v, (lo, hi) in zip(encode(load_params("mpc", PARAMS)), bounds)]
-    guard = args.guard or args.terminal
+    guard = args.guard or args.terminal or args.stroke
     res = differential_evolution(objective, bounds,
                                  args=(best, args.records_dir, log, args.forecast, guard, args.solve_every),
                                  popsize=4, maxiter=args.generations, seed=2, workers=args.workers,

@@ -36,10 +36,13 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
-    min  sum_j q (x_roof,j / X_REF)^2 + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_T xi_H' P xi_H + stroke penalty
+    min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / s_max)^2
+                + r v_j^2 + r_d (v_j - v_(j-1))^2] + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
-with P the block model's LQR cost-to-go and w_T = terminal_weight (at 1, without constraints the MPC is the LQR of
+with E_j the building's energy (energy_weight_matrix), s_j the damper's stroke, w_s = stroke_weight (a weight on
+the damper's motion, which shapes how the actuator drives the mass, not a reserve of stroke: on El Centro the stroke
+stays below 0.9 m), P the block model's LQR cost-to-go of the same stage weights and w_T = terminal_weight (at 1, without constraints the MPC is the LQR of
 the same weights; above 1 the motion beyond the horizon weighs more than the stage cost would give it),
 the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set. On a device with a
@@ -94,6 +97,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "peak_weight": number(0.0),
     "velocity_weight": number(0.0),
     "energy_weight": number(0.0),
+    "stroke_weight": number(0.0),
     "stroke_limit_m": number(positive=True),
     "stroke_rho": number(positive=True),
     "guard_blocks": integer(0),
@@ -298,10 +302,14 @@ class MPC:
         Q_T = q * np.outer(c_roof, c_roof) + q_v * np.outer(c_vel, c_vel)
         if spec.active.stiffness_N_per_m == 0:  # an active mass driver: its position weighted (controllers/lqr.py)
             Q_T = Q_T + q * AMD_STROKE_WEIGHT * X_REF**2 / spec.stroke_limit_m**2 * np.outer(c_stroke, c_stroke)
-        Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx)
+        # the state's further weights, stage and terminal: the building's energy and the damper's stroke (per s_max)
+        Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx) \
+            + p["stroke_weight"] * q * (X_REF / spec.stroke_limit_m) ** 2 * np.outer(c_stroke, c_stroke)
+        self.state_weighted = p["energy_weight"] > 0 or p["stroke_weight"] > 0
         Q_T = Q_T + Q_E
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
         P = p["terminal_weight"] * P
+        self.Q_E, self.P = Q_E, P
         def rows(c, blocks):  # c' X_j for each block j
             return np.einsum("x,jxy->jy", c, blocks)
         Mr, Or = rows(c_roof, M[1:]), rows(c_roof, O[1:])   # (H, H), (H, nx): the roof at the blocks' ends
@@ -447,7 +455,7 @@ class MPC:
         for j in range(H):
             W[j + 1] = self.Phi_T @ W[j] + D[j]
         f_lin = self.Fw_r @ (self.c_roof @ W[1:H]) + self.Fw_v @ (self.c_vel @ W[1:H]) + self.Fw_H @ W[H]
-        if self.p["energy_weight"] > 0:
+        if self.state_weighted:
             f_lin = f_lin + 2 * self.ME_w @ W[1:H].reshape(-1, W.shape[2])
         parts = [f_lin, self.c_stroke @ W[1:], self.e_f @ W[:-1], self.c_roof @ W[1:]]
         if self.guard is not None:  # the guard rows' s, v, a0 at the first Hg blocks' starts (their first sample)

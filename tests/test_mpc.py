@@ -25,11 +25,11 @@ def _context(spec, lag=0.02):
                           actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s)
 
 
-@pytest.mark.parametrize("energy", [0.0, 1.0])
-def test_unconstrained_qp_is_the_block_lqr(spec, energy):
+@pytest.mark.parametrize("energy, stroke", [(0.0, 0.0), (1.0, 0.0), (0.0, 10.0)])
+def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
     """Without active constraints the first move of the QP is the LQR gain of the same weights on the block model
     (the terminal cost is its cost-to-go)."""
-    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5}
+    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5, "stroke_weight": stroke}
     m = MPC(p)
     m.reset(_context(spec))
     rng = np.random.default_rng(3)
@@ -37,9 +37,42 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy):
     v = -np.linalg.solve(m.Hqp, m.F0 @ xi)
     q = p["roof_weight"] / 0.01**2
     Q = q * np.outer(m.c_roof, m.c_roof) + p["velocity_weight"] / 0.01**2 * np.outer(m.c_vel, m.c_vel) \
-        + energy * energy_weight_matrix(spec, len(xi))
+        + energy * energy_weight_matrix(spec, len(xi)) \
+        + stroke * q * (0.01 / spec.stroke_limit_m) ** 2 * np.outer(m.c_stroke, m.c_stroke)
     K, _ = lqr_gain(m.Phi_T, m.Gu_T, Q, p["force_weight"])
     assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
+
+
+def test_qp_is_the_cost_of_the_plan(spec):
+    """The QP's cost, 1/2 v' H v + f' v, is the objective of the module docstring less its value at v = 0, for any
+    plan v, start and forecast: the block model simulated with the forecast's ground terms, every stage weight on
+    (the roof, its velocity, the building's energy, the stroke, the force and its rate) and the terminal cost."""
+    p = load_params("mpc", PARAMS) | {"energy_weight": 0.7, "velocity_weight": 0.5, "stroke_weight": 10.0,
+                                      "rate_weight": 0.3, "terminal_weight": 1.5}
+    m = MPC(p)
+    m.reset(_context(spec))
+    rng = np.random.default_rng(5)
+    xi0 = np.concatenate([rng.normal(0, 0.01, 12), rng.normal(0, 0.05, 12), [1e5]])
+    a = rng.normal(0, 1.0, m.H * m.N)
+    u_prev = 0.2 * m.u_max
+    H, q = m.H, p["roof_weight"] / 0.01**2
+
+    def cost(v):
+        xi, J, v_last = xi0, 0.0, u_prev / m.u_max
+        for j in range(H):
+            J += p["force_weight"] * v[j] ** 2 + p["rate_weight"] * (v[j] - v_last) ** 2
+            xi = m.Phi_T @ xi + m.Gu_T * v[j] + m.Ga_cols @ a[j * m.N:(j + 1) * m.N]
+            v_last = v[j]
+            if j < H - 1:
+                J += q * (m.c_roof @ xi) ** 2 + p["velocity_weight"] / 0.01**2 * (m.c_vel @ xi) ** 2 + xi @ m.Q_E @ xi
+        return J + xi @ m.P @ xi
+
+    f = m.F0 @ xi0 + m._ground_terms(a)[:H]
+    f[0] -= 2 * m.r_d * u_prev / m.u_max
+    for _ in range(3):
+        v = rng.uniform(-1, 1, H)
+        qp = 0.5 * v @ m.Hqp @ v + f @ v
+        assert qp == pytest.approx(cost(v) - cost(np.zeros(H)), rel=1e-8)
 
 
 def test_terminal_weight_scales_the_cost_to_go(spec):
@@ -323,3 +356,17 @@ def test_preview_table_rows():
     assert rows[0][1:6] == pytest.approx([4.0, 3.0, 1.05, 1.03, 1.0])
     assert rows[0][6:8] == pytest.approx([4.0, 1.05])
     assert preview_seconds("mpc-preview:whole") == math.inf and preview_seconds("lqr") is None
+
+
+def test_search_point_of_mpc_yaml_decodes_to_it():
+    """tune_mpc searches from mpc.yaml's configuration through encode, decode's inverse on the --stroke box (and
+    on its first 12 and 11 coordinates, the --terminal and --guard boxes); an energy or stroke weight 0 is kept 0."""
+    from atmd_mujoco.tune_mpc import BOXES, decode, encode
+    for stroke in (0.0, 5.0):
+        p = load_params("mpc", PARAMS) | {"stroke_weight": stroke}
+        x = encode(p)
+        assert len(x) == len(BOXES["stroke", "autoregressive"][0])
+        for n in (11, 12, 13):
+            for key, value in decode(x[:n], "autoregressive", guard=True).items():
+                expected = pytest.approx(p[key], rel=1e-12) if isinstance(value, float) else p[key]
+                assert value == expected, key
