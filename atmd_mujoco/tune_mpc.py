@@ -10,7 +10,9 @@ forgetting factor and the fading of its forecast. The blocks of the plan (10 ms)
 a narrower box around the wide search's best, a second search; `--guard`: around the configuration it found, with
 the stroke guard's rows in the QP and their two parameters; `--from-yaml`: that box searched from mpc.yaml's
 configuration instead; `--terminal`: that box and the terminal cost's factor, a twelfth parameter, from mpc.yaml's
-configuration; `--stroke`: that box and the stroke's weight, a thirteenth, from mpc.yaml's configuration):
+configuration; `--stroke`: that box and the stroke's weight, a thirteenth, from mpc.yaml's configuration;
+`--grid KEY=V1,V2 ...`: no search, every combination of those values of mpc.yaml's parameters, the others as
+there):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -30,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 from scipy.optimize import differential_evolution
+
+from . import UserError
 
 # the search boxes, per (box, --forecast): [(low, high)] and the first point (the configuration searched from)
 BOXES = {
@@ -120,7 +124,11 @@ def best_others(records_dir) -> dict[str, float]:
 
 def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", guard: bool = False,
               solve_every: int = 10) -> float:
-    p = decode(x, forecast, guard, solve_every)
+    return evaluate(decode(x, forecast, guard, solve_every), best, records_dir, log)
+
+
+def evaluate(p: dict, best: dict, records_dir, log: str) -> float:
+    """J of mpc with mpc.yaml's parameters changed by p, appended to the log with its four ratios and guard times."""
     ratios, guard_s = {}, {}
     for q in RECORDS:
         roof, impacts, guard_s[q] = _roof(q, "mpc", records_dir, p)
@@ -130,6 +138,27 @@ def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", gua
         csv.writer(f).writerow([json.dumps(p), *[ratios[q] for q in RECORDS], *[guard_s[q] for q in RECORDS],
                                 value])
     return value
+
+
+def grid_points(specs: list[str]) -> list[dict]:
+    """--grid KEY=V1,V2 ...: every combination of the values, each point checked as mpc.yaml's parameters."""
+    import itertools  # noqa: PLC0415
+
+    import yaml  # noqa: PLC0415
+
+    from controllers.mpc import PARAMS  # noqa: PLC0415
+    from controllers.params import check_params, load_params  # noqa: PLC0415
+    axes = []
+    for item in specs:
+        key, sep, values = item.partition("=")
+        if not sep or not values or key not in PARAMS:
+            raise UserError(f"tune_mpc --grid: {item!r} is not KEY=V1,V2,... with KEY one of mpc.yaml's parameters")
+        axes.append([(key, yaml.safe_load(v)) for v in values.split(",")])
+    base = load_params("mpc", PARAMS)
+    points = [dict(combo) for combo in itertools.product(*axes)]
+    for point in points:
+        check_params(base | point, PARAMS, "tune_mpc --grid")
+    return points
 
 
 def main(argv=None) -> int:
@@ -150,6 +179,8 @@ def main(argv=None) -> int:
                      help="the --guard box and the terminal cost's factor, from mpc.yaml's configuration")
     box.add_argument("--stroke", action="store_true",
                      help="the --terminal box and the stroke's weight, from mpc.yaml's configuration")
+    box.add_argument("--grid", nargs="+", metavar="KEY=V1,V2",
+                     help="instead of a search, every combination of these values of mpc.yaml's parameters")
     ap.add_argument("--from-yaml", action="store_true",
                     help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal and "
                          "--stroke do)")
@@ -162,6 +193,12 @@ def main(argv=None) -> int:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
               file=sys.stderr)
         return 2
+    if args.grid:
+        try:
+            points = grid_points(args.grid)
+        except UserError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     name = next((b for b in ("near", "guard", "terminal", "stroke") if getattr(args, b)), "wide")
     if (name, args.forecast) not in BOXES:
         print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
@@ -174,6 +211,13 @@ def main(argv=None) -> int:
         csv.writer(f).writerow(["parameters", *[f"{q}_ratio" for q in RECORDS], *[f"{q}_guard_s" for q in RECORDS],
                                 "J"])
     best = best_others(args.records_dir)
+    if args.grid:
+        from multiprocessing import Pool  # noqa: PLC0415
+        with Pool(args.workers) as pool:
+            values = pool.starmap(evaluate, [(p, best, args.records_dir, log) for p in points])
+        i = int(np.argmin(values))
+        print(f"best J = {values[i]:.3f} of {len(points)}: {points[i]}; the best others: {best}; log {log}")
+        return 0
     bounds, x0 = BOXES[name, args.forecast]
     if args.from_yaml or x0 is None:
         from controllers.mpc import PARAMS  # noqa: PLC0415

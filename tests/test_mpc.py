@@ -28,8 +28,9 @@ def _context(spec, lag=0.02):
 @pytest.mark.parametrize("energy, stroke", [(0.0, 0.0), (1.0, 0.0), (0.0, 10.0)])
 def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
     """Without active constraints the first move of the QP is the LQR gain of the same weights on the block model
-    (the terminal cost is its cost-to-go)."""
-    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5, "stroke_weight": stroke}
+    (the terminal cost is its cost-to-go, its factor 1)."""
+    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5, "stroke_weight": stroke,
+                                      "terminal_weight": 1.0}
     m = MPC(p)
     m.reset(_context(spec))
     rng = np.random.default_rng(3)
@@ -370,3 +371,15 @@ def test_search_point_of_mpc_yaml_decodes_to_it():
             for key, value in decode(x[:n], "autoregressive", guard=True).items():
                 expected = pytest.approx(p[key], rel=1e-12) if isinstance(value, float) else p[key]
                 assert value == expected, key
+
+
+def test_grid_points_are_every_combination_checked():
+    """tune_mpc --grid: every combination of the values given, each checked as mpc.yaml's parameters; a name that
+    is not one of them, or a value out of its range, refused with the parameter named."""
+    from atmd_mujoco.tune_mpc import grid_points
+    points = grid_points(["stroke_weight=3,5", "solve_every=10,5", "disturbance=zero"])
+    assert points == [{"stroke_weight": s, "solve_every": n, "disturbance": "zero"} for s in (3, 5) for n in (10, 5)]
+    with pytest.raises(UserError, match="stroke_weigth"):
+        grid_points(["stroke_weigth=3"])
+    with pytest.raises(UserError, match="stroke_weight"):
+        grid_points(["stroke_weight=-1"])

@@ -1,39 +1,23 @@
 # Model-predictive control (controllers/mpc.py). One configuration for every record and plant, the device as
-# built. The weights, the stroke limit and the forecast are the best of two differential-evolution searches over
-# nine parameters with the autoregressive forecast, to four significant digits: the worst record's peak roof over
-# the best other causal controller's, 1.024 (El Centro 1.023, Northridge 1.023, Kobe 1.024, Hachinohe 0.978; the
-# search's own digits 1.031). First a search over a wide box (python -m atmd_mujoco.tune_mpc --forecast
-# autoregressive --generations 5; 384 evaluations in mpc_search_ar.csv, best 1.053), then one over a box around
-# its best (the same with --near --generations 6; 448 evaluations in mpc_search_ar_near.csv). Of the 448, 170 win
-# El Centro, 124 Hachinohe, 23 Northridge and none Kobe; 4 win three (not Kobe), none four. The result is sensitive
-# to the last digits: the forgetting factor at 0.984 instead of 0.9843 takes Northridge from 1.023 to 1.041. The
-# forecast decides: the best of the earlier searches, with fixed-shape forecasts (the Kanai-Tajimi filter, the
-# persistent model and their blends), was 1.159 (six parameters, 185 evaluations in mpc_search.csv: r 0.5, q_v
-# 2.4, w_E 0.4, stroke 1.27, persistent 0.12 s) and 1.137 (eleven, 576 evaluations in mpc_search_wide.csv,
-# --forecast mixed): each record preferred its own fixed model (El Centro the Kanai-Tajimi filter, Northridge the
-# persistent one); a model fitted online to the record adapts to it. Then the stroke guard's rows (guard_blocks):
-# over the first 20 blocks they take Kobe from 1.024 to 1.021 and the guard's time there from 1.31 to 0.24 s, the
-# other records unchanged to 0.1 % (over the whole horizon Northridge rises to 1.055: 5, 10, 15, 20, 25, 40 and 82
-# blocks measured), and with them the soft stroke limit binds less: 1.40 instead of 1.259 takes Kobe to 1.016
-# (1.30, 1.35, 1.43 and 1.45 measured; the other records unchanged). A search around this point with the rows'
-# two parameters (python -m atmd_mujoco.tune_mpc --forecast autoregressive --guard, 172 evaluations in
-# mpc_search_ar_guard.csv, stopped) found nothing better than its start, and no configuration that wins Kobe.
-# Re-optimising every 5 ms with the same 10 ms blocks (solve_every 5): 1.046 here (Kobe 1.003, Northridge 1.046); a
-# search around it (the same with --from-yaml --solve-every 5, 319 evaluations in mpc_search_ar_solve5.csv,
-# stopped) found 1.044 at best: the solve period stays 10 ms. The terminal cost's factor (terminal_weight) trades
-# the records the other way (0.3: Kobe 1.011, Northridge 1.051; 3: Kobe 1.027, Northridge 1.005); a search with it
-# (--terminal, 175 evaluations in mpc_search_ar_terminal.csv, stopped) found nothing better than its start.
+# built. How it was chosen (docs/mpc_tuning.md has every search, its command and log, and what was measured and not
+# kept): differential-evolution searches (python -m atmd_mujoco.tune_mpc) whose objective is the worst record's
+# peak roof over the best other causal controller's; the autoregressive forecast's parameters and the weights from
+# the second of them (--near, mpc_search_ar_near.csv), to four significant digits; the stroke guard's rows and the
+# soft stroke limit (1.40 m) by hand, measured; then the stroke's weight, the force weight and the terminal cost's
+# factor from a grid over them (python -m atmd_mujoco.tune_mpc --grid stroke_weight=3,5,7,10
+# terminal_weight=0.7,1.0,1.4 force_weight=0.10388,0.1484,0.20776 solve_every=10,5; mpc_grid_stroke.csv): worst
+# record 1.022 -> 1.015 (El Centro 1.015, Northridge 1.015, Kobe 1.015, Hachinohe 0.993).
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 0.1484     # r: weight of (u / u_max)^2 per block
+  force_weight: 0.1039     # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
-  terminal_weight: 1.0     # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
+  terminal_weight: 0.7     # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
-  stroke_weight: 0.0       # w_s: weight of (stroke / s_max)^2 per block, like q's (x_roof / 1 cm)^2
+  stroke_weight: 5.0       # w_s: weight of (stroke / s_max)^2 per block, like q's (x_roof / 1 cm)^2
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   stroke_limit_m: 1.40     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
