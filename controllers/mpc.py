@@ -36,14 +36,16 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
-    min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / s_max)^2
+    min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / 1.5 m)^2
                 + r v_j^2 + r_d (v_j - v_(j-1))^2] + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
-with E_j the building's energy (energy_weight_matrix), s_j the damper's stroke, w_s = stroke_weight (a weight on
-the damper's motion, which shapes how the actuator drives the mass, not a reserve of stroke: on El Centro the stroke
-stays below 0.9 m), P the block model's LQR cost-to-go of the same stage weights and w_T = terminal_weight (at 1, without constraints the MPC is the LQR of
-the same weights; above 1 the motion beyond the horizon weighs more than the stage cost would give it),
+with E_j the building's energy (energy_weight_matrix); s_j the damper's stroke, per the 1.5 m of the damper
+mpc.yaml was tuned for on every building (as the roof is per X_REF = 1 cm); w_s = stroke_weight, a weight on the
+damper's motion that shapes how the actuator drives the mass, not a reserve of stroke (on El Centro the stroke stays
+below 0.9 m); P the block model's LQR cost-to-go of the same stage weights and w_T = terminal_weight (at 1, without
+constraints the MPC is the LQR of the same weights; above 1 the motion beyond the horizon weighs more than the stage
+cost would give it);
 the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set. On a device with a
 stroke guard the plan also keeps clear of it: the guard's cap at the first guard_blocks blocks' starts
@@ -302,9 +304,11 @@ class MPC:
         Q_T = q * np.outer(c_roof, c_roof) + q_v * np.outer(c_vel, c_vel)
         if spec.active.stiffness_N_per_m == 0:  # an active mass driver: its position weighted (controllers/lqr.py)
             Q_T = Q_T + q * AMD_STROKE_WEIGHT * X_REF**2 / spec.stroke_limit_m**2 * np.outer(c_stroke, c_stroke)
-        # the state's further weights, stage and terminal: the building's energy and the damper's stroke (per s_max)
+        # the state's further weights, stage and terminal: the building's energy and the damper's stroke, per the
+        # reference stroke on every building, as the roof is per X_REF on every building (per this damper's s_max,
+        # an active mass driver with 3 cm of stroke would weigh its stroke 2500 times as much against its roof)
         Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx) \
-            + p["stroke_weight"] * q * (X_REF / spec.stroke_limit_m) ** 2 * np.outer(c_stroke, c_stroke)
+            + p["stroke_weight"] * q * (X_REF / REFERENCE_STROKE_M) ** 2 * np.outer(c_stroke, c_stroke)
         self.state_weighted = p["energy_weight"] > 0 or p["stroke_weight"] > 0
         Q_T = Q_T + Q_E
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)

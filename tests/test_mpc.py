@@ -39,7 +39,7 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
     q = p["roof_weight"] / 0.01**2
     Q = q * np.outer(m.c_roof, m.c_roof) + p["velocity_weight"] / 0.01**2 * np.outer(m.c_vel, m.c_vel) \
         + energy * energy_weight_matrix(spec, len(xi)) \
-        + stroke * q * (0.01 / spec.stroke_limit_m) ** 2 * np.outer(m.c_stroke, m.c_stroke)
+        + stroke * q * (0.01 / 1.5) ** 2 * np.outer(m.c_stroke, m.c_stroke)
     K, _ = lqr_gain(m.Phi_T, m.Gu_T, Q, p["force_weight"])
     assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
 
