@@ -25,17 +25,24 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import json
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 from scipy.optimize import differential_evolution
 
 from . import UserError
 
-# the search boxes, per (box, --forecast): [(low, high)] and the first point (the configuration searched from)
+# --guard's box: --near's around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up to
+# 1.45 m: the rows keep the plan clear of the guard) and two more parameters, the rows' blocks and margin (h_zone)
+GUARD_BOX = [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
+             (0.75, 1.15), (-1.3, -0.5), (0, 40.49), (0.0, 0.3)]
+# the search boxes, per (box, --forecast): [(low, high)] and the first point (the configuration searched from; None:
+# mpc.yaml's)
 BOXES = {
     # the blends of the Kanai-Tajimi and persistent forecasts (and the filter's frequency and damping)
     ("wide", "mixed"): (
@@ -52,23 +59,12 @@ BOXES = {
         [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
          (-1.3, -0.5)],
         [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
-    # --guard: the box of --near around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up
-    # to 1.45 m: the rows keep the plan clear of the guard), searched from it with the rows over 20 blocks, no
-    # margin, and two more parameters: the rows' blocks and margin (h_zone)
-    ("guard", "autoregressive"): (
-        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
-         (-1.3, -0.5), (0, 40.49), (0.0, 0.3)],
-        [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
-    # --terminal: the --guard box and the terminal cost's factor (log10), searched from mpc.yaml's configuration
-    ("terminal", "autoregressive"): (
-        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
-         (-1.3, -0.5), (0, 40.49), (0.0, 0.3), (-0.5, 0.8)],
-        None),
-    # --stroke: the --terminal box and the stroke's weight (log10; below 0.1: none), from mpc.yaml's configuration
-    ("stroke", "autoregressive"): (
-        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
-         (-1.3, -0.5), (0, 40.49), (0.0, 0.3), (-0.5, 0.8), (-1.5, 1.5)],
-        None),
+    # --guard: searched from that configuration with the rows over 20 blocks, no margin
+    ("guard", "autoregressive"): (GUARD_BOX, [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
+    # --terminal: the --guard box and the terminal cost's factor (log10)
+    ("terminal", "autoregressive"): (GUARD_BOX + [(-0.5, 0.8)], None),
+    # --stroke: the --terminal box and the stroke's weight (log10; below 0.1: none)
+    ("stroke", "autoregressive"): (GUARD_BOX + [(-0.5, 0.8), (-1.5, 1.5)], None),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -142,10 +138,6 @@ def evaluate(p: dict, best: dict, records_dir, log: str) -> float:
 
 def grid_points(specs: list[str]) -> list[dict]:
     """--grid KEY=V1,V2 ...: every combination of the values, each point checked as mpc.yaml's parameters."""
-    import itertools  # noqa: PLC0415
-
-    import yaml  # noqa: PLC0415
-
     from controllers.mpc import PARAMS  # noqa: PLC0415
     from controllers.params import check_params, load_params  # noqa: PLC0415
     axes = []

@@ -307,13 +307,13 @@ class MPC:
         # the state's further weights, stage and terminal: the building's energy and the damper's stroke, per the
         # reference stroke on every building, as the roof is per X_REF on every building (per this damper's s_max,
         # an active mass driver with 3 cm of stroke would weigh its stroke 2500 times as much against its roof)
-        Q_E = p["energy_weight"] * energy_weight_matrix(spec, nx) \
+        Q_x = p["energy_weight"] * energy_weight_matrix(spec, nx) \
             + p["stroke_weight"] * q * (X_REF / REFERENCE_STROKE_M) ** 2 * np.outer(c_stroke, c_stroke)
         self.state_weighted = p["energy_weight"] > 0 or p["stroke_weight"] > 0
-        Q_T = Q_T + Q_E
+        Q_T = Q_T + Q_x
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
         P = p["terminal_weight"] * P
-        self.Q_E, self.P = Q_E, P
+        self.Q_x, self.P = Q_x, P
         def rows(c, blocks):  # c' X_j for each block j
             return np.einsum("x,jxy->jy", c, blocks)
         Mr, Or = rows(c_roof, M[1:]), rows(c_roof, O[1:])   # (H, H), (H, nx): the roof at the blocks' ends
@@ -324,11 +324,11 @@ class MPC:
         Mv, Ov = rows(c_vel, M[1:]), rows(c_vel, O[1:])
         # stage costs on j = 1..H-1 (the terminal cost P holds the stage at H and beyond)
         Mr_c, Or_c, Mv, Ov = Mr[:-1], Or[:-1], Mv[:-1], Ov[:-1]
-        QM = np.einsum("xy,jyh->jxh", Q_E, M[1:H])                  # Q_E M_j, j = 1..H-1 (the terminal has P)
+        QM = np.einsum("xy,jyh->jxh", Q_x, M[1:H])                  # Q_x M_j, j = 1..H-1 (the terminal has P)
         flat = QM.reshape(-1, H)
-        ME = M[1:H].reshape(-1, H).T @ flat                          # sum_j M_j' Q_E M_j
-        OE = flat.T @ O[1:H].reshape(-1, nx)                         # sum_j M_j' Q_E O_j
-        self.ME_w = flat.T                                           # the disturbance's share: sum_j M_j' Q_E W_j
+        ME = M[1:H].reshape(-1, H).T @ flat                          # sum_j M_j' Q_x M_j
+        OE = flat.T @ O[1:H].reshape(-1, nx)                         # sum_j M_j' Q_x O_j
+        self.ME_w = flat.T                                           # the disturbance's share: sum_j M_j' Q_x W_j
         Hqp = 2 * (q * Mr_c.T @ Mr_c + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
         # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H - 2 r_d v_prev e_0
         self.F0 = 2 * (q * Mr_c.T @ Or_c + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)

@@ -65,7 +65,7 @@ def test_qp_is_the_cost_of_the_plan(spec):
             xi = m.Phi_T @ xi + m.Gu_T * v[j] + m.Ga_cols @ a[j * m.N:(j + 1) * m.N]
             v_last = v[j]
             if j < H - 1:
-                J += q * (m.c_roof @ xi) ** 2 + p["velocity_weight"] / 0.01**2 * (m.c_vel @ xi) ** 2 + xi @ m.Q_E @ xi
+                J += q * (m.c_roof @ xi) ** 2 + p["velocity_weight"] / 0.01**2 * (m.c_vel @ xi) ** 2 + xi @ m.Q_x @ xi
         return J + xi @ m.P @ xi
 
     f = m.F0 @ xi0 + m._ground_terms(a)[:H]
