@@ -37,15 +37,19 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
     min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / 1.5 m)^2
-                + r v_j^2 + r_d (v_j - v_(j-1))^2] + w_T xi_H' P xi_H + stroke penalty
+                + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_x (max(|x_roof,j| - x_peak, 0) / X_REF)^2]
+         + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
 with E_j the building's energy (energy_weight_matrix); s_j the damper's stroke, per the 1.5 m of the damper
 mpc.yaml was tuned for on every building (as the roof is per X_REF = 1 cm); w_s = stroke_weight, a weight on the
 damper's motion that shapes how the actuator drives the mass, not a reserve of stroke (on El Centro the stroke stays
-below 0.9 m); P the block model's LQR cost-to-go of the same stage weights and w_T = terminal_weight (at 1, without
-constraints the MPC is the LQR of the same weights; above 1 the motion beyond the horizon weighs more than the stage
-cost would give it);
+below 0.9 m); x_peak the largest roof displacement measured so far and w_x = excess_weight: a quadratic cost
+sees every cycle alike, and the excess term weighs the one cycle that would set a new peak (the peak counted so
+far, so that the term is not myopic; soft rows |x_roof,j| <= x_peak in the QP); P the block model's LQR
+cost-to-go of the same stage weights (the excess term left out) and w_T = terminal_weight (at 1, without
+constraints the MPC is the LQR of the same weights; above 1 the motion beyond the horizon weighs more than the
+stage cost would give it);
 the stroke constraint softened by a quadratic penalty s^2 / (2 stroke_rho) (the problem is always feasible),
 solved by DAQP (a dual active-set QP solver), warm-started from the previous active set. On a device with a
 stroke guard the plan also keeps clear of it: the guard's cap at the first guard_blocks blocks' starts
@@ -97,6 +101,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "rate_weight": number(0.0),
     "terminal_weight": number(positive=True),
     "peak_weight": number(0.0),
+    "excess_weight": number(0.0),
     "velocity_weight": number(0.0),
     "energy_weight": number(0.0),
     "stroke_weight": number(0.0),
@@ -340,6 +345,13 @@ class MPC:
         # -t <= x_roof,j / X_REF <= t with t >= the peak measured so far (variables [v; t])
         self.peak_w = p["peak_weight"]
         rows_ = [np.eye(H) - Mf, Ms]
+        # the roof's excess over the peak measured so far, at the blocks' ends: soft rows |x_roof,j| <= peak whose
+        # penalty w_x (excess / X_REF)^2 is the objective's excess term
+        self.excess_w = p["excess_weight"]
+        if self.excess_w > 0:
+            if self.peak_w > 0:
+                raise UserError("controller 'mpc': give excess_weight or peak_weight, not both")
+            rows_.append(Mr / X_REF)
         if self.peak_w > 0:
             Hqp = np.block([[Hqp, np.zeros((H, 1))], [np.zeros((1, H)), 1e-6 * np.eye(1)]])
             rows_ = [np.hstack([R_, np.zeros((H, 1))]) for R_ in rows_]
@@ -389,6 +401,9 @@ class MPC:
         self.sense[nv + H:nv + 2 * H] = 8  # the stroke rows are soft
         self.rho = np.full(len(self.sense), 1e-6)
         self.rho[nv + H:nv + 2 * H] = p["stroke_rho"]
+        if self.excess_w > 0:  # soft, a penalty e^2 / (2 rho) on an excess e
+            self.sense[nv + 2 * H:nv + 3 * H] = 8
+            self.rho[nv + 2 * H:nv + 3 * H] = 1.0 / (2.0 * self.excess_w)
         if self.guard is not None:  # the guard's rows (the last 2 Hg) soft like the stroke's
             self.sense[-2 * self.Hg:] = 8
             self.rho[-2 * self.Hg:] = p["stroke_rho"]
@@ -492,6 +507,11 @@ class MPC:
         b = self.rate_b
         bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
+        if self.excess_w > 0:
+            roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
+            level = self.peak / X_REF
+            bu.append(level - roof)
+            bl.append(-level - roof)
         if self.peak_w > 0:
             f_lin = np.append(f_lin, self.peak_w)
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF

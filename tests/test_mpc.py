@@ -76,6 +76,45 @@ def test_qp_is_the_cost_of_the_plan(spec):
         assert qp == pytest.approx(cost(v) - cost(np.zeros(H)), rel=1e-8)
 
 
+def test_excess_rows_are_the_excess_term(spec):
+    """The soft rows |x_roof,j| <= x_peak with excess_weight w_x give the plan of the objective's excess term: the
+    same QP written out with explicit excesses e_j >= 0, w_x e_j^2 in the cost and hard rows |x_roof,j| <= x_peak
+    + e_j (solved by DAQP, every row hard) has the same minimiser; and the term changes the plan."""
+    import daqp
+
+    w_x, peak = 80.0, 0.05
+    plans = {}
+    for w in (0.0, w_x):
+        m = MPC(load_params("mpc", PARAMS) | {"excess_weight": w, "disturbance": "zero"})
+        m.reset(_context(spec))
+        z = np.zeros(24)
+        z[:12] = 0.08 * np.sin(np.linspace(0.3, 1.2, 12))  # floors up to 7.5 cm, the damper with its floor
+        z[11] = z[10]
+        z[12:] = 0.1
+        m.peak = peak
+        m._solve_qp(z)
+        plans[w] = m.v_plan.copy()
+    H, X = m.H, 0.01
+    xi0 = np.append(z, m.f)
+    roof_free, stroke = m.Or @ xi0 / X, m.A[H:2 * H, :H] @ plans[w_x] + m.Os @ xi0
+    assert np.abs(stroke).max() < m.s_lim  # the stroke's soft rows inactive: they are not written out below
+    mr = m.A[2 * H:3 * H, :H]              # the excess rows: the roof at the blocks' ends, per X_REF
+    I, Z = np.eye(H), np.zeros((H, H))
+    Hx = np.block([[m.Hqp, Z], [Z, 2 * w_x * I]])
+    f = np.concatenate([m.F0 @ xi0, np.zeros(H)])
+    A = np.block([[m.A[:H, :H], Z], [mr, -I], [mr, I]])  # the rate rows, the roof's upper and lower
+    force0 = m.Of @ xi0
+    bu = np.concatenate([np.ones(H), np.full(H, 1e30), force0 + m.rate_b, peak / X - roof_free,
+                         np.full(H, 1e30)])
+    bl = np.concatenate([-np.ones(H), np.zeros(H), force0 - m.rate_b, np.full(H, -1e30),
+                         -peak / X - roof_free])
+    x, _, flag, _ = daqp.solve(Hx, f, A, bu, bl, np.zeros(len(bu), dtype=np.int32))
+    assert flag == 1
+    assert x[H:].max() > 0.5                # the roof predicted over the peak by more than 5 mm: the term acts
+    np.testing.assert_allclose(plans[w_x], x[:H], atol=1e-6)
+    assert np.abs(plans[w_x] - plans[0.0]).max() > 0.01
+
+
 def test_terminal_weight_scales_the_cost_to_go(spec):
     """terminal_weight w_T multiplies the terminal cost xi_H' P xi_H alone: the QP's Hessian and linear term are
     affine in w_T, and change with it."""
