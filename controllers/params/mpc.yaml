@@ -17,9 +17,9 @@ parameters:
   terminal_weight: 0.7     # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
-  stroke_weight: 5.0       # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
+  stroke_weight: 7.0       # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  excess_weight: 0.0       # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
+  excess_weight: 20.0      # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
   stroke_limit_m: 1.40     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
