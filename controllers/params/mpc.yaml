@@ -6,7 +6,9 @@
 # soft stroke limit (1.40 m) by hand, measured; then the stroke's weight, the force weight and the terminal cost's
 # factor from a grid over them (python -m atmd_mujoco.tune_mpc --grid stroke_weight=3,5,7,10
 # terminal_weight=0.7,1.0,1.4 force_weight=0.10388,0.1484,0.20776 solve_every=10,5; mpc_grid_stroke.csv): worst
-# record 1.022 -> 1.015 (El Centro 1.015, Northridge 1.015, Kobe 1.015, Hachinohe 0.993).
+# record 1.022 -> 1.015; then the excess weight and the stroke's weight from a grid over them (--grid
+# excess_weight=20,30,50,100 stroke_weight=5,7,10 solve_every=10,5; mpc_grid_excess.csv): 1.015 -> 1.009
+# (El Centro 1.009, Northridge 0.997, Kobe 1.009, Hachinohe 1.009).
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
