@@ -507,14 +507,14 @@ class MPC:
         b = self.rate_b
         bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
-        if self.excess_w > 0:
+        if self.excess_w > 0 or self.peak_w > 0:  # the roof at the blocks' ends without the plan, per X_REF
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
+        if self.excess_w > 0:
             level = self.peak / X_REF
             bu.append(level - roof)
             bl.append(-level - roof)
         if self.peak_w > 0:
             f_lin = np.append(f_lin, self.peak_w)
-            roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
             bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
             bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
         A = None  # the constraint matrix changes only with the guard's rows (DAQP refactors it when given)

@@ -115,6 +115,13 @@ def test_excess_rows_are_the_excess_term(spec):
     assert np.abs(plans[w_x] - plans[0.0]).max() > 0.01
 
 
+def test_excess_and_peak_terms_are_not_combined(spec):
+    """The excess rows and the peak rows are two forms of one idea: asking for both is refused in one line."""
+    m = MPC(load_params("mpc", PARAMS) | {"excess_weight": 20.0, "peak_weight": 1.0})
+    with pytest.raises(UserError, match="excess_weight or peak_weight"):
+        m.reset(_context(spec))
+
+
 def test_terminal_weight_scales_the_cost_to_go(spec):
     """terminal_weight w_T multiplies the terminal cost xi_H' P xi_H alone: the QP's Hessian and linear term are
     affine in w_T, and change with it."""
