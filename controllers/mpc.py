@@ -17,7 +17,9 @@ correction does not throw the estimate off; the prediction runs the actuator's m
 
 Prediction. The plan is H blocks of N = block_periods control periods (T = N dt), the command held over each
 (the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it); it is
-re-optimised every solve_every control periods (a divisor of N) and its first command held until then. The block
+re-optimised every solve_every control periods (a divisor of N) and its first command held until then
+(near_peak_solve_every, off by default: sooner while the last plan's roof over the next NEAR_PEAK_S comes within
+near_peak_fraction of the peak measured so far). The block
 model on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
 xi_(j+1) = Phi_T xi_j + G_T u_j + sum_i Phi^(N-1-i) G_a a_(jN+i), exact for a held command. The future ground
 acceleration is the disturbance model's prediction (`disturbance`):
@@ -94,6 +96,8 @@ def _disturbance(value, key, where) -> str:
 
 PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "solve_every": integer(1),
+    "near_peak_solve_every": integer(0),
+    "near_peak_fraction": number(0.0),
     "block_periods": integer(1),
     "horizon_s": number(positive=True),
     "roof_weight": number(positive=True),
@@ -199,6 +203,7 @@ def kanai_tajimi(omega: float, zeta: float, dt: float):
 
 
 REFERENCE_STROKE_M = 1.5  # the damper stroke mpc.yaml's stroke limits were chosen for
+NEAR_PEAK_S = 0.1         # how far ahead the last plan's roof is compared with the peak so far (near_peak_*)
 
 
 class MPC:
@@ -226,6 +231,13 @@ class MPC:
         if N % self.solve_every:
             raise UserError(f"mpc: block_periods ({N}) must be a multiple of solve_every ({self.solve_every}) "
                             f"in controllers/params/mpc.yaml")
+        # near the peak: re-solve every near_peak_solve_every periods while the last plan's roof over the next
+        # NEAR_PEAK_S comes within near_peak_fraction of the peak measured so far (0: off)
+        self.near_every = p["near_peak_solve_every"]
+        if self.near_every and (N % self.near_every or self.near_every >= self.solve_every):
+            raise UserError(f"mpc: near_peak_solve_every ({self.near_every}) must divide block_periods ({N}) and be "
+                            f"below solve_every ({self.solve_every}) in controllers/params/mpc.yaml (0: off)")
+        self.near = False
         self.preview = context.ground_preview
         if self.preview_s > 0 and self.preview is None:
             raise UserError("mpc-preview needs the ground acceleration ahead (run it through run or study)")
@@ -341,6 +353,8 @@ class MPC:
         self.c_vel = c_vel
         self.r_d = r_d
         self.Or, self.Os, self.Of, self.O = Or, Os, Of, O
+        self.Mr_x = Mr / X_REF
+        self.near_blocks = max(1, min(H, int(round(NEAR_PEAK_S / (N * dt)))))
         # constraints: rate rows (v_j - f_j), stroke rows (soft) and, with a peak weight, the peak rows
         # -t <= x_roof,j / X_REF <= t with t >= the peak measured so far (variables [v; t])
         self.peak_w = p["peak_weight"]
@@ -433,7 +447,7 @@ class MPC:
                 if (self.k + 1) % self.N == 0:  # one sample per block: its mean
                     self.ar.add(self.ar_acc / self.N)
                     self.ar_acc = 0.0
-            if self.k % self.solve_every == 0:
+            if self.k % self.solve_every == 0 or (self.near and self.k % self.near_every == 0):
                 self.u = self._solve(z_hat)
             u = self.u
         self.k += 1
@@ -507,7 +521,8 @@ class MPC:
         b = self.rate_b
         bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
-        if self.excess_w > 0 or self.peak_w > 0:  # the roof at the blocks' ends without the plan, per X_REF
+        roof = None
+        if self.excess_w > 0 or self.peak_w > 0 or self.near_every:  # the roof at the blocks' ends, no plan, per X_REF
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
         if self.excess_w > 0:
             level = self.peak / X_REF
@@ -541,6 +556,10 @@ class MPC:
             return self.f
         self.v_plan = np.clip(v[:H], -1.0, 1.0)
         self.plan_block = self.k // self.N
+        if self.near_every:
+            n = self.near_blocks
+            ahead = self.Mr_x[:n] @ self.v_plan + roof[:n]
+            self.near = bool(np.abs(ahead).max() > self.p["near_peak_fraction"] * self.peak / X_REF)
         return float(self.v_plan[0]) * self.u_max
 
     def _guard_rows(self, xi0: np.ndarray, g: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:

@@ -122,6 +122,36 @@ def test_excess_and_peak_terms_are_not_combined(spec):
         m.reset(_context(spec))
 
 
+def test_near_peak_solves_follow_the_plans_roof(spec):
+    """near_peak_solve_every: after a solve, the next re-solve comes early exactly when the plan's roof over the next
+    0.1 s comes within near_peak_fraction of the peak so far; 0 keeps one solve every solve_every periods."""
+    p = load_params("mpc", PARAMS) | {"near_peak_solve_every": 5, "near_peak_fraction": 0.95, "disturbance": "zero"}
+    m = MPC(p)
+    m.reset(_context(spec))
+    z = np.zeros(24)
+    z[:12] = 0.08 * np.sin(np.linspace(0.3, 1.2, 12))  # the roof at 7.5 cm, moving
+    z[11] = z[10]
+    z[12:] = 0.1
+    for peak, near in ((0.05, True), (1.0, False)):
+        m.peak = peak
+        m._solve_qp(z)
+        assert m.near is near
+    m = MPC(p)
+    m.reset(_context(spec))
+    for _ in range(20):  # at rest: the plan's roof is 0, never within a fraction of the peak 0
+        m.update(np.zeros(5))
+    assert m.solves == 2 and not m.near
+    m.near = True         # as after a solve near the peak: the next solve 5 periods on
+    m._solve_qp = lambda z_hat: 0.0
+    calls = []
+    m._solve = lambda z_hat: calls.append(m.k) or 0.0
+    for _ in range(10):
+        m.update(np.zeros(5))
+    assert calls == [20, 25]
+    with pytest.raises(UserError, match="near_peak_solve_every"):
+        MPC(p | {"near_peak_solve_every": 3}).reset(_context(spec))
+
+
 def test_terminal_weight_scales_the_cost_to_go(spec):
     """terminal_weight w_T multiplies the terminal cost xi_H' P xi_H alone: the QP's Hessian and linear term are
     affine in w_T, and change with it."""

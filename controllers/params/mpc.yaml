@@ -11,6 +11,8 @@
 # (El Centro 1.009, Northridge 0.997, Kobe 1.009, Hachinohe 1.009).
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
+  near_peak_solve_every: 0  # and every 5 (say) while the last plan's roof over the next 0.1 s comes within
+  near_peak_fraction: 0.95  # this fraction of the peak measured so far (0: off; docs/mpc_tuning.md, measured, not shipped)
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
