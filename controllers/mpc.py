@@ -365,7 +365,7 @@ class MPC:
         if self.excess_w > 0:
             if self.peak_w > 0:
                 raise UserError("controller 'mpc': give excess_weight or peak_weight, not both")
-            rows_.append(Mr / X_REF)
+            rows_.append(self.Mr_x)
         if self.peak_w > 0:
             Hqp = np.block([[Hqp, np.zeros((H, 1))], [np.zeros((1, H)), 1e-6 * np.eye(1)]])
             rows_ = [np.hstack([R_, np.zeros((H, 1))]) for R_ in rows_]

@@ -142,7 +142,6 @@ def test_near_peak_solves_follow_the_plans_roof(spec):
         m.update(np.zeros(5))
     assert m.solves == 2 and not m.near
     m.near = True         # as after a solve near the peak: the next solve 5 periods on
-    m._solve_qp = lambda z_hat: 0.0
     calls = []
     m._solve = lambda z_hat: calls.append(m.k) or 0.0
     for _ in range(10):
