@@ -8,22 +8,24 @@
 # terminal_weight=0.7,1.0,1.4 force_weight=0.10388,0.1484,0.20776 solve_every=10,5; mpc_grid_stroke.csv): worst
 # record 1.022 -> 1.015; then the excess weight and the stroke's weight from a grid over them (--grid
 # excess_weight=20,30,50,100 stroke_weight=5,7,10 solve_every=10,5; mpc_grid_excess.csv): 1.015 -> 1.009
-# (El Centro 1.009, Northridge 0.997, Kobe 1.009, Hachinohe 1.009).
+# (El Centro 1.009, Northridge 0.997, Kobe 1.009, Hachinohe 1.009); then the near-peak re-solve with the excess and
+# stroke weights, the force weight and the terminal factor from five grids around the lead (mpc_grid_near_peak.csv,
+# 63 points): 1.009 -> 1.002 (El Centro 1.002, Northridge 1.000, Kobe 1.001, Hachinohe 0.997).
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
-  near_peak_solve_every: 0  # and every 5 (say) while the last plan's roof over the next 0.1 s comes within
-  near_peak_fraction: 0.95  # this fraction of the peak measured so far (0: off; docs/mpc_tuning.md, measured, not shipped)
+  near_peak_solve_every: 5  # and every 5 while the last plan's roof over the next 0.1 s comes within
+  near_peak_fraction: 0.95  # this fraction of the peak measured so far (0: off, every solve_every)
   block_periods: 10        # control periods per block of the plan (its commands' resolution; a multiple of solve_every)
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
-  force_weight: 0.1039     # r: weight of (u / u_max)^2 per block
+  force_weight: 0.09       # r: weight of (u / u_max)^2 per block
   rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
-  terminal_weight: 0.7     # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
+  terminal_weight: 0.75    # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
-  stroke_weight: 7.0       # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
+  stroke_weight: 8.0       # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
-  excess_weight: 20.0      # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
+  excess_weight: 150.0     # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
   stroke_limit_m: 1.40     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
