@@ -18,8 +18,9 @@ correction does not throw the estimate off; the prediction runs the actuator's m
 Prediction. The plan is H blocks of N = block_periods control periods (T = N dt), the command held over each
 (the actuator's lag smooths it; the rate limit is a constraint, so the actuator never clips it); it is
 re-optimised every solve_every control periods (a divisor of N) and its first command held until then
-(near_peak_solve_every, off by default: sooner while the last plan's roof over the next NEAR_PEAK_S comes within
-near_peak_fraction of the peak measured so far). The block
+(and every near_peak_solve_every periods while the last plan's roof over the next NEAR_PEAK_S comes within
+near_peak_fraction of the peak measured so far: the cycle that may set the peak gets the faster feedback; 0: off).
+The block
 model on xi = [z; f_(k-1)] is the control-period model with the lag, N steps at a time:
 xi_(j+1) = Phi_T xi_j + G_T u_j + sum_i Phi^(N-1-i) G_a a_(jN+i), exact for a held command. The future ground
 acceleration is the disturbance model's prediction (`disturbance`):
