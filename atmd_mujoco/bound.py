@@ -48,7 +48,7 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import linprog
+from scipy.optimize import OptimizeResult, linprog
 
 from . import UserError
 from .device import IDEAL, Device, StrokeGuard
@@ -390,16 +390,54 @@ def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, iteratio
     first: on some of the follower's re-solves the presolved IPM ends in a simplex clean-up of minutes (El Centro,
     mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). `iterations`
     bounds each attempt (the follower's: on Northridge one of its re-solves failed without presolve and then ran
-    over 30 minutes with it); the bound has none. Raises ArithmeticError when all fail."""
+    over 30 minutes with it) and adds, before the simplex, the presolved IPM without crossover (_ipm_interior): on
+    Hachinohe's first plan from rest the IPM without presolve ends in a solve error and the presolved one's
+    clean-up runs past 1000 iterations, the simplex past 20000, while the interior point itself converges in 31
+    iterations (13 s); the bound has no limits and keeps its vertex (its certificate reads the duals). Raises
+    ArithmeticError when all fail."""
     res = None
     ipm = [("highs-ipm", {}), ("highs-ipm", {"presolve": False})]
-    for method, options in (ipm if presolve else ipm[::-1]) + [("highs-ds", {}), ("highs", {})]:
-        if iterations is not None:
-            options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
-        res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method, options=options)
+    for method, options in (ipm if presolve else ipm[::-1]) + [("interior", {}), ("highs-ds", {}), ("highs", {})]:
+        if method == "interior":
+            if iterations is None:
+                continue
+            res = _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, iterations.ipm)
+        else:
+            if iterations is not None:
+                options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
+            res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method,
+                          options=options)
         if res.status == 0:
             return res
     raise ArithmeticError(res.message)
+
+
+def _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, max_iterations: int) -> OptimizeResult:
+    """The presolved HiGHS interior-point method without crossover (highspy: scipy's linprog cannot switch it
+    off): an optimum to HiGHS's tolerances (primal feasibility 1e-7), interior rather than a vertex, which is all
+    a force plan needs. Returns linprog's fields that the plan reads: status (0: optimal), x, fun, message."""
+    import highspy  # noqa: PLC0415 (only the follower's fallback needs it)
+    A = sp.vstack([sp.csr_matrix(A_ub), sp.csr_matrix(A_eq)]).tocsc()
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = len(c), A.shape[0]
+    lp.col_cost_ = np.asarray(c, dtype=float)
+    lp.col_lower_ = np.array([-np.inf if lo is None else lo for lo, _ in bounds], dtype=float)
+    lp.col_upper_ = np.array([np.inf if hi is None else hi for _, hi in bounds], dtype=float)
+    lp.row_lower_ = np.concatenate([np.full(len(b_ub), -np.inf), b_eq])
+    lp.row_upper_ = np.concatenate([b_ub, b_eq])
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
+    h = highspy.Highs()
+    for key, value in (("output_flag", False), ("solver", "ipm"), ("run_crossover", "off"),
+                       ("ipm_iteration_limit", max_iterations)):
+        h.setOptionValue(key, value)
+    h.passModel(lp)
+    h.run()
+    status = h.getModelStatus()
+    ok = status == highspy.HighsModelStatus.kOptimal
+    return OptimizeResult(status=0 if ok else 1, x=np.array(h.getSolution().col_value),
+                          fun=h.getInfo().objective_function_value,
+                          message=f"HiGHS IPM without crossover: {h.modelStatusToString(status)}")
 
 
 def _adjoint(Phi, Gam, c_roof, c_stroke, w_roof, w_stroke, m_c, K) -> np.ndarray:

@@ -186,6 +186,34 @@ def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
         _plan(spec, records["kobe"], 6.0, iterations=LPIterations(2, 2))
 
 
+def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch):
+    """When both interior-point attempts with crossover fail (as on Hachinohe's first plan from rest, whose
+    crossover clean-up runs past its limit), the follower's LP falls back to the presolved IPM without crossover
+    before the simplex: the same optimum to HiGHS's tolerances, and a plan within the force limit. The bound, with
+    no iteration limits, never takes it (its certificate reads a vertex's duals)."""
+    import atmd_mujoco.bound as bound
+    from atmd_mujoco.bound import LPIterations
+    limits = LPIterations(1000, 20000)
+    vertex = _plan(spec, records["kobe"], 6.0, iterations=limits).lp
+    real, methods = bound.linprog, []
+
+    def ipm_fails(*args, method, **kwargs):
+        methods.append(method)
+        if method == "highs-ipm":
+            return SimpleNamespace(status=4, message="HiGHS Status 4: Solve error")
+        return real(*args, method=method, **kwargs)
+
+    monkeypatch.setattr(bound, "linprog", ipm_fails)
+    interior = _plan(spec, records["kobe"], 6.0, iterations=limits).lp
+    assert methods == ["highs-ipm", "highs-ipm"]  # the simplex never ran: the interior point solved it
+    assert interior.peak_m == pytest.approx(vertex.peak_m, rel=1e-5)
+    assert np.abs(interior.force).max() <= spec.force_limit_N * (1 + 1e-6)
+    assert not np.array_equal(interior.force, vertex.force)  # it is the other solver's answer
+    methods.clear()
+    _plan(spec, records["kobe"], 1.0)  # without limits (the bound's call): no interior fallback, the simplex next
+    assert methods == ["highs-ipm", "highs-ipm", "highs-ds"]
+
+
 def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):
     """The LP with GuardCuts plans a force the stroke guard never changes, at every control period (not only at
     the grid points where the cuts stand), where the plain LP's plan would be cut; it costs peak roof (Kobe's
