@@ -390,18 +390,16 @@ def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, iteratio
     first: on some of the follower's re-solves the presolved IPM ends in a simplex clean-up of minutes (El Centro,
     mpc-preview:whole, 8th re-solve: > 60 s and 14000 iterations, against 10.5 s without presolve). `iterations`
     bounds each attempt (the follower's: on Northridge one of its re-solves failed without presolve and then ran
-    over 30 minutes with it) and adds, before the simplex, the presolved IPM without crossover (_ipm_interior): on
+    over 30 minutes with it). Before the simplex comes the presolved IPM without crossover (_ipm_interior): on
     Hachinohe's first plan from rest the IPM without presolve ends in a solve error and the presolved one's
     clean-up runs past 1000 iterations, the simplex past 20000, while the interior point itself converges in 31
-    iterations (13 s); the bound has no limits and keeps its vertex (its certificate reads the duals). Raises
-    ArithmeticError when all fail."""
+    iterations (13 s). Its duals are interior too; the bound's certificate is valid for any multipliers (it
+    evaluates the dual function exactly), only possibly looser. Raises ArithmeticError when all fail."""
     res = None
     ipm = [("highs-ipm", {}), ("highs-ipm", {"presolve": False})]
     for method, options in (ipm if presolve else ipm[::-1]) + [("interior", {}), ("highs-ds", {}), ("highs", {})]:
         if method == "interior":
-            if iterations is None:
-                continue
-            res = _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, iterations.ipm)
+            res = _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, None if iterations is None else iterations.ipm)
         else:
             if iterations is not None:
                 options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
@@ -412,10 +410,11 @@ def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, iteratio
     raise ArithmeticError(res.message)
 
 
-def _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, max_iterations: int) -> OptimizeResult:
+def _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, max_iterations: int | None) -> OptimizeResult:
     """The presolved HiGHS interior-point method without crossover (highspy: scipy's linprog cannot switch it
     off): an optimum to HiGHS's tolerances (primal feasibility 1e-7), interior rather than a vertex, which is all
-    a force plan needs. Returns linprog's fields that the plan reads: status (0: optimal), x, fun, message."""
+    a force plan needs. Returns linprog's fields that the plan and the certificate read: status (0: optimal), x,
+    fun, message and ineqlin.marginals (HiGHS's row duals, d objective / d b_ub, as linprog reports them)."""
     import highspy  # noqa: PLC0415 (only the follower's fallback needs it)
     A = sp.vstack([sp.csr_matrix(A_ub), sp.csr_matrix(A_eq)]).tocsc()
     lp = highspy.HighsLp()
@@ -428,15 +427,17 @@ def _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, max_iterations: int) -> Opt
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = A.indptr, A.indices, A.data
     h = highspy.Highs()
-    for key, value in (("output_flag", False), ("solver", "ipm"), ("run_crossover", "off"),
-                       ("ipm_iteration_limit", max_iterations)):
+    for key, value in (("output_flag", False), ("solver", "ipm"), ("run_crossover", "off")):
         h.setOptionValue(key, value)
+    if max_iterations is not None:
+        h.setOptionValue("ipm_iteration_limit", max_iterations)
     h.passModel(lp)
     h.run()
     status = h.getModelStatus()
     ok = status == highspy.HighsModelStatus.kOptimal
-    return OptimizeResult(status=0 if ok else 1, x=np.array(h.getSolution().col_value),
-                          fun=h.getInfo().objective_function_value,
+    sol = h.getSolution()
+    return OptimizeResult(status=0 if ok else 1, x=np.array(sol.col_value), fun=h.getInfo().objective_function_value,
+                          ineqlin=OptimizeResult(marginals=np.array(sol.row_dual)[:len(b_ub)]),
                           message=f"HiGHS IPM without crossover: {h.modelStatusToString(status)}")
 
 
