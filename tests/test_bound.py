@@ -186,15 +186,15 @@ def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
         _plan(spec, records["kobe"], 6.0, iterations=LPIterations(2, 2))
 
 
-def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch):
+def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, tmp_path):
     """When both interior-point attempts with crossover fail (as on Hachinohe's first plan from rest, whose
-    crossover clean-up runs past its limit), the follower's LP falls back to the presolved IPM without crossover
-    before the simplex: the same optimum to HiGHS's tolerances, and a plan within the force limit. The bound, with
-    no iteration limits, never takes it (its certificate reads a vertex's duals)."""
+    crossover clean-up runs past its limit, and its model 1 bound), the LP falls back to the presolved IPM without
+    crossover before the simplex: the same optimum to HiGHS's tolerances and a plan within the force limit; the
+    bound's certificate from its interior duals is still below the optimum and as tight."""
     import atmd_mujoco.bound as bound
     from atmd_mujoco.bound import LPIterations
     limits = LPIterations(1000, 20000)
-    vertex = _plan(spec, records["kobe"], 6.0, iterations=limits).lp
+    vertex = _plan(spec, records["kobe"], 8.0, iterations=limits).lp
     real, methods = bound.linprog, []
 
     def ipm_fails(*args, method, **kwargs):
@@ -204,14 +204,28 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch):
         return real(*args, method=method, **kwargs)
 
     monkeypatch.setattr(bound, "linprog", ipm_fails)
-    interior = _plan(spec, records["kobe"], 6.0, iterations=limits).lp
+    interior = _plan(spec, records["kobe"], 8.0, iterations=limits).lp
     assert methods == ["highs-ipm", "highs-ipm"]  # the simplex never ran: the interior point solved it
+    assert vertex.peak_m > 0.02
     assert interior.peak_m == pytest.approx(vertex.peak_m, rel=1e-5)
     assert np.abs(interior.force).max() <= spec.force_limit_N * (1 + 1e-6)
     assert not np.array_equal(interior.force, vertex.force)  # it is the other solver's answer
+    monkeypatch.setattr(bound, "linprog", real)
+    st = SimSettings(duration=8.0)  # the strong motion begins near 6 s
+    rec = records["kobe"]
+
+    def kobe_bound(name):
+        return clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
+                                 control_dt=st.control_dt, cache_dir=tmp_path / name)
+    at_vertex = kobe_bound("vertex")
+    monkeypatch.setattr(bound, "linprog", ipm_fails)
     methods.clear()
-    _plan(spec, records["kobe"], 1.0)  # without limits (the bound's call): no interior fallback, the simplex next
-    assert methods == ["highs-ipm", "highs-ipm", "highs-ds"]
+    inside = kobe_bound("interior")  # no iteration limits (the bound's call): the same fallback
+    assert methods == ["highs-ipm", "highs-ipm", "highs-ds"]  # that simplex is the certificate's force term
+    assert at_vertex.peak_roof_m > 0.02
+    assert inside.peak_roof_m == pytest.approx(at_vertex.peak_roof_m, rel=1e-5)
+    assert inside.certified_m <= inside.peak_roof_m
+    assert inside.certified_m == pytest.approx(at_vertex.certified_m, rel=1e-3)
 
 
 def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):
