@@ -180,9 +180,9 @@ class GuardPoints(NamedTuple):
 
 class LPIterations(NamedTuple):
     """Iteration limits per HiGHS attempt (a count, not a wall time: the same problem fails or solves the same way
-    on every machine and under any load). `ipm` bounds an interior-point attempt's iterations and the simplex
-    clean-up after its crossover (the crossover itself is finite and not counted); `simplex`, a dual-simplex
-    attempt's."""
+    under any load; not across installations, whose round-off differs). `ipm` bounds an interior-point attempt's
+    iterations and the simplex clean-up after its crossover (the crossover itself is finite and not counted);
+    `simplex`, a dual-simplex attempt's."""
     ipm: int
     simplex: int
 

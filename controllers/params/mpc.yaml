@@ -54,7 +54,9 @@ parameters:
   lp_iterations: [1000, 20000]  # HiGHS iterations per attempt at one re-solve (interior point with its simplex
                            # clean-up; dual simplex), then the next method; all failing, the last plan is kept
                            # (counted in solver.solve_failures). A count, not a wall time, so that a re-solve fails
-                           # or solves the same way on any machine and under any load (with a 120 s wall-time limit
+                           # or solves the same way under any load, on one installation (with a 120 s wall-time limit
                            # one of Hachinohe's re-solves solved on a quiet machine and failed on a busy one).
                            # Successful attempts take at most 38 interior-point iterations (95 simplex); that
-                           # re-solve's presolved IPM needs a clean-up of over 30000, and now always fails
+                           # re-solve's presolved IPM needs a clean-up of over 30000. The third attempt, the
+                           # presolved IPM without crossover (its limit the first number), solves it; on a fresh
+                           # install Hachinohe's first plan failed every other attempt (README, "Cost")
