@@ -280,7 +280,7 @@ def test_solves_between_block_boundaries(spec, records):
     """solve_every below block_periods: the plan keeps its 10 ms blocks and is re-optimised every 5 ms, the command
     held until the next solve; the guard rows are linearised about the plan shifted by the block boundaries
     passed (none between them); a block length that solve_every does not divide is refused."""
-    p = load_params("mpc", PARAMS) | {"solve_every": 5, "block_periods": 10}
+    p = load_params("mpc", PARAMS) | {"solve_every": 5, "block_periods": 10, "near_peak_solve_every": 0}
     commands = []
 
     class Logged(MPC):
