@@ -71,10 +71,12 @@ RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 10) -> dict:
     """The search point x as mpc.yaml's parameters (weights and process noise searched in log10); without `guard`
-    no stroke-guard rows (as the searches before them)."""
+    no stroke-guard rows (as the searches before them); a solve period below the blocks' 10 without the near-peak
+    re-solve (which must be faster still; search 6 ran without it)."""
     common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
               "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-              "disturbance": forecast, "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0}
+              "disturbance": forecast, "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0} \
+        | ({"near_peak_solve_every": 0} if solve_every < 10 else {})
     if forecast == "mixed":
         return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
                          "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),

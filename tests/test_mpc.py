@@ -446,6 +446,8 @@ def test_search_point_of_mpc_yaml_decodes_to_it():
             for key, value in decode(x[:n], "autoregressive", guard=True).items():
                 expected = pytest.approx(p[key], rel=1e-12) if isinstance(value, float) else p[key]
                 assert value == expected, key
+    # a faster fixed schedule (--solve-every 5) leaves the near-peak re-solve out: it must be faster still
+    assert decode(x[:11], "autoregressive", guard=True, solve_every=5)["near_peak_solve_every"] == 0
 
 
 def test_grid_points_are_every_combination_checked():
