@@ -415,7 +415,9 @@ def _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, max_iterations: int | None)
     off): an optimum to HiGHS's tolerances (primal feasibility 1e-7), interior rather than a vertex, which is all
     a force plan needs. Returns linprog's fields that the plan and the certificate read: status (0: optimal), x,
     fun, message and ineqlin.marginals (HiGHS's row duals, d objective / d b_ub, as linprog reports them)."""
-    import highspy  # noqa: PLC0415 (only the follower's fallback needs it)
+    import highspy  # noqa: PLC0415 (only this fallback needs it)
+    if A_eq is None:  # no equality rows
+        A_eq, b_eq = sp.csr_matrix((0, len(c))), np.zeros(0)
     A = sp.vstack([sp.csr_matrix(A_ub), sp.csr_matrix(A_eq)]).tocsc()
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = len(c), A.shape[0]

@@ -226,6 +226,12 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
     assert inside.peak_roof_m == pytest.approx(at_vertex.peak_roof_m, rel=1e-5)
     assert inside.certified_m <= inside.peak_roof_m
     assert inside.certified_m == pytest.approx(at_vertex.certified_m, rel=1e-3)
+    # and on an LP without equality rows, the optimum and the duals linprog reports
+    A, b, c = np.random.default_rng(0).normal(size=(30, 10)), np.linspace(1, 2, 30), np.linspace(-1, 1, 10)
+    ref = real(c, A_ub=A, b_ub=b, bounds=[(-1, 1)] * 10, method="highs-ds")
+    got = bound._ipm_interior(c, A, b, None, None, [(-1, 1)] * 10, None)
+    assert got.status == 0 and got.fun == pytest.approx(ref.fun, rel=1e-7)
+    assert np.allclose(got.ineqlin.marginals, ref.ineqlin.marginals, atol=1e-6)
 
 
 def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):
