@@ -395,16 +395,20 @@ def _solve_lp(c, A_ub, b_ub, A_eq, b_eq, bounds, presolve: bool = True, iteratio
     clean-up runs past 1000 iterations, the simplex past 20000, while the interior point itself converges in 31
     iterations (13 s). Its duals are interior too; the bound's certificate is valid for any multipliers (it
     evaluates the dual function exactly), only possibly looser. Raises ArithmeticError when all fail."""
-    res = None
-    ipm = [("highs-ipm", {}), ("highs-ipm", {"presolve": False})]
-    for method, options in (ipm if presolve else ipm[::-1]) + [("interior", {}), ("highs-ds", {}), ("highs", {})]:
-        if method == "interior":
-            res = _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, None if iterations is None else iterations.ipm)
-        else:
-            if iterations is not None:
-                options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
-            res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method,
-                          options=options)
+    def with_linprog(method: str, options: dict):  # an attempt through scipy, its iterations bounded
+        if iterations is not None:
+            options = options | {"maxiter": iterations.ipm if method == "highs-ipm" else iterations.simplex}
+        return lambda: linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method=method,
+                               options=options)
+
+    ipm = [with_linprog("highs-ipm", {}), with_linprog("highs-ipm", {"presolve": False})]
+
+    def interior():
+        return _ipm_interior(c, A_ub, b_ub, A_eq, b_eq, bounds, None if iterations is None else iterations.ipm)
+
+    simplex = [with_linprog("highs-ds", {}), with_linprog("highs", {})]
+    for attempt in (ipm if presolve else ipm[::-1]) + [interior] + simplex:
+        res = attempt()
         if res.status == 0:
             return res
     raise ArithmeticError(res.message)
