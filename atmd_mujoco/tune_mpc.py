@@ -139,7 +139,9 @@ def evaluate(p: dict, best: dict, records_dir, log: str) -> float:
 
 
 def grid_points(specs: list[str]) -> list[dict]:
-    """--grid KEY=V1,V2 ...: every combination of the values, each point checked as mpc.yaml's parameters."""
+    """--grid KEY=V1,V2 ...: every combination of the values, each point checked as mpc.yaml's parameters; a point
+    whose solve period is not above mpc.yaml's near-peak period runs without the near-peak re-solve (it must be
+    faster still), as decode does, unless the grid gives near_peak_solve_every."""
     from controllers.mpc import PARAMS  # noqa: PLC0415
     from controllers.params import check_params, load_params  # noqa: PLC0415
     axes = []
@@ -151,6 +153,9 @@ def grid_points(specs: list[str]) -> list[dict]:
     base = load_params("mpc", PARAMS)
     points = [dict(combo) for combo in itertools.product(*axes)]
     for point in points:
+        solve_every = point.get("solve_every", base["solve_every"])
+        if "near_peak_solve_every" not in point and solve_every <= base["near_peak_solve_every"]:
+            point["near_peak_solve_every"] = 0
         check_params(base | point, PARAMS, "tune_mpc --grid")
     return points
 

@@ -455,7 +455,10 @@ def test_grid_points_are_every_combination_checked():
     is not one of them, or a value out of its range, refused with the parameter named."""
     from atmd_mujoco.tune_mpc import grid_points
     points = grid_points(["stroke_weight=3,5", "solve_every=10,5", "disturbance=zero"])
-    assert points == [{"stroke_weight": s, "solve_every": n, "disturbance": "zero"} for s in (3, 5) for n in (10, 5)]
+    off = {5: {"near_peak_solve_every": 0}, 10: {}}  # every 5 ms: mpc.yaml's near-peak re-solve (every 5) off
+    assert points == [{"stroke_weight": s, "solve_every": n, "disturbance": "zero"} | off[n]
+                      for s in (3, 5) for n in (10, 5)]
+    assert grid_points(["solve_every=5", "near_peak_solve_every=1"]) == [{"solve_every": 5, "near_peak_solve_every": 1}]
     with pytest.raises(UserError, match="stroke_weigth"):
         grid_points(["stroke_weigth=3"])
     with pytest.raises(UserError, match="stroke_weight"):
