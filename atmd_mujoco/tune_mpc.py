@@ -12,7 +12,8 @@ the stroke guard's rows in the QP and their two parameters; `--from-yaml`: that 
 configuration instead; `--terminal`: that box and the terminal cost's factor, a twelfth parameter, from mpc.yaml's
 configuration; `--stroke`: that box and the stroke's weight, a thirteenth, from mpc.yaml's configuration;
 `--grid KEY=V1,V2 ...`: no search, every combination of those values of mpc.yaml's parameters, the others as
-there):
+there; `--box KEY=LO:HI ...`: the search over those of mpc.yaml's parameters only, in those ranges, from mpc.yaml's
+configuration, the others as there):
 
     J = max over records of  peak roof (mpc) / peak roof (the best other causal controller of the comparison)
 
@@ -160,6 +161,43 @@ def grid_points(specs: list[str]) -> list[dict]:
     return points
 
 
+def box_axes(specs: list[str]) -> tuple[list[str], list[tuple[float, float]], list[float]]:
+    """--box KEY=LO:HI ...: the parameters searched, their ranges and mpc.yaml's values (the search's start, held
+    inside the ranges); an integer parameter's value rounded (box_point), every corner checked as mpc.yaml's
+    parameters."""
+    from controllers.mpc import PARAMS  # noqa: PLC0415
+    from controllers.params import check_params, load_params  # noqa: PLC0415
+    base = load_params("mpc", PARAMS)
+    keys, bounds = [], []
+    for item in specs:
+        key, sep, rng = item.partition("=")
+        lo, colon, hi = rng.partition(":")
+        try:
+            lo_hi = (float(lo), float(hi))
+        except ValueError:
+            lo_hi = None
+        if (not sep or not colon or key not in PARAMS or key in keys or lo_hi is None
+                or not all(math.isfinite(v) for v in lo_hi) or lo_hi[0] >= lo_hi[1]
+                or not isinstance(base[key], (int, float)) or isinstance(base[key], bool)):
+            raise UserError(f"tune_mpc --box: {item!r} is not KEY=LO:HI with LO < HI and KEY one of mpc.yaml's "
+                            f"numeric parameters, each once")
+        keys.append(key)
+        bounds.append(lo_hi)
+    for corner in itertools.product(*bounds):
+        check_params(base | box_point(corner, keys, base), PARAMS, "tune_mpc --box")
+    x0 = [min(max(float(base[k]), lo), hi) for k, (lo, hi) in zip(keys, bounds)]
+    return keys, bounds, x0
+
+
+def box_point(x, keys: list[str], base: dict) -> dict:
+    """A --box search point as mpc.yaml's parameters (those that are integers there rounded)."""
+    return {k: int(round(v)) if isinstance(base[k], int) else float(v) for k, v in zip(keys, x)}
+
+
+def box_objective(x, keys: list[str], base: dict, best: dict, records_dir, log: str) -> float:
+    return evaluate(box_point(x, keys, base), best, records_dir, log)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -180,6 +218,8 @@ def main(argv=None) -> int:
                      help="the --terminal box and the stroke's weight, from mpc.yaml's configuration")
     box.add_argument("--grid", nargs="+", metavar="KEY=V1,V2",
                      help="instead of a search, every combination of these values of mpc.yaml's parameters")
+    box.add_argument("--box", nargs="+", metavar="KEY=LO:HI",
+                     help="search these of mpc.yaml's parameters in these ranges, from mpc.yaml's configuration")
     ap.add_argument("--from-yaml", action="store_true",
                     help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal and "
                          "--stroke do)")
@@ -192,12 +232,12 @@ def main(argv=None) -> int:
         print(f"error: --solve-every must divide the plan's 10-period blocks (1, 2, 5 or 10), got {args.solve_every}",
               file=sys.stderr)
         return 2
-    if args.grid:
-        try:
-            points = grid_points(args.grid)
-        except UserError as e:
-            print(f"error: {e}", file=sys.stderr)
-            return 2
+    try:
+        points = grid_points(args.grid) if args.grid else None
+        keys, box_bounds, box_x0 = box_axes(args.box) if args.box else (None, None, None)
+    except UserError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     name = next((b for b in ("near", "guard", "terminal", "stroke") if getattr(args, b)), "wide")
     if (name, args.forecast) not in BOXES:
         print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
@@ -216,6 +256,15 @@ def main(argv=None) -> int:
             values = pool.starmap(evaluate, [(p, best, args.records_dir, log) for p in points])
         i = int(np.argmin(values))
         print(f"best J = {values[i]:.3f} of {len(points)}: {points[i]}; the best others: {best}; log {log}")
+        return 0
+    if args.box:
+        from controllers.mpc import PARAMS  # noqa: PLC0415
+        from controllers.params import load_params  # noqa: PLC0415
+        base = load_params("mpc", PARAMS)
+        res = differential_evolution(box_objective, box_bounds, args=(keys, base, best, args.records_dir, log),
+                                     popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
+                                     updating="deferred", polish=False, init="sobol", x0=box_x0)
+        print(f"best J = {res.fun:.3f}: {box_point(res.x, keys, base)}; the best others: {best}; log {log}")
         return 0
     bounds, x0 = BOXES[name, args.forecast]
     if args.from_yaml or x0 is None:

@@ -450,6 +450,23 @@ def test_search_point_of_mpc_yaml_decodes_to_it():
     assert decode(x[:11], "autoregressive", guard=True, solve_every=5)["near_peak_solve_every"] == 0
 
 
+def test_box_search_starts_from_mpc_yaml_inside_its_ranges():
+    """tune_mpc --box: the parameters named, their ranges, mpc.yaml's values as the start (held inside the ranges);
+    an integer parameter rounded; a range that is empty or unreadable, a name that is not a numeric parameter, or a
+    range reaching out of a parameter's domain, refused with the item named."""
+    from atmd_mujoco.tune_mpc import box_axes, box_point
+    p = load_params("mpc", PARAMS)
+    keys, bounds, x0 = box_axes(["stroke_weight=7:9.5", "guard_blocks=10:30", "terminal_weight=0.9:1.2"])
+    assert keys == ["stroke_weight", "guard_blocks", "terminal_weight"]
+    assert bounds == [(7.0, 9.5), (10.0, 30.0), (0.9, 1.2)]
+    assert x0 == [p["stroke_weight"], p["guard_blocks"], 0.9]  # the YAML's 0.75 held inside its range
+    assert box_point([8.2, 17.6, 1.0], keys, p) == {"stroke_weight": 8.2, "guard_blocks": 18, "terminal_weight": 1.0}
+    for bad in ("stroke_weight=9:7", "stroke_weight=7", "stroke_weight=a:b", "stroke_weigth=1:2", "disturbance=0:1",
+                "stroke_weight=-1:2"):
+        with pytest.raises(UserError, match="stroke_wei|disturbance"):
+            box_axes([bad])
+
+
 def test_grid_points_are_every_combination_checked():
     """tune_mpc --grid: every combination of the values given, each checked as mpc.yaml's parameters; a name that
     is not one of them, or a value out of its range, refused with the parameter named."""
