@@ -219,7 +219,8 @@ def main(argv=None) -> int:
     box.add_argument("--grid", nargs="+", metavar="KEY=V1,V2",
                      help="instead of a search, every combination of these values of mpc.yaml's parameters")
     box.add_argument("--box", nargs="+", metavar="KEY=LO:HI",
-                     help="search these of mpc.yaml's parameters in these ranges, from mpc.yaml's configuration")
+                     help="search these of mpc.yaml's parameters in these ranges, from mpc.yaml's configuration, "
+                          "every generation (J's spread near 1 is below the default tolerance of an early stop)")
     ap.add_argument("--from-yaml", action="store_true",
                     help="with --guard: start from controllers/params/mpc.yaml's configuration (--terminal and "
                          "--stroke do)")
@@ -263,7 +264,7 @@ def main(argv=None) -> int:
         base = load_params("mpc", PARAMS)
         res = differential_evolution(box_objective, box_bounds, args=(keys, base, best, args.records_dir, log),
                                      popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
-                                     updating="deferred", polish=False, init="sobol", x0=box_x0)
+                                     updating="deferred", polish=False, init="sobol", x0=box_x0, tol=0.0)
         print(f"best J = {res.fun:.3f}: {box_point(res.x, keys, base)}; the best others: {best}; log {log}")
         return 0
     bounds, x0 = BOXES[name, args.forecast]

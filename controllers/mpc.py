@@ -40,7 +40,7 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
     min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / 1.5 m)^2
-                + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_x (max(|x_roof,j| - x_peak, 0) / X_REF)^2]
+                + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_x (max(|x_roof,j| - beta x_peak, 0) / X_REF)^2]
          + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
@@ -49,7 +49,9 @@ mpc.yaml was tuned for on every building (as the roof is per X_REF = 1 cm); w_s 
 damper's motion that shapes how the actuator drives the mass, not a reserve of stroke (on El Centro the stroke stays
 below 0.9 m); x_peak the largest roof displacement measured so far and w_x = excess_weight: a quadratic cost
 sees every cycle alike, and the excess term weighs the one cycle that would set a new peak (the peak counted so
-far, so that the term is not myopic; soft rows |x_roof,j| <= x_peak in the QP); P the block model's LQR
+far, so that the term is not myopic; soft rows |x_roof,j| <= beta x_peak in the QP), counted from beta =
+excess_fraction of that peak: the causal forecast fades to zero, so a predicted cycle falls short of the real one,
+and a cycle predicted to come within beta of the peak is the one that may set it; P the block model's LQR
 cost-to-go of the same stage weights (the excess term left out) and w_T = terminal_weight (at 1, without
 constraints the MPC is the LQR of the same weights; above 1 the motion beyond the horizon weighs more than the
 stage cost would give it);
@@ -107,6 +109,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "terminal_weight": number(positive=True),
     "peak_weight": number(0.0),
     "excess_weight": number(0.0),
+    "excess_fraction": number(positive=True),
     "velocity_weight": number(0.0),
     "energy_weight": number(0.0),
     "stroke_weight": number(0.0),
@@ -526,7 +529,7 @@ class MPC:
         if self.excess_w > 0 or self.peak_w > 0 or self.near_every:  # the roof at the blocks' ends, no plan, per X_REF
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
         if self.excess_w > 0:
-            level = self.peak / X_REF
+            level = self.p["excess_fraction"] * self.peak / X_REF
             bu.append(level - roof)
             bl.append(-level - roof)
         if self.peak_w > 0:

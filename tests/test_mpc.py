@@ -77,15 +77,15 @@ def test_qp_is_the_cost_of_the_plan(spec):
 
 
 def test_excess_rows_are_the_excess_term(spec):
-    """The soft rows |x_roof,j| <= x_peak with excess_weight w_x give the plan of the objective's excess term: the
-    same QP written out with explicit excesses e_j >= 0, w_x e_j^2 in the cost and hard rows |x_roof,j| <= x_peak
-    + e_j (solved by DAQP, every row hard) has the same minimiser; and the term changes the plan."""
+    """The soft rows |x_roof,j| <= beta x_peak with excess_weight w_x give the plan of the objective's excess term:
+    the same QP written out with explicit excesses e_j >= 0, w_x e_j^2 in the cost and hard rows |x_roof,j| <=
+    beta x_peak + e_j (solved by DAQP, every row hard) has the same minimiser; and the term changes the plan."""
     import daqp
 
-    w_x, peak = 80.0, 0.05
+    w_x, beta, peak = 80.0, 0.9, 0.05
     plans = {}
     for w in (0.0, w_x):
-        m = MPC(load_params("mpc", PARAMS) | {"excess_weight": w, "disturbance": "zero"})
+        m = MPC(load_params("mpc", PARAMS) | {"excess_weight": w, "excess_fraction": beta, "disturbance": "zero"})
         m.reset(_context(spec))
         z = np.zeros(24)
         z[:12] = 0.08 * np.sin(np.linspace(0.3, 1.2, 12))  # floors up to 7.5 cm, the damper with its floor
@@ -104,10 +104,9 @@ def test_excess_rows_are_the_excess_term(spec):
     f = np.concatenate([m.F0 @ xi0, np.zeros(H)])
     A = np.block([[m.A[:H, :H], Z], [mr, -I], [mr, I]])  # the rate rows, the roof's upper and lower
     force0 = m.Of @ xi0
-    bu = np.concatenate([np.ones(H), np.full(H, 1e30), force0 + m.rate_b, peak / X - roof_free,
-                         np.full(H, 1e30)])
-    bl = np.concatenate([-np.ones(H), np.zeros(H), force0 - m.rate_b, np.full(H, -1e30),
-                         -peak / X - roof_free])
+    level = beta * peak / X
+    bu = np.concatenate([np.ones(H), np.full(H, 1e30), force0 + m.rate_b, level - roof_free, np.full(H, 1e30)])
+    bl = np.concatenate([-np.ones(H), np.zeros(H), force0 - m.rate_b, np.full(H, -1e30), -level - roof_free])
     x, _, flag, _ = daqp.solve(Hx, f, A, bu, bl, np.zeros(len(bu), dtype=np.int32))
     assert flag == 1
     assert x[H:].max() > 0.5                # the roof predicted over the peak by more than 5 mm: the term acts
@@ -456,9 +455,9 @@ def test_box_search_starts_from_mpc_yaml_inside_its_ranges():
     range reaching out of a parameter's domain, refused with the item named."""
     from atmd_mujoco.tune_mpc import box_axes, box_point
     p = load_params("mpc", PARAMS)
-    keys, bounds, x0 = box_axes(["stroke_weight=7:9.5", "guard_blocks=10:30", "terminal_weight=0.9:1.2"])
+    keys, bounds, x0 = box_axes(["stroke_weight=7:12.5", "guard_blocks=10:30", "terminal_weight=0.9:1.2"])
     assert keys == ["stroke_weight", "guard_blocks", "terminal_weight"]
-    assert bounds == [(7.0, 9.5), (10.0, 30.0), (0.9, 1.2)]
+    assert bounds == [(7.0, 12.5), (10.0, 30.0), (0.9, 1.2)]
     assert x0 == [p["stroke_weight"], p["guard_blocks"], 0.9]  # the YAML's 0.75 held inside its range
     assert box_point([8.2, 17.6, 1.0], keys, p) == {"stroke_weight": 8.2, "guard_blocks": 18, "terminal_weight": 1.0}
     for bad in ("stroke_weight=9:7", "stroke_weight=7", "stroke_weight=a:b", "stroke_weigth=1:2", "disturbance=0:1",

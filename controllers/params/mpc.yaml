@@ -10,7 +10,9 @@
 # excess_weight=20,30,50,100 stroke_weight=5,7,10 solve_every=10,5; mpc_grid_excess.csv): 1.015 -> 1.009
 # (El Centro 1.009, Northridge 0.997, Kobe 1.009, Hachinohe 1.009); then the near-peak re-solve with the excess and
 # stroke weights, the force weight and the terminal factor from five grids around the lead (mpc_grid_near_peak.csv,
-# 63 points): 1.009 -> 1.002 (El Centro 1.002, Northridge 1.000, Kobe 1.001, Hachinohe 0.997).
+# 63 points): 1.009 -> 1.002 (El Centro 1.002, Northridge 1.000, Kobe 1.001, Hachinohe 0.997); then the excess
+# counted from a fraction of the peak and the stroke's weight from four grids over them (mpc_grid_excess_fraction.csv,
+# 25 points): 1.002 -> 0.996 (El Centro 0.989, Northridge 0.966, Kobe 0.996, Hachinohe 0.935).
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   near_peak_solve_every: 5  # and every 5 while the last plan's roof over the next 0.1 s comes within
@@ -23,9 +25,11 @@ parameters:
   terminal_weight: 0.75    # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
   energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
-  stroke_weight: 8.0       # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
+  stroke_weight: 11.0      # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
   peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   excess_weight: 150.0     # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
+  excess_fraction: 0.7     # beta: the excess counted over beta times that peak (the fading forecast falls short
+                           # of the real cycle; measured: 0.5 costs El Centro 12 %, 1.0 is search 12's point)
   stroke_limit_m: 1.40     # the soft stroke limit the prediction keeps (s_max 1.5 m, the guard acts near 1.45)
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
