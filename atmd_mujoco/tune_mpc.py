@@ -31,6 +31,7 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import yaml
@@ -70,14 +71,23 @@ BOXES = {
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
 
+NEAR_PEAK_EVERY = 5  # mpc.yaml's near-peak solve period since search 9 (a test checks that the YAML still has it)
+
+
+def near_peak_off(solve_every: int, near_peak_every: int = NEAR_PEAK_EVERY) -> dict:
+    """A search point whose fixed solve period is already at or below the near-peak period runs without the
+    near-peak re-solve (which must be faster still; search 6 ran without it): {"near_peak_solve_every": 0} then."""
+    return {"near_peak_solve_every": 0} if solve_every <= near_peak_every else {}
+
+
 def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 10) -> dict:
     """The search point x as mpc.yaml's parameters (weights and process noise searched in log10); without `guard`
-    no stroke-guard rows (as the searches before them); a solve period below the blocks' 10 without the near-peak
-    re-solve (which must be faster still; search 6 ran without it)."""
+    no stroke-guard rows (as the searches before them); a fast solve period without the near-peak re-solve
+    (near_peak_off)."""
     common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
               "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
               "disturbance": forecast, "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0} \
-        | ({"near_peak_solve_every": 0} if solve_every < 10 else {})
+        | near_peak_off(solve_every)
     if forecast == "mixed":
         return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
                          "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
@@ -141,8 +151,8 @@ def evaluate(p: dict, best: dict, records_dir, log: str) -> float:
 
 def grid_points(specs: list[str]) -> list[dict]:
     """--grid KEY=V1,V2 ...: every combination of the values, each point checked as mpc.yaml's parameters; a point
-    whose solve period is not above mpc.yaml's near-peak period runs without the near-peak re-solve (it must be
-    faster still), as decode does, unless the grid gives near_peak_solve_every."""
+    whose solve period is not above mpc.yaml's near-peak period runs without the near-peak re-solve (near_peak_off),
+    unless the grid gives near_peak_solve_every."""
     from controllers.mpc import PARAMS  # noqa: PLC0415
     from controllers.params import check_params, load_params  # noqa: PLC0415
     axes = []
@@ -154,14 +164,21 @@ def grid_points(specs: list[str]) -> list[dict]:
     base = load_params("mpc", PARAMS)
     points = [dict(combo) for combo in itertools.product(*axes)]
     for point in points:
-        solve_every = point.get("solve_every", base["solve_every"])
-        if "near_peak_solve_every" not in point and solve_every <= base["near_peak_solve_every"]:
-            point["near_peak_solve_every"] = 0
+        if "near_peak_solve_every" not in point:
+            point |= near_peak_off(point.get("solve_every", base["solve_every"]), base["near_peak_solve_every"])
         check_params(base | point, PARAMS, "tune_mpc --grid")
     return points
 
 
-def box_axes(specs: list[str]) -> tuple[list[str], list[tuple[float, float]], list[float]]:
+class Box(NamedTuple):
+    """A --box search: the parameters searched, their ranges, the start and the configuration searched from."""
+    keys: list[str]
+    bounds: list[tuple[float, float]]
+    x0: list[float]   # mpc.yaml's values, held inside the ranges
+    base: dict        # mpc.yaml's parameters
+
+
+def box_axes(specs: list[str]) -> Box:
     """--box KEY=LO:HI ...: the parameters searched, their ranges and mpc.yaml's values (the search's start, held
     inside the ranges); an integer parameter's value rounded (box_point), every corner checked as mpc.yaml's
     parameters."""
@@ -186,7 +203,7 @@ def box_axes(specs: list[str]) -> tuple[list[str], list[tuple[float, float]], li
     for corner in itertools.product(*bounds):
         check_params(base | box_point(corner, keys, base), PARAMS, "tune_mpc --box")
     x0 = [min(max(float(base[k]), lo), hi) for k, (lo, hi) in zip(keys, bounds)]
-    return keys, bounds, x0
+    return Box(keys, bounds, x0, base)
 
 
 def box_point(x, keys: list[str], base: dict) -> dict:
@@ -235,7 +252,7 @@ def main(argv=None) -> int:
         return 2
     try:
         points = grid_points(args.grid) if args.grid else None
-        keys, box_bounds, box_x0 = box_axes(args.box) if args.box else (None, None, None)
+        box_search = box_axes(args.box) if args.box else None
     except UserError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -258,13 +275,11 @@ def main(argv=None) -> int:
         i = int(np.argmin(values))
         print(f"best J = {values[i]:.3f} of {len(points)}: {points[i]}; the best others: {best}; log {log}")
         return 0
-    if args.box:
-        from controllers.mpc import PARAMS  # noqa: PLC0415
-        from controllers.params import load_params  # noqa: PLC0415
-        base = load_params("mpc", PARAMS)
-        res = differential_evolution(box_objective, box_bounds, args=(keys, base, best, args.records_dir, log),
+    if box_search is not None:
+        keys, base = box_search.keys, box_search.base
+        res = differential_evolution(box_objective, box_search.bounds, args=(keys, base, best, args.records_dir, log),
                                      popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
-                                     updating="deferred", polish=False, init="sobol", x0=box_x0, tol=0.0)
+                                     updating="deferred", polish=False, init="sobol", x0=box_search.x0, tol=0.0)
         print(f"best J = {res.fun:.3f}: {box_point(res.x, keys, base)}; the best others: {best}; log {log}")
         return 0
     bounds, x0 = BOXES[name, args.forecast]

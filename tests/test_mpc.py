@@ -436,7 +436,7 @@ def test_preview_table_rows():
 def test_search_point_of_mpc_yaml_decodes_to_it():
     """tune_mpc searches from mpc.yaml's configuration through encode, decode's inverse on the --stroke box (and
     on its first 12 and 11 coordinates, the --terminal and --guard boxes); an energy or stroke weight 0 is kept 0."""
-    from atmd_mujoco.tune_mpc import BOXES, decode, encode
+    from atmd_mujoco.tune_mpc import BOXES, NEAR_PEAK_EVERY, decode, encode
     for stroke in (0.0, 5.0):
         p = load_params("mpc", PARAMS) | {"stroke_weight": stroke}
         x = encode(p)
@@ -447,6 +447,7 @@ def test_search_point_of_mpc_yaml_decodes_to_it():
                 assert value == expected, key
     # a faster fixed schedule (--solve-every 5) leaves the near-peak re-solve out: it must be faster still
     assert decode(x[:11], "autoregressive", guard=True, solve_every=5)["near_peak_solve_every"] == 0
+    assert NEAR_PEAK_EVERY == p["near_peak_solve_every"]  # decode's rule is mpc.yaml's near-peak period
 
 
 def test_box_search_starts_from_mpc_yaml_inside_its_ranges():
@@ -455,7 +456,8 @@ def test_box_search_starts_from_mpc_yaml_inside_its_ranges():
     range reaching out of a parameter's domain, refused with the item named."""
     from atmd_mujoco.tune_mpc import box_axes, box_point
     p = load_params("mpc", PARAMS)
-    keys, bounds, x0 = box_axes(["stroke_weight=7:12.5", "guard_blocks=10:30", "terminal_weight=0.9:1.2"])
+    keys, bounds, x0, base = box_axes(["stroke_weight=7:12.5", "guard_blocks=10:30", "terminal_weight=0.9:1.2"])
+    assert base == p
     assert keys == ["stroke_weight", "guard_blocks", "terminal_weight"]
     assert bounds == [(7.0, 12.5), (10.0, 30.0), (0.9, 1.2)]
     assert x0 == [p["stroke_weight"], p["guard_blocks"], 0.9]  # the YAML's 0.75 held inside its range
