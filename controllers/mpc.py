@@ -11,7 +11,11 @@ measured ground acceleration a_g and the measured actuator force f as known inpu
     z_pred,k = Phi z_hat,k-1 + G_f f_k-1 + G_a a_g,k-1,   z_hat,k = z_pred,k + L (y_k - C z_pred,k)
 
 process noise sigma_process (m/s^2) through the ground-influence vector (what the held sample misses, and the
-model's error), measurement noise sigma_sensors. The force is measured, not estimated, so a stroke-guard
+model's error), measurement noise sigma_sensors. On a building whose stories can yield (the nominal description
+has yielding stories) the filter also estimates the residual drift as a slowly varying offset d of the measured
+roof displacement, a random walk (d_k = d_k-1 + w, std residual_drift_sigma_m per control period; offset-free MPC):
+y_roof = C_roof z + d. The plan regulates z, the motion about the permanent set that the force can move; without d
+the elastic model cannot explain a roof at rest away from zero, and the plan keeps pushing against it. The force is measured, not estimated, so a stroke-guard
 correction does not throw the estimate off; the prediction runs the actuator's model forward from it
 (f_k = f_(k-1) + alpha (u_k - f_(k-1)), alpha = 1 - exp(-dt / lag), the rate limit a constraint).
 
@@ -125,6 +129,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "ar_forgetting": number(positive=True),
     "sigma_process": number(positive=True),
     "sigma_sensors": numbers(3, number(positive=True)),
+    "residual_drift_sigma_m": number(0.0),
     "preview_s": number(0.0),
     "replan_s": number(positive=True),
     "lp_grid_s": number(positive=True),
@@ -258,10 +263,20 @@ class MPC:
         self.c_roof_z, self.c_stroke_z = self.C[0], self.C[2]
         self.c_rate_z = out.row("stroke_rate")
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
-        self.L = kalman_gain(d.Phi, self.C, Qn, np.diag(np.square(p["sigma_sensors"])))
+        Rn = np.diag(np.square(p["sigma_sensors"]))
+        # a yielding building's residual drift: an offset d of the measured roof displacement, a random walk
+        self.drift = spec.hysteresis is not None and p["residual_drift_sigma_m"] > 0
+        if self.drift:
+            Phi_a = scipy.linalg.block_diag(d.Phi, 1.0)
+            C_a = np.column_stack([self.C, [1.0, 0.0, 0.0]])
+            L = kalman_gain(Phi_a, C_a, scipy.linalg.block_diag(Qn, p["residual_drift_sigma_m"] ** 2), Rn)
+            self.L, self.L_drift = L[:n2], L[n2]
+        else:
+            self.L, self.L_drift = kalman_gain(d.Phi, self.C, Qn, Rn), None
         self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
         self.z_pred = np.zeros(n2)
         self.z_hat = self.z_pred
+        self.d_hat = 0.0      # the residual drift's estimate (0 on an elastic building)
         self.f = 0.0          # the actuator's force over the last period (its load cell)
         self.a_prev = 0.0
         self.u = 0.0          # the command held
@@ -436,7 +451,11 @@ class MPC:
         if self.k > 0:  # the time update, with the force the actuator really applied (its load cell)
             self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
         self.f, self.a_prev = f_applied, a_g
-        z_hat = self.z_pred + self.L @ (y[:3] - self.C @ self.z_pred)
+        innovation = y[:3] - self.C @ self.z_pred
+        if self.drift:
+            innovation[0] -= self.d_hat  # d_pred = d_hat: a random walk
+            self.d_hat += float(self.L_drift @ innovation)
+        z_hat = self.z_pred + self.L @ innovation
         self.z_hat = z_hat
         self.peak = max(self.peak, abs(float(y[0])))
         if self.kt is not None:
@@ -649,7 +668,7 @@ class MPC:
         self.max_solve_s = max(self.max_solve_s, took)
 
     def signals(self) -> dict:
-        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()])}
+        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()]) + self.d_hat}
 
     def stats(self) -> dict:
         return {"solves": self.solves, "solve_failures": self.solve_failures, "solve_s": self.solve_s,

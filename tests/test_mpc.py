@@ -481,3 +481,36 @@ def test_grid_points_are_every_combination_checked():
         grid_points(["stroke_weigth=3"])
     with pytest.raises(UserError, match="stroke_weight"):
         grid_points(["stroke_weight=-1"])
+
+
+def test_residual_drift_is_estimated_on_a_yielding_building(spec):
+    """On a building whose stories can yield the filter estimates the residual drift as an offset of the measured
+    roof displacement (offset-free MPC): a roof at rest 1 cm from zero is read as that offset, and the command
+    fades out; the elastic building's filter has no such state and keeps pushing against the offset."""
+    from atmd_mujoco.spec import load_spec
+    at_rest = [-0.01, 0.0, 0.0, 0.0, 0.0]  # roof -1 cm, no velocity, stroke, ground motion or force
+    commands = {}
+    for name, s in (("yielding", load_spec("pourzeynali_11story_inelastic")), ("elastic", spec)):
+        m = MPC()
+        m.reset(_context(s))
+        commands[name] = np.array([m.update(at_rest) for _ in range(10000)])  # 10 s
+        if name == "yielding":
+            assert m.d_hat == pytest.approx(-0.01, rel=0.01)
+            assert m.signals()["roof_estimate_m"] == pytest.approx(-0.01, rel=0.01)
+        else:
+            assert m.L_drift is None and m.d_hat == 0.0
+    assert np.abs(commands["yielding"][-1000:]).max() < 0.01 * spec.force_limit_N
+    assert np.abs(commands["elastic"][-1000:]).min() > 0.1 * spec.force_limit_N
+
+
+@pytest.mark.slow
+def test_no_limit_cycle_after_a_record_that_yields_the_building(records):
+    """mpc on the yielding building after Kobe (30 s of record, 20 s of free vibration): the building comes to rest
+    with its residual drift and the actuator with it (before the drift estimate: 1.07 MN rms at the force limit)."""
+    from atmd_mujoco.spec import load_spec
+    res = run_case(load_spec("pourzeynali_11story_inelastic"), records["kobe"], "mpc", Plant(), SimSettings())
+    h = res.hist
+    tail = h.t >= h.t[-1] - 10.0
+    assert max(np.abs(res.summary["residual_drift_m"])) > 1e-3  # it did yield
+    assert np.sqrt(np.mean(h.force[tail] ** 2)) < 1e3  # N
+    assert res.summary["stroke_impacts"] == 0

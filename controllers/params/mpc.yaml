@@ -44,6 +44,8 @@ parameters:
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
   sigma_process: 0.1148    # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
+  residual_drift_sigma_m: 1.0e-6  # a yielding building's residual drift: the roof offset's random walk per control
+                           # period (m; 0: off); elastic buildings have none
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
   replan_off_plan_N: 5000.0  # N, and as soon as the applied force is this far off the plan (the guard cut it):
