@@ -45,7 +45,11 @@ parameters:
   sigma_process: 0.1148    # m/s^2, the Kalman filter's process noise through the ground-influence vector
   sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
   residual_drift_sigma_m: 1.0e-6  # a yielding building's residual drift: the roof offset's random walk per control
-                           # period (m; 0: off); elastic buildings have none
+                           # period (m; 0: off); elastic buildings have none. Measured on the inelastic study's 24
+                           # mpc runs at 0, 3e-7, 1e-6, 3e-6, 1e-5: from 3e-7 up the nominal plant's free vibration
+                           # comes to rest (0: 1.07 MN rms at the force limit after Kobe); at 1e-6 the mean peak roof
+                           # per record moves -1.6 / +0.9 / -0.2 / +2.2 % (El Centro / Northridge / Kobe /
+                           # Hachinohe), at 1e-5 Northridge +6.6 %
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
   replan_off_plan_N: 5000.0  # N, and as soon as the applied force is this far off the plan (the guard cut it):
