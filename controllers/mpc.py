@@ -14,9 +14,10 @@ process noise sigma_process (m/s^2) through the ground-influence vector (what th
 model's error), measurement noise sigma_sensors. On a building whose stories can yield (the nominal description
 has yielding stories) the filter also estimates the residual drift as a slowly varying offset d of the measured
 roof displacement, a random walk (d_k = d_k-1 + w, std residual_drift_sigma_m per control period; offset-free MPC):
-y_roof = C_roof z + d. The plan regulates z, the motion about the permanent set that the force can move; without d
-the elastic model cannot explain a roof at rest away from zero, and the plan keeps pushing against it. The force is measured, not estimated, so a stroke-guard
-correction does not throw the estimate off; the prediction runs the actuator's model forward from it
+y_roof = C_roof z + d. The plan regulates z, the motion about the permanent set that the force can move (the excess
+term's peak so far stays the measured one); without d the elastic model cannot explain a roof at rest away from
+zero, and the plan keeps pushing against it. The force is measured, not estimated, so a stroke-guard correction
+does not throw the estimate off; the prediction runs the actuator's model forward from it
 (f_k = f_(k-1) + alpha (u_k - f_(k-1)), alpha = 1 - exp(-dt / lag), the rate limit a constraint).
 
 Prediction. The plan is H blocks of N = block_periods control periods (T = N dt), the command held over each
