@@ -266,8 +266,7 @@ class MPC:
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
         Rn = np.diag(np.square(p["sigma_sensors"]))
         # a yielding building's residual drift: an offset d of the measured roof displacement, a random walk
-        self.drift = spec.hysteresis is not None and p["residual_drift_sigma_m"] > 0
-        if self.drift:
+        if spec.hysteresis is not None and p["residual_drift_sigma_m"] > 0:
             Phi_a = scipy.linalg.block_diag(d.Phi, 1.0)
             C_a = np.column_stack([self.C, [1.0, 0.0, 0.0]])
             L = kalman_gain(Phi_a, C_a, scipy.linalg.block_diag(Qn, p["residual_drift_sigma_m"] ** 2), Rn)
@@ -453,7 +452,7 @@ class MPC:
             self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
         self.f, self.a_prev = f_applied, a_g
         innovation = y[:3] - self.C @ self.z_pred
-        if self.drift:
+        if self.L_drift is not None:
             innovation[0] -= self.d_hat  # d_pred = d_hat: a random walk
             self.d_hat += float(self.L_drift @ innovation)
         z_hat = self.z_pred + self.L @ innovation
