@@ -6,7 +6,15 @@ every record).
 Sensors: roof displacement and velocity relative to the ground and the TMD stroke (vel_n, disp_n, stroke): what
 a real building can run. The filter's model is the nominal building at the control period (zero-order hold), with
 the unmeasured ground acceleration as process noise (standard deviation SIGMA_GROUND m/s^2 entering through the
-ground-influence vector) and measurement noise SIGMA_SENSORS (1 mm, 1 cm/s, 1 mm). The estimator is the
+ground-influence vector) and measurement noise SIGMA_SENSORS (1 cm, 10 cm/s, 1 cm). These are design values, not
+the sensors' datasheet: they set how fast the filter trusts its measurements, and so how robust the loop is to the
+nominal model's error. With 1 mm, 1 cm/s, 1 mm the linear closed loop (filter and gain on the nominal building, the
+plant perturbed) is unstable over the study's uncertainty box: spectral radius per period 1.00049 at dM -15 %,
+dK +25 % (model 3), 1.00032 on model 2, where a plant mode lands near 4.1 Hz; after every record lqg kept a
+740-770 kN limit cycle on both. At 10x (a slower filter) the box's worst is 0.99962 (5x: 1.00007, 7x: 0.99986);
+measured, 80 s runs of the four records on the six plants: 24 of 24 at rest (below 10 kN rms over 70-80 s), against
+16 of 24, and nominal peaks El Centro 5.75 -> 5.80, Northridge 22.71 -> 21.28, Kobe 33.53 -> 32.46, Hachinohe
+5.56 -> 5.71 cm. The estimator is the
 predictor-corrector form:  z_hat = z_pred + L (y - C z_pred);  u = clip(-K z_hat);  z_pred' = Phi z_hat + Gamma u.
 It uses the force it actually applies (clipped at the limit), so the estimate does not wind up in saturation.
 """
@@ -19,7 +27,7 @@ from .base import ControlContext, register
 from .lqr import nominal_design
 
 SIGMA_GROUND = 3.0  # m/s^2
-SIGMA_SENSORS = (1e-3, 1e-2, 1e-3)  # roof displacement (m), roof velocity (m/s), stroke (m)
+SIGMA_SENSORS = (1e-2, 1e-1, 1e-2)  # roof displacement (m), roof velocity (m/s), stroke (m): design values (above)
 
 
 def kalman_gain(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray) -> np.ndarray:

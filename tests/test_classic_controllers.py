@@ -14,7 +14,7 @@ from controllers.base import ControlContext
 from controllers.flc import FLC, infer, input_memberships, output_centroids
 from controllers.fopid import GrunwaldLetnikov, gl_weights
 from controllers.lqg import LQG
-from controllers.lqr import LQR, lqr_gain
+from controllers.lqr import LQR, lqr_gain, nominal_design
 from controllers.osmc import OSMC, sliding_surface
 
 
@@ -39,7 +39,9 @@ def test_lqr_reads_the_full_state_and_stabilises(spec):
 
 
 def test_lqg_estimate_converges_to_the_state(spec, records):
-    """Driven by the same measurements, the Kalman estimate tracks the true state of a passive run."""
+    """Driven by the same measurements, the Kalman estimate tracks the true state of a passive run: within 2 % of the
+    peak after 4 s (1.46 % measured; the filter is slowed for robustness, test_lqg_loop_is_stable_over_the_uncertainty_box:
+    with 1 mm, 1 cm/s, 1 mm of design noise it was within 1 %)."""
     st = SimSettings(duration=8.0)
     hist = run_case(spec, records["elcentro"], "passive", Plant(), st).hist
     c = LQG()
@@ -51,7 +53,28 @@ def test_lqg_estimate_converges_to_the_state(spec, records):
         c.update(y)
         errs.append(abs(c.z_hat[10] - hist.disp[k, 10]))
     peak = np.abs(hist.disp[:, 10]).max()
-    assert max(errs[4000:]) < 0.01 * peak
+    assert max(errs[4000:]) < 0.02 * peak
+
+
+@pytest.mark.parametrize("dM, dK", [(0.0, 0.0), (0.15, 0.25), (0.15, -0.25), (-0.15, 0.25), (-0.15, -0.25),
+                                     (0.0, -0.20)])
+def test_lqg_loop_is_stable_over_the_uncertainty_box(spec, dM, dK):
+    """The linear closed loop of the plant (M, K perturbed, the actuator's lag) and lqg's filter and gain (nominal)
+    has every eigenvalue inside the unit circle: the study's five perturbed plants are the box's corners and the
+    softer building. With the filter's first noise values (1 mm, 1 cm/s, 1 mm) it was 1.00049 on model 3."""
+    lag = 0.02
+    ctx = ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=lag)
+    c = LQG()
+    c.reset(ctx)
+    plant = nominal_design(ControlContext(1e-3, spec.force_limit_N, spec.perturbed(Plant("p", dM, dK)),
+                                          actuator_lag_s=lag))
+    # x' = Phi_p x + G_p u,  y = C x;  z_hat = (I - L C) z_pred + L y,  u = -K z_hat,  z_pred' = Phi z_hat + G u
+    n = len(c.z_pred)
+    E = np.eye(n) - c.L @ c.C
+    u_x, u_z = -c.K @ c.L @ c.C, -c.K @ E
+    A = np.block([[plant.Phi + np.outer(plant.Gu, u_x), np.outer(plant.Gu, u_z)],
+                  [c.Phi @ c.L @ c.C + np.outer(c.Gu, u_x), c.Phi @ E + np.outer(c.Gu, u_z)]])
+    assert np.abs(np.linalg.eigvals(A)).max() < 1.0 - 1e-4  # per 1 ms period: decays faster than e^(-t / 10 s)
 
 
 def test_sliding_surface_reached_in_finite_time(small_spec):

@@ -13,7 +13,7 @@ from atmd_mujoco.case import run_case
 from atmd_mujoco.device import Device
 from atmd_mujoco.preview import preview_rows, preview_seconds
 from atmd_mujoco.sim import SimSettings
-from atmd_mujoco.spec import Plant
+from atmd_mujoco.spec import Plant, make_plant
 from controllers.base import ControlContext, GroundPreview, lookup
 from controllers.lqr import lqr_gain, nominal_design
 from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
@@ -499,8 +499,9 @@ def test_residual_drift_is_estimated_on_a_yielding_building(spec):
             assert m.signals()["roof_estimate_m"] == pytest.approx(-0.01, rel=0.01)
         else:
             assert m.L_drift is None and m.d_hat == 0.0
-    assert np.abs(commands["yielding"][-1000:]).max() < 0.01 * spec.force_limit_N
-    assert np.abs(commands["elastic"][-1000:]).min() > 0.1 * spec.force_limit_N
+    # measured: about 1 N against 7.1 kN (228 kN with the filter's first design noise, 1 mm, 1 cm/s, 1 mm)
+    assert np.abs(commands["yielding"][-1000:]).max() < 1e-4 * spec.force_limit_N
+    assert np.abs(commands["elastic"][-1000:]).min() > 5e-3 * spec.force_limit_N
 
 
 @pytest.mark.slow
@@ -513,4 +514,20 @@ def test_no_limit_cycle_after_a_record_that_yields_the_building(records):
     tail = h.t >= h.t[-1] - 10.0
     assert max(np.abs(res.summary["residual_drift_m"])) > 1e-3  # it did yield
     assert np.sqrt(np.mean(h.force[tail] ** 2)) < 1e3  # N
+    assert res.summary["stroke_impacts"] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("controller", ["mpc", "lqg"])
+@pytest.mark.parametrize("quake, plant", [("elcentro", "model2"), ("hachinohe", "model3")])
+def test_the_filtered_loops_come_to_rest_after_the_record_on_perturbed_plants(records, spec, controller, quake,
+                                                                             plant):
+    """The two designs that act on a Kalman filter's estimate of the nominal model, 30 s of free vibration after the
+    record on the perturbed plants where a plant mode lands near 4 Hz: the force dies out (with the filter's first
+    design noise, 1 mm, 1 cm/s, 1 mm: a 313-774 kN rms limit cycle, 20 s after the record as 60 s after it)."""
+    rec = records[quake]
+    res = run_case(spec, rec, controller, make_plant(plant), SimSettings(duration=rec.npts * rec.dt + 30.0))
+    h = res.hist
+    tail = h.t >= h.t[-1] - 10.0
+    assert np.sqrt(np.mean(h.force[tail] ** 2)) < 10e3  # N
     assert res.summary["stroke_impacts"] == 0

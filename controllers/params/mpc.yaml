@@ -43,13 +43,20 @@ parameters:
   ar_forgetting: 0.9843    # and its forgetting factor per sample (a memory of about 0.6 s)
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
   sigma_process: 0.1148    # m/s^2, the Kalman filter's process noise through the ground-influence vector
-  sigma_sensors: [1.0e-3, 1.0e-2, 1.0e-3]   # roof displacement (m), roof velocity (m/s), stroke (m)
-  residual_drift_sigma_m: 1.0e-6  # a yielding building's residual drift: the roof offset's random walk per control
-                           # period (m; 0: off); elastic buildings have none. Measured on the inelastic study's 24
-                           # mpc runs at 0, 3e-7, 1e-6, 3e-6, 1e-5: from 3e-7 up the nominal plant's free vibration
-                           # comes to rest (0: 1.07 MN rms at the force limit after Kobe); at 1e-6 the mean peak roof
-                           # per record moves -1.6 / +0.9 / -0.2 / +2.2 % (El Centro / Northridge / Kobe /
-                           # Hachinohe), at 1e-5 Northridge +6.6 %
+  sigma_sensors: [1.0e-2, 1.0e-1, 1.0e-2]   # roof displacement (m), roof velocity (m/s), stroke (m): design values
+                           # that set how fast the filter trusts them (lqg's, controllers/lqg.py). At 1e-3, 1e-2,
+                           # 1e-3 mpc fell into a 313-667 kN limit cycle after every record on models 2 and 3 (16 of
+                           # 24 record-plant cases at rest below 10 kN rms over 70-80 s of 80 s runs); at 10x, 24 of
+                           # 24, 3x leaves model 3 cycling; nominal peaks 5.29 / 18.83 / 29.72 / 3.59 ->
+                           # 5.30 / 18.76 / 29.75 / 3.62 cm (El Centro / Northridge / Kobe / Hachinohe)
+  residual_drift_sigma_m: 1.0e-5  # a yielding building's residual drift: the roof offset's random walk per control
+                           # period (m; 0: off); elastic buildings have none. Its ratio to the displacement's design
+                           # noise is what sets how fast the offset is learnt: 1e-6 with 1e-3 before, 1e-5 with 1e-2
+                           # now. Measured on the inelastic study's 24 mpc runs with these sensor values: 24 of 24
+                           # come to rest below 1 kN rms over the last 10 s at 1e-6, 3e-6, 1e-5 and 3e-5 (without it,
+                           # 17 of 24 below 10 kN, up to 17 kN pushing against the drift; with the first sensor
+                           # values and no estimate, 1.07 MN at the force limit after Kobe); mean peak roof per
+                           # record 6.53 / 24.71 / 23.06 / 4.42 cm at 1e-5, within 0.5 % of the others
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
   replan_off_plan_N: 5000.0  # N, and as soon as the applied force is this far off the plan (the guard cut it):
