@@ -17,6 +17,9 @@ measured, 80 s runs of the four records on the six plants: 24 of 24 at rest (bel
 5.56 -> 5.71 cm. The estimator is the
 predictor-corrector form:  z_hat = z_pred + L (y - C z_pred);  u = clip(-K z_hat);  z_pred' = Phi z_hat + Gamma u.
 It uses the force it actually applies (clipped at the limit), so the estimate does not wind up in saturation.
+On a building whose stories can yield the filter also estimates the residual drift as an offset of the measured
+roof displacement (`filter_gains`, as mpc's): the elastic model cannot explain a roof at rest away from zero, and
+without the offset lqg pushed a steady 425 kN against Kobe's permanent set (61 kN with the faster filter).
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ from .base import ControlContext, register
 from .lqr import nominal_design
 
 SIGMA_GROUND = 3.0  # m/s^2
+RESIDUAL_DRIFT_SIGMA = 1e-5  # m per control period: a yielding building's residual drift (mpc's, mpc.yaml)
 SIGMA_SENSORS = (1e-2, 1e-1, 1e-2)  # roof displacement (m), roof velocity (m/s), stroke (m): design values (above)
 
 
@@ -34,6 +38,22 @@ def kalman_gain(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray) 
     """Steady-state measurement-update gain L = P C' (C P C' + Rn)^-1, P the a-priori covariance."""
     P = scipy.linalg.solve_discrete_are(Phi.T, C.T, Qn, Rn)
     return P @ C.T @ np.linalg.inv(C @ P @ C.T + Rn)
+
+
+def filter_gains(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray, drift_sigma: float = 0.0
+                 ) -> tuple[np.ndarray, np.ndarray | None]:
+    """(L, L_drift): the Kalman gain of the state, and with drift_sigma > 0 that of a yielding building's residual
+    drift, an offset d of the first measurement (the roof displacement) that walks randomly (offset-free
+    estimation):  y = C z + [d, 0, 0],  d_k = d_k-1 + w,  std(w) = drift_sigma per period.  L_drift is None
+    without it. The update:  e = y - C z_pred - [d, 0, 0];  z_hat = z_pred + L e;  d += L_drift e."""
+    if drift_sigma <= 0:
+        return kalman_gain(Phi, C, Qn, Rn), None
+    n = len(Phi)
+    offset = np.zeros(len(C))
+    offset[0] = 1.0
+    L = kalman_gain(scipy.linalg.block_diag(Phi, 1.0), np.column_stack([C, offset]),
+                    scipy.linalg.block_diag(Qn, drift_sigma**2), Rn)
+    return L[:n], L[n]
 
 
 class LQG:
@@ -50,21 +70,27 @@ class LQG:
         C = np.pad(C, ((0, 0), (0, nx - C.shape[1])))
         Qn = SIGMA_GROUND**2 * np.outer(design.Ga, design.Ga) + 1e-12 * np.eye(nx)
         Rn = np.diag(np.square(SIGMA_SENSORS))
-        L = kalman_gain(design.Phi, C, Qn, Rn)
-        self.K, self.L, self.C, self.Phi, self.Gu = design.K, L, C, design.Phi, design.Gu
+        drift = RESIDUAL_DRIFT_SIGMA if context.nominal.hysteresis is not None else 0.0
+        self.L, self.L_drift = filter_gains(design.Phi, C, Qn, Rn, drift)
+        self.K, self.C, self.Phi, self.Gu = design.K, C, design.Phi, design.Gu
         self.u_max = context.force_limit_N
         self.z_pred = np.zeros(nx)
         self.z_hat = self.z_pred
+        self.d_hat = 0.0  # the residual drift's estimate (0 on an elastic building)
 
     def update(self, y) -> float:
-        z_hat = self.z_pred + self.L @ (y - self.C @ self.z_pred)
+        innovation = np.asarray(y, dtype=float) - self.C @ self.z_pred
+        if self.L_drift is not None:
+            innovation[0] -= self.d_hat
+            self.d_hat += float(self.L_drift @ innovation)
+        z_hat = self.z_pred + self.L @ innovation
         u = min(max(-float(self.K @ z_hat), -self.u_max), self.u_max)
         self.z_pred = self.Phi @ z_hat + self.Gu * u
         self.z_hat = z_hat
         return u
 
     def signals(self) -> dict:
-        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()])}
+        return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()]) + self.d_hat}
 
 
 register("lqg", LQG, "LQR gain + Kalman filter from roof displacement, roof velocity and stroke")

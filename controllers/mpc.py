@@ -89,7 +89,7 @@ from atmd_mujoco import UserError
 from atmd_mujoco.device import StrokeGuard
 
 from .base import ControlContext, register
-from .lqg import kalman_gain
+from .lqg import filter_gains, kalman_gain
 from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
 from .params import integer, load_params, number, numbers
 
@@ -266,13 +266,8 @@ class MPC:
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
         Rn = np.diag(np.square(p["sigma_sensors"]))
         # a yielding building's residual drift: an offset d of the measured roof displacement, a random walk
-        if spec.hysteresis is not None and p["residual_drift_sigma_m"] > 0:
-            Phi_a = scipy.linalg.block_diag(d.Phi, 1.0)
-            C_a = np.column_stack([self.C, [1.0, 0.0, 0.0]])
-            L = kalman_gain(Phi_a, C_a, scipy.linalg.block_diag(Qn, p["residual_drift_sigma_m"] ** 2), Rn)
-            self.L, self.L_drift = L[:n2], L[n2]
-        else:
-            self.L, self.L_drift = kalman_gain(d.Phi, self.C, Qn, Rn), None
+        drift = p["residual_drift_sigma_m"] if spec.hysteresis is not None else 0.0
+        self.L, self.L_drift = filter_gains(d.Phi, self.C, Qn, Rn, drift)
         self.Phi_z, self.G_f, self.G_a = d.Phi, d.Gu, d.Ga
         self.z_pred = np.zeros(n2)
         self.z_hat = self.z_pred

@@ -77,6 +77,24 @@ def test_lqg_loop_is_stable_over_the_uncertainty_box(spec, dM, dK):
     assert np.abs(np.linalg.eigvals(A)).max() < 1.0 - 1e-4  # per 1 ms period: decays faster than e^(-t / 10 s)
 
 
+def test_lqg_estimates_a_yielding_buildings_residual_drift(spec):
+    """A roof at rest 1 cm from zero: on a building whose stories can yield lqg's filter reads it as the residual
+    drift and its command dies out (measured: 14.6 kN at 10 s, 0.55 kN at 20 s, 7 N at 40 s); the elastic
+    building's filter has no such state and keeps pushing (82.8 kN)."""
+    from atmd_mujoco.spec import load_spec
+    commands = {}
+    for name, s in (("yielding", load_spec("pourzeynali_11story_inelastic")), ("elastic", spec)):
+        c = LQG()
+        c.reset(ControlContext(1e-3, s.force_limit_N, s, actuator_lag_s=0.02))
+        commands[name] = np.array([c.update([-0.01, 0.0, 0.0]) for _ in range(40000)])  # 40 s
+        if name == "yielding":
+            assert c.d_hat == pytest.approx(-0.01, rel=0.01)
+        else:
+            assert c.L_drift is None and c.d_hat == 0.0
+    assert np.abs(commands["yielding"][-1000:]).max() < 1e-4 * spec.force_limit_N
+    assert np.abs(commands["elastic"][-1000:]).min() > 0.05 * spec.force_limit_N
+
+
 def test_sliding_surface_reached_in_finite_time(small_spec):
     """No ground motion, no force limit: from an initial state the surface's boundary layer is reached before
     |s0| / (S B eta u_max), and the motion then stays in it."""
