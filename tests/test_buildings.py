@@ -112,6 +112,17 @@ def test_runs_cross_check_and_respect_the_bound(name, records, tmp_path, monkeyp
     assert out["lqr"]["peak_displacement_m"][-1] < out["passive"]["peak_displacement_m"][-1]
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("controller", ["lqr", "osmc"])
+def test_the_guard_keeps_the_towers_damper_off_its_end_stops(records, controller):
+    """Kobe's first 14 s on the tower, the device as built: the two controllers that hit the stop hardest with the
+    11-story's 5 cm guard margin (7.7 and 7.9 MN on the bumper at 12.2 s) stay clear with the tower's 10 cm."""
+    spec = load_spec("tower_20story_2dampers")
+    s = run_case(spec, records["kobe"], controller, Plant(), SimSettings(duration=14.0)).summary
+    assert s["stroke_impacts"] == 0 and s["peak_tmd_stroke_m"] < spec.stroke_limit_m
+    assert s["crossval_max_rel_error"] <= 1e-6
+
+
 @pytest.mark.parametrize("name", BUILDINGS)
 def test_environment_on_the_building(name):
     spec = load_spec(name)
