@@ -56,6 +56,17 @@ def filter_gains(Phi: np.ndarray, C: np.ndarray, Qn: np.ndarray, Rn: np.ndarray,
     return L[:n], L[n]
 
 
+def correct(z_pred: np.ndarray, y, C: np.ndarray, L: np.ndarray, L_drift: np.ndarray | None, d_hat: float
+            ) -> tuple[np.ndarray, float]:
+    """The measurement update of `filter_gains`' filter, (z_hat, d_hat):  e = y - C z_pred - [d, 0, 0];
+    z_hat = z_pred + L e;  d += L_drift e  (d stays 0 without L_drift)."""
+    e = np.asarray(y, dtype=float) - C @ z_pred
+    if L_drift is not None:
+        e[0] -= d_hat  # d_pred = d_hat: a random walk
+        d_hat += float(L_drift @ e)
+    return z_pred + L @ e, d_hat
+
+
 class LQG:
     name = "lqg"
 
@@ -79,11 +90,7 @@ class LQG:
         self.d_hat = 0.0  # the residual drift's estimate (0 on an elastic building)
 
     def update(self, y) -> float:
-        innovation = np.asarray(y, dtype=float) - self.C @ self.z_pred
-        if self.L_drift is not None:
-            innovation[0] -= self.d_hat
-            self.d_hat += float(self.L_drift @ innovation)
-        z_hat = self.z_pred + self.L @ innovation
+        z_hat, self.d_hat = correct(self.z_pred, y, self.C, self.L, self.L_drift, self.d_hat)
         u = min(max(-float(self.K @ z_hat), -self.u_max), self.u_max)
         self.z_pred = self.Phi @ z_hat + self.Gu * u
         self.z_hat = z_hat

@@ -89,7 +89,7 @@ from atmd_mujoco import UserError
 from atmd_mujoco.device import StrokeGuard
 
 from .base import ControlContext, register
-from .lqg import filter_gains, kalman_gain
+from .lqg import correct, filter_gains, kalman_gain
 from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
 from .params import integer, load_params, number, numbers
 
@@ -446,11 +446,7 @@ class MPC:
         if self.k > 0:  # the time update, with the force the actuator really applied (its load cell)
             self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
         self.f, self.a_prev = f_applied, a_g
-        innovation = y[:3] - self.C @ self.z_pred
-        if self.L_drift is not None:
-            innovation[0] -= self.d_hat  # d_pred = d_hat: a random walk
-            self.d_hat += float(self.L_drift @ innovation)
-        z_hat = self.z_pred + self.L @ innovation
+        z_hat, self.d_hat = correct(self.z_pred, y[:3], self.C, self.L, self.L_drift, self.d_hat)
         self.z_hat = z_hat
         self.peak = max(self.peak, abs(float(y[0])))
         if self.kt is not None:

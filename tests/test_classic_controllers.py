@@ -7,7 +7,7 @@ import scipy.special
 
 from atmd_mujoco.case import run_case
 from atmd_mujoco.sim import SimSettings
-from atmd_mujoco.spec import Plant
+from atmd_mujoco.spec import Plant, load_spec
 from atmd_mujoco.statespace import state_space
 from atmd_mujoco.structure import structural_matrices
 from controllers.base import ControlContext
@@ -81,7 +81,6 @@ def test_lqg_estimates_a_yielding_buildings_residual_drift(spec):
     """A roof at rest 1 cm from zero: on a building whose stories can yield lqg's filter reads it as the residual
     drift and its command dies out (measured: 14.6 kN at 10 s, 0.55 kN at 20 s, 7 N at 40 s); the elastic
     building's filter has no such state and keeps pushing (82.8 kN)."""
-    from atmd_mujoco.spec import load_spec
     commands = {}
     for name, s in (("yielding", load_spec("pourzeynali_11story_inelastic")), ("elastic", spec)):
         c = LQG()

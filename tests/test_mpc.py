@@ -13,7 +13,7 @@ from atmd_mujoco.case import run_case
 from atmd_mujoco.device import Device
 from atmd_mujoco.preview import preview_rows, preview_seconds
 from atmd_mujoco.sim import SimSettings
-from atmd_mujoco.spec import Plant, make_plant
+from atmd_mujoco.spec import Plant, load_spec, make_plant
 from controllers.base import ControlContext, GroundPreview, lookup
 from controllers.lqr import lqr_gain, nominal_design
 from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
@@ -487,7 +487,6 @@ def test_residual_drift_is_estimated_on_a_yielding_building(spec):
     """On a building whose stories can yield the filter estimates the residual drift as an offset of the measured
     roof displacement (offset-free MPC): a roof at rest 1 cm from zero is read as that offset, and the command
     fades out; the elastic building's filter has no such state and keeps pushing against the offset."""
-    from atmd_mujoco.spec import load_spec
     at_rest = [-0.01, 0.0, 0.0, 0.0, 0.0]  # roof -1 cm, no velocity, stroke, ground motion or force
     commands = {}
     for name, s in (("yielding", load_spec("pourzeynali_11story_inelastic")), ("elastic", spec)):
@@ -508,7 +507,6 @@ def test_residual_drift_is_estimated_on_a_yielding_building(spec):
 def test_no_limit_cycle_after_a_record_that_yields_the_building(records):
     """mpc on the yielding building after Kobe (30 s of record, 20 s of free vibration): the building comes to rest
     with its residual drift and the actuator with it (before the drift estimate: 1.07 MN rms at the force limit)."""
-    from atmd_mujoco.spec import load_spec
     res = run_case(load_spec("pourzeynali_11story_inelastic"), records["kobe"], "mpc", Plant(), SimSettings())
     h = res.hist
     tail = h.t >= h.t[-1] - 10.0
