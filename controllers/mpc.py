@@ -11,7 +11,7 @@ measured ground acceleration a_g and the measured actuator force f as known inpu
     z_pred,k = Phi z_hat,k-1 + G_f f_k-1 + G_a a_g,k-1,   z_hat,k = z_pred,k + L (y_k - C z_pred,k)
 
 process noise sigma_process (m/s^2) through the ground-influence vector (what the held sample misses, and the
-model's error), measurement noise sigma_sensors (replan_sigma_sensors for mpc-preview:whole, below). On a building whose stories can yield (the nominal description
+model's error), measurement noise sigma_sensors. On a building whose stories can yield (the nominal description
 has yielding stories) the filter also estimates the residual drift as a slowly varying offset d of the measured
 roof displacement, a random walk (d_k = d_k-1 + w, std residual_drift_sigma_m per control period; offset-free MPC):
 y_roof = C_roof z + d. The plan regulates z, the motion about the permanent set that the force can move (the excess
@@ -70,10 +70,7 @@ the whole-record LP does, and the guard then seldom has to change its force.
 `mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
 peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every
 replan_s, and follows the LP's force through the actuator (the command that makes the lagged actuator produce
-it). Its filter trusts the sensors more (replan_sigma_sensors, a tenth of a datasheet's noise, against mpc's ten
-times): it has no fast loop for a mismatched filter to destabilise (it re-plans every second, open loop in between),
-and each re-plan starts from the estimate, so its error is what the follower pays for. On a device with a stroke
-guard the plan is one the guard passes (GuardCuts: the guard's cap as cutting
+it). On a device with a stroke guard the plan is one the guard passes (GuardCuts: the guard's cap as cutting
 planes, kept over the re-solves), so the guard does not cut it and throw the plan off. The run's peak is
 max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor at the peak so far, and
 with one it would be degenerate (any plan below the floor is optimal) and let the peak creep up by a grid's worth
@@ -136,7 +133,6 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "residual_drift_sigma_m": number(0.0),
     "preview_s": number(0.0),
     "replan_s": number(positive=True),
-    "replan_sigma_sensors": numbers(3, number(positive=True)),
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
     "lp_guard_margin": number(0.0),
@@ -268,7 +264,7 @@ class MPC:
         self.c_roof_z, self.c_stroke_z = self.C[0], self.C[2]
         self.c_rate_z = out.row("stroke_rate")
         Qn = p["sigma_process"] ** 2 * np.outer(d.Ga, d.Ga) + 1e-12 * np.eye(n2)
-        Rn = np.diag(np.square(p["replan_sigma_sensors" if self.whole else "sigma_sensors"]))
+        Rn = np.diag(np.square(p["sigma_sensors"]))
         # a yielding building's residual drift: an offset d of the measured roof displacement, a random walk
         drift = p["residual_drift_sigma_m"] if spec.hysteresis is not None else 0.0
         self.L, self.L_drift = filter_gains(d.Phi, self.C, Qn, Rn, drift)

@@ -356,16 +356,10 @@ def test_malformed_preview_is_refused(bad):
 @pytest.mark.slow
 def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     """mpc-preview:whole (the bound's LP, re-solved every second from the estimated state) within 5 % of the
-    certified bound on the device as built, on 12 s of El Centro (its peak is in them), and never below it. Its
-    filter (replan_sigma_sensors) keeps the estimate each re-plan starts from within 0.5 % of the peak (0.03 %
-    measured; 5.7 % with mpc's slower sigma_sensors, and the run 1.510 cm against 1.490)."""
+    certified bound on the device as built, on 12 s of El Centro (its peak is in them), and never below it."""
     st = SimSettings(duration=12.0)
     rec = records["elcentro"]
-    res = run_case(spec, rec, "mpc-preview:whole", Plant(), st)
-    run, h = res.summary, res.hist
-    est = np.asarray(h.signals["roof_estimate_m"])
-    roof_t = np.interp(np.asarray(h.signal_t), h.t, h.disp[:, spec.n_floors - 1])
-    assert np.abs(est - roof_t).max() < 0.005 * np.abs(roof_t).max()
+    run = run_case(spec, rec, "mpc-preview:whole", Plant(), st).summary
     b = clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
                           control_dt=st.control_dt, cache_dir=tmp_path)
     roof = run["peak_displacement_m"][-1]

@@ -59,12 +59,6 @@ parameters:
                            # record 6.53 / 24.71 / 23.06 / 4.42 cm at 1e-5, within 0.5 % of the others
   preview_s: 0.0           # mpc: no preview (mpc-preview:<s> sets it)
   replan_s: 1.0            # mpc-preview:whole: the LP is re-solved every replan_s
-  replan_sigma_sensors: [1.0e-4, 1.0e-3, 1.0e-4]  # and its Kalman filter's sensor design noise (as sigma_sensors):
-                           # each re-plan starts from the estimate, and no fast loop needs the slower filter. Measured
-                           # (whole record, nominal plant), El Centro / Northridge / Kobe / Hachinohe, cm: at
-                           # sigma_sensors' values 1.51 / 10.01 / 14.44 / 0.900; at 1e-4, 1e-3, 1e-4 1.490 / 9.80 /
-                           # 14.46 / 0.886 (Northridge 9.92 at 1e-3, 1e-2, 1e-3). With 1 mm (1 mm/s) of noise on
-                           # every sensor Northridge is 9.82
   replan_off_plan_N: 5000.0  # N, and as soon as the applied force is this far off the plan (the guard cut it):
                            # measured, Northridge whole record 11.04 -> 9.94 cm (1.04x the bound), Kobe 19.57 -> 19.31
   replan_min_s: 0.1        # but not sooner than this after the last such re-solve
