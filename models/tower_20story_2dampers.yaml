@@ -36,12 +36,11 @@ actuator:
   lag_s: 0.02
   rate_limit_per_s: 10.0
 stroke_guard:
-  # The stroke guard (atmd_mujoco/device.py) with the 11-story's values but twice the margin. With 5 cm, on Kobe
-  # at2nf, lqr, lqg, osac and osmc each touched an end stop once (1.502-1.506 m, 2.3-7.9 MN on the bumper): the
-  # guard predicts its reaction (lag, then the 0.2 s force reversal) with the stroke's acceleration of the moment,
-  # the roof's rose by 15 m/s^2 against the braking within it, and this damper's spring is soft (2.8 rad/s, against
-  # the 11-story's 6.6). With 10 cm: no touch on Kobe or El Centro, peak stroke 1.44-1.47 m.
-  design_roof_acceleration_mps2: 20.0
+  # The stroke guard (atmd_mujoco/device.py): its design acceleration and zone are the defaults (GuardSpec, the
+  # 11-story's values), its margin twice the 11-story's. With 5 cm, on Kobe at2nf, lqr, lqg, osac and osmc each
+  # touched an end stop once (1.502-1.506 m, 2.3-7.9 MN on the bumper): the guard predicts its reaction (lag, then
+  # the 0.2 s force reversal) with the stroke's acceleration of the moment, the roof's rose by 15 m/s^2 against the
+  # braking within it, and this damper's spring is soft (2.8 rad/s, against the 11-story's 6.6). With 10 cm: no
+  # touch on Kobe or El Centro, peak stroke 1.44-1.47 m.
   margin_m: 0.10
-  zone_m: 0.3
 gravity_mps2: 9.81
