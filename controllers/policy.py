@@ -179,4 +179,4 @@ def _policy_variant(target: str) -> PolicyController:
 
 
 register("policy", lambda: _policy_variant(""), "a user's policy: policy:<package.module:function>, policy:<file.py:function> "
-         "or policy:<file.npz> (README: plugging in a controller)", in_default=False, variant=_policy_variant)
+         "or policy:<file.npz> (README: 'Your own controller')", in_default=False, variant=_policy_variant)

@@ -76,4 +76,4 @@ parameters:
                            # Successful attempts take at most 38 interior-point iterations (95 simplex); that
                            # re-solve's presolved IPM needs a clean-up of over 30000. The third attempt, the
                            # presolved IPM without crossover (its limit the first number), solves it; on a fresh
-                           # install Hachinohe's first plan failed every other attempt (README, "Cost")
+                           # install Hachinohe's first plan failed every other attempt (docs/mpc.md, "Cost")
