@@ -13,6 +13,7 @@ import sys
 import textwrap
 import time
 from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from datetime import datetime
 from pathlib import Path
 
@@ -414,6 +415,10 @@ def guarded(body, interrupted: str = "interrupted: nothing of this command was w
     except KeyboardInterrupt:
         print(interrupted, file=sys.stderr)
         return 130
+    except (BrokenProcessPool, MemoryError):  # a worker killed by the system, most often for its memory
+        print("error: a run ran out of memory or its worker process was killed; run fewer at once (--workers 1) "
+              "or ask for less (a shorter horizon or preview, no --full-histories)", file=sys.stderr)
+        return 5
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -214,6 +214,7 @@ def kanai_tajimi(omega: float, zeta: float, dt: float):
 
 REFERENCE_STROKE_M = 1.5  # the damper stroke mpc.yaml's stroke limits were chosen for
 NEAR_PEAK_S = 0.1         # how far ahead the last plan's roof is compared with the peak so far (near_peak_*)
+MAX_HORIZON_BLOCKS = 1000  # the condensed QP's matrices grow with the square of the horizon: 0.8 GB at 1000
 
 
 class MPC:
@@ -314,7 +315,14 @@ class MPC:
         nx = len(Gu)
         Phi_T, Gu_T, self.Ga_cols = block_model(Phi, Gu * self.u_max, Ga, N)  # command in units of u_max
         self.Phi_T, self.Gu_T = Phi_T, Gu_T
-        H = max(1, int(round(max(p["horizon_s"], self.preview_s) / (N * dt))))
+        horizon_s = max(p["horizon_s"], self.preview_s)
+        H = max(1, int(round(horizon_s / (N * dt))))
+        if H > MAX_HORIZON_BLOCKS:  # refused before the matrices are built, not after the memory runs out
+            what = "a preview of" if self.preview_s > p["horizon_s"] else "horizon_s"
+            raise UserError(f"mpc: {what} {horizon_s:g} s is {H} plan blocks of {N * dt * 1e3:g} ms, more than "
+                            f"the {MAX_HORIZON_BLOCKS} the QP is built for (at most "
+                            f"{MAX_HORIZON_BLOCKS * N * dt:g} s here); for the whole record known use "
+                            f"mpc-preview:whole")
         self.H = H
         powers = [np.eye(nx)]
         for _ in range(H):

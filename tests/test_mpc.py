@@ -3,6 +3,7 @@ whole-record preview reaches the bound, and the preview is what the controller i
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -345,6 +346,14 @@ def test_preview_helps_and_mpc_without_it_is_told_nothing(spec, records):
     assert m.preview_s == 0.0
     with pytest.raises(UserError, match="needs the ground acceleration ahead"):
         MPC(preview_s=0.5).reset(_context(spec))
+
+
+@pytest.mark.parametrize("seconds", [10.01, 1e9])
+def test_a_preview_longer_than_the_qp_is_built_for_is_refused(spec, seconds):
+    """Refused at reset, before the QP's matrices (which grow with the square of the horizon) are built."""
+    ctx = replace(_context(spec), ground_preview=GroundPreview(np.zeros(10), 0.01, seconds))
+    with pytest.raises(UserError, match=r"more than the 1000 the QP is built for \(at most 10 s here\).*whole"):
+        MPC(preview_s=seconds).reset(ctx)
 
 
 @pytest.mark.parametrize("bad", ["x", "-1", "nan"])

@@ -155,3 +155,15 @@ def test_a_controller_that_raises_is_one_line_from_a_worker_process(tmp_path):
         lines = p.stderr.strip().splitlines()
         assert lines[-1].startswith("error: controller 'policy:") and "RuntimeError: my bug" in lines[-1]
         assert "Traceback" not in p.stderr
+
+
+def test_a_worker_process_killed_is_one_line(tmp_path):
+    """A worker that dies (the system kills it, most often for its memory; here it ends itself) ends the command
+    with one line and exit code 5, not the process pool's traceback."""
+    f = tmp_path / "dies.py"
+    f.write_text("import os\n\ndef die(obs):\n    os._exit(9)\n")
+    p = run_cli("--quake", "elcentro", "--duration", "1", "--controller", f"policy:{f}:die", "--controller", "lqr",
+                "--out", str(tmp_path / "o"), "--no-rerun", "--workers", "2")
+    assert p.returncode == 5, p.stderr
+    assert p.stderr.strip().splitlines()[-1].startswith("error: a run ran out of memory or its worker process was")
+    assert "Traceback" not in p.stderr
