@@ -38,6 +38,17 @@ def _float(text: str) -> float:
     return v
 
 
+def workers(text: str) -> int:
+    """--workers: a count of processes, 1 or more."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{v}: give 1 or more processes")
+    return v
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse, but a usage error is one line on stderr (and exit 2), like every other error of the command."""
 
@@ -96,7 +107,7 @@ def parser() -> argparse.ArgumentParser:
                         f"controller'). {ctl_help}")
     p.add_argument("--full-histories", action="store_true", help="keep every physics step of the histories in "
                    "float64 (default: 20 ms envelopes, min and max per bin, float32: the peaks kept)")
-    p.add_argument("--workers", type=int, help="processes for the runs (default: all cores; 1: one after another)")
+    p.add_argument("--workers", type=workers, help="processes for the runs (default: all cores; 1: one after another)")
     p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
                                                           "reduction of every floor)")
     p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
@@ -302,7 +313,8 @@ def run(args: argparse.Namespace) -> dict:
     out_stream = sys.stderr if args.json else sys.stdout
     spec = load_spec(args.building)
     plant = make_plant(args.plant, args.dM, args.dK, args.dC)
-    settings = SimSettings(args.physics_dt or spec.physics_dt_s, args.control_dt or spec.control_dt_s,
+    settings = SimSettings(spec.physics_dt_s if args.physics_dt is None else args.physics_dt,
+                           spec.control_dt_s if args.control_dt is None else args.control_dt,
                            args.integrator, args.duration)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga).time_scaled(
@@ -417,7 +429,7 @@ def guarded(body, interrupted: str = "interrupted: nothing of this command was w
         return 130
     except (BrokenProcessPool, MemoryError):  # a worker killed by the system, most often for its memory
         print("error: a run ran out of memory or its worker process was killed; run fewer at once (--workers 1) "
-              "or ask for less (a shorter horizon or preview, no --full-histories)", file=sys.stderr)
+              "or ask for less (a shorter --duration, horizon or preview; no --full-histories)", file=sys.stderr)
         return 5
 
 

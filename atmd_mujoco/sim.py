@@ -33,6 +33,9 @@ INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtInteg
                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}
 
 
+MAX_DURATION_S = 600.0  # ten minutes of simulated time: the records last under one, their free vibration less
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """Time stepping: physics step h, control period (a whole number of steps), integrator, optional duration."""
@@ -54,8 +57,9 @@ class SimSettings:
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise UserError(f"--physics-dt {self.physics_dt} must divide --control-dt {self.control_dt} "
                             f"(a whole number of physics steps per control period)")
-        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise UserError(f"--duration {self.duration}: must be a positive number of seconds")
+        if self.duration is not None and not (math.isfinite(self.duration) and 0 < self.duration <= MAX_DURATION_S):
+            raise UserError(f"--duration {self.duration:g}: must be a positive number of seconds, at most "
+                            f"{MAX_DURATION_S:g} (a run keeps its history in memory: about 4 MB per second)")
 
     def roof_bound_m(self, spec) -> float:
         """The physical bound on the roof's displacement: past it a run is unstable and stops (sim and env)."""

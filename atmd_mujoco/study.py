@@ -351,13 +351,13 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser
+    from .run import OneLineParser, workers
     p = OneLineParser(prog="python -m atmd_mujoco.study", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", default="paper", help="a shipped study name or a YAML path (default paper)")
     p.add_argument("--out", help="output folder (default a new folder under logs/); rerun with it to resume")
     p.add_argument("--records-dir", help="folder with the Kobe and Hachinohe records (as for run)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
     p.add_argument("--paper-dir", help="folder of the reference study's sabetahd2022_results.json (default "

@@ -216,11 +216,12 @@ def box_objective(x, keys: list[str], base: dict, best: dict, records_dir, log: 
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
+    from .run import OneLineParser, workers
+    ap = OneLineParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="logs/tune_mpc")
     ap.add_argument("--records-dir")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=workers, default=2)
     ap.add_argument("--generations", type=int, default=6)
     ap.add_argument("--forecast", choices=sorted({f for _, f in BOXES}), default="mixed",
                     help="the disturbance model searched over, with its own parameters")
