@@ -87,6 +87,10 @@ class Record:
     def ground_acceleration(self, h: float, n_steps: int) -> np.ndarray:
         """xg'' at t_k = k h, k = 0..n_steps: linear between samples, zero after the record (the ground is still;
         the record ends with a ramp to zero over one of its own steps, so the acceleration has no jump)."""
+        if self.dt < h * (1.0 - 1e-9):  # sampled at the physics steps, a finer record would lose samples
+            raise UserError(f"record {self.name}: its time step {self.dt:g} s (after any --time-scale) is finer than "
+                            f"the physics step {h:g} s, which would skip its samples; give --physics-dt {self.dt:g} "
+                            f"or less, or resample the record")
         t_rec = np.arange(self.npts + 1) * self.dt
         a_rec = np.append(self.accel, 0.0)
         return np.interp(np.arange(n_steps + 1) * h, t_rec, a_rec, right=0.0)

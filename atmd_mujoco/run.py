@@ -427,6 +427,11 @@ def guarded(body, interrupted: str = "interrupted: nothing of this command was w
     except KeyboardInterrupt:
         print(interrupted, file=sys.stderr)
         return 130
+    except OSError as exc:  # a folder that cannot be made or written, a full disk: the user's to fix, not a bug
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"error: {exc.strerror or exc}{where}; check the path, its permissions and the disk's free space",
+              file=sys.stderr)
+        return 2
     except (BrokenProcessPool, MemoryError):  # a worker killed by the system, most often for its memory
         print("error: a run ran out of memory or its worker process was killed; run fewer at once (--workers 1) "
               "or ask for less (a shorter --duration, horizon or preview; no --full-histories)", file=sys.stderr)

@@ -59,6 +59,7 @@ def test_run_options(tmp_path):
     (["--control-dt", "0"], "--control-dt 0.0: must be a positive time step"),
     (["--duration", "1e12"], "at most 600"),
     (["--workers", "0"], "give 1 or more processes"),
+    (["--quake", "elcentro", "--time-scale", "0.001"], "finer than the physics step 0.001 s"),
     (["--controller", "mpc-preview:30"], "more than the 1000 the QP is built for"),
     (["--building", "BROKEN"], "not valid YAML"),
     (["--quake", "BADREC"], "line 2"),
@@ -172,3 +173,12 @@ def test_a_worker_process_killed_is_one_line(tmp_path):
     assert p.returncode == 5, p.stderr
     assert p.stderr.strip().splitlines()[-1].startswith("error: a run ran out of memory or its worker process was")
     assert "Traceback" not in p.stderr
+
+
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
+    (tmp_path / "a_file").write_text("")
+    p = run_cli("--quake", "elcentro", "--duration", "1", "--controller", "lqr", "--no-rerun",
+                "--out", str(tmp_path / "a_file" / "out"))
+    assert p.returncode == 2, p.stderr
+    line, = p.stderr.strip().splitlines()
+    assert line.startswith("error: ") and "a_file" in line and "check the path" in line
