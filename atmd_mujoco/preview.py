@@ -2,7 +2,9 @@
 (`mpc` is P = 0, `mpc-preview:whole` the whole record), with the certified bound as the asymptote.
 
 `python -m atmd_mujoco.study preview` runs models/studies/preview.yaml; the study writes preview.md, preview.csv and
-figures/preview.png whenever its controllers include an `mpc-preview` variant (this module).
+figures/preview.png whenever its controllers include an `mpc-preview` variant (this module): the nominal plant's
+table and figure, and when the study has other plants a table for each in preview.md and all of them in
+preview_plants.csv (`study preview_perturbed`).
 """
 from __future__ import annotations
 
@@ -31,8 +33,8 @@ def preview_controllers(summaries: list[dict]) -> list[str]:
                   key=preview_seconds)
 
 
-def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
-    """One row per record: the nominal plant's peak roof (cm) per preview, the certified bound and the ratios."""
+def preview_rows(summaries: list[dict], plant: str = "nominal") -> tuple[list[str], list[list]]:
+    """One row per record: the plant's peak roof (cm) per preview, its certified bound and the ratios."""
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     ctls = preview_controllers(summaries)
@@ -41,8 +43,8 @@ def preview_rows(summaries: list[dict]) -> tuple[list[str], list[list]]:
               "impacts"]
     rows = []
     for q in quakes:
-        runs = [by.get((q, "nominal", c)) for c in ctls]
-        bound = by.get((q, "nominal", "bound"))
+        runs = [by.get((q, plant, c)) for c in ctls]
+        bound = by.get((q, plant, "bound"))
         b = bound["bound"]["certified_peak_roof_displacement_m"] if bound else None
         roofs = [r["peak_displacement_m"][-1] if r else None for r in runs]
         first = roofs[0] if ctls and ctls[0] == "mpc" else None
@@ -71,8 +73,17 @@ def write_preview(summaries: list[dict], out: Path) -> str | None:
             "that LP's first optimum, from rest (the least peak, on the LP's grid, of a force plan the guard "
             "passes: not a bound); the bound is the certified one (no force history on this device does better; "
             "it knows the force, rate and stroke limits, not the guard).\n\n" + _md(header, rows) + "\n")
+    others = [p for p in dict.fromkeys(s["plant"] for s in summaries) if p != "nominal"]
+    plant_rows = [["nominal"] + r for r in rows]
+    for plant in others:  # the controllers keep the nominal model; each plant has its own bound
+        _, r = preview_rows(summaries, plant)
+        text += (f"\n## Plant {plant}\n\nThe same controllers (their nominal model) on plant {plant}; the bound is "
+                 f"this plant's own.\n\n" + _md(header, r) + "\n")
+        plant_rows += [[plant] + x for x in r]
     atomic_write_text(out / "preview.md", text)
     atomic_write_text(out / "preview.csv", _csv(header, rows))
+    if others:
+        atomic_write_text(out / "preview_plants.csv", _csv(["plant"] + header, plant_rows))
     _figure(summaries, out / "figures" / "preview.png")
     return text
 

@@ -430,6 +430,22 @@ def test_preview_report_files(tmp_path):
     assert "| q | 4.00 | 3.00 | 1.05 | 1.03 | 1.00 | 4.00 | 1.05 | 0 | 0 |" in text
     assert (tmp_path / "preview.csv").read_text().splitlines()[1] == "q,4.0,3.0,1.05,1.03,1.0,4.0,1.05,0.0,0"
     assert (tmp_path / "figures" / "preview.png").stat().st_size > 10_000
+    assert not (tmp_path / "preview_plants.csv").exists()
+
+
+def test_preview_report_has_a_table_per_plant(tmp_path):
+    """A perturbed plant gets its own table, with its own bound; preview.csv stays the nominal plant's."""
+    from atmd_mujoco.preview import write_preview
+    model1 = [{**s, "plant": "model1", "peak_displacement_m": [2 * s["peak_displacement_m"][0]]}
+              for s in _preview_runs()]
+    model1[-1]["bound"] = {"certified_peak_roof_displacement_m": 0.015}
+    text = write_preview(_preview_runs() + model1, tmp_path)
+    nominal, plant = text.split("## Plant model1")
+    assert "| q | 4.00 | 3.00 | 1.05 | 1.03 | 1.00 | 4.00 | 1.05 | 0 | 0 |" in nominal
+    assert "| q | 8.00 | 6.00 | 2.10 | 1.03 | 1.50 | 5.33 | 1.40 | 0 | 0 |" in plant
+    assert len((tmp_path / "preview.csv").read_text().splitlines()) == 2
+    rows = (tmp_path / "preview_plants.csv").read_text().splitlines()
+    assert rows[0].startswith("plant,record,") and [r.split(",")[0] for r in rows[1:]] == ["nominal", "model1"]
 
 
 def test_preview_table_rows():
