@@ -77,8 +77,9 @@ def write_preview(summaries: list[dict], out: Path) -> str | None:
     plant_rows = [["nominal"] + r for r in rows]
     for plant in others:  # the controllers keep the nominal model; each plant has its own bound
         _, r = preview_rows(summaries, plant)
-        text += (f"\n## Plant {plant}\n\nThe same controllers (their nominal model) on plant {plant}; the bound is "
-                 f"this plant's own.\n\n" + _md(header, r) + "\n")
+        text += (f"\n## Plant {plant}\n\nThe same controllers on plant {plant}, which their nominal model does not "
+                 f"match; the bound is this plant's own, and `whole-record plan` is the follower's first plan on "
+                 f"the nominal model (what it expected).\n\n" + _md(header, r) + "\n")
         plant_rows += [[plant] + x for x in r]
     atomic_write_text(out / "preview.md", text)
     atomic_write_text(out / "preview.csv", _csv(header, rows))
