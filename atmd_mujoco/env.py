@@ -116,8 +116,7 @@ def load(quake="elcentro", plant="nominal", seed: int | None = 0, *, records_dir
          physics_dt: float | None = None, control_dt: float | None = None, integrator: str = "RK4",
          scale_range: tuple[float, float] | None = None, device: Device = Device()) -> control.Environment:
     spec = load_spec(building)
-    settings = SimSettings(spec.physics_dt_s if physics_dt is None else physics_dt,
-                           spec.control_dt_s if control_dt is None else control_dt, integrator)
+    settings = SimSettings.for_building(spec, physics_dt, control_dt, integrator)
     physics_dt = settings.physics_dt
     names = [quake] if isinstance(quake, str) else list(quake)
     if not names:

@@ -313,9 +313,7 @@ def run(args: argparse.Namespace) -> dict:
     out_stream = sys.stderr if args.json else sys.stdout
     spec = load_spec(args.building)
     plant = make_plant(args.plant, args.dM, args.dK, args.dC)
-    settings = SimSettings(spec.physics_dt_s if args.physics_dt is None else args.physics_dt,
-                           spec.control_dt_s if args.control_dt is None else args.control_dt,
-                           args.integrator, args.duration)
+    settings = SimSettings.for_building(spec, args.physics_dt, args.control_dt, args.integrator, args.duration)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga).time_scaled(
         spec.record_time_scale if args.time_scale is None else args.time_scale)

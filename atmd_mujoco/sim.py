@@ -61,6 +61,13 @@ class SimSettings:
             raise UserError(f"--duration {self.duration:g}: must be a positive number of seconds, at most "
                             f"{MAX_DURATION_S:g} (a run keeps its history in memory: about 4 MB per second)")
 
+    @classmethod
+    def for_building(cls, spec, physics_dt=None, control_dt=None, integrator="RK4", duration=None) -> "SimSettings":
+        """The building's own steps (spec.physics_dt_s, spec.control_dt_s) where none is given (None, not 0: a
+        zero step is refused)."""
+        return cls(spec.physics_dt_s if physics_dt is None else physics_dt,
+                   spec.control_dt_s if control_dt is None else control_dt, integrator, duration)
+
     def roof_bound_m(self, spec) -> float:
         """The physical bound on the roof's displacement: past it a run is unstable and stops (sim and env)."""
         return self.roof_bound_fraction * spec.height_m

@@ -179,7 +179,7 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
 def main(argv=None) -> int:
     from .run import OneLineParser, guarded, workers
     p = OneLineParser(prog="python -m atmd_mujoco.tune", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("controller", choices=list(PROBLEMS))
     p.add_argument("--out", help="output folder (default logs/tune-<controller>-<time>)")
     p.add_argument("--seed", type=int, default=1)
