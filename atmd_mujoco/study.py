@@ -75,15 +75,19 @@ def load_study(name_or_path: str) -> Study:
     raw = read_yaml(path, "study")
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
-    unknown = set(raw) - {"name", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
-                          "building", "description", "imperfections", "stroke_guard", "end_stops", "actuator",
-                          "ideal_device", "compare_with"}
+    keys = ("name", "description", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
+            "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with")
+    unknown = set(raw) - set(keys)
     if unknown:
-        raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}")
+        raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}; a study's keys are {', '.join(keys)}")
     from controllers.base import default_comparison, lookup
     for key in ("records", "plants"):
         if key in raw and not isinstance(raw[key], list):
             raise UserError(f"study {path}: {key} must be a list")
+    for key in ("records", "controllers"):
+        if raw.get(key, None) == []:
+            raise UserError(f"study {path}: {key} is an empty list; name at least one (or leave the key out for the "
+                            f"default)")
     records = []
     for r in raw.get("records", ["elcentro", "northridge", "kobe", "hachinohe"]):
         if not isinstance(r, str):
@@ -114,12 +118,15 @@ def load_study(name_or_path: str) -> Study:
     st = raw.get("settings") or {}
     if not isinstance(st, dict):
         raise UserError(f"study {path}: settings must be a mapping")
+    b = _spec(raw.get("building"))  # the building's own steps unless the study sets them
     try:
-        b = _spec(raw.get("building"))  # the building's own steps unless the study sets them
-        settings = SimSettings(float(st.get("physics_dt", b.physics_dt_s)), float(st.get("control_dt", b.control_dt_s)),
-                               str(st.get("integrator", "RK4")))
+        steps = [float(st.get(k, getattr(b, f"{k}_s"))) for k in ("physics_dt", "control_dt")]
     except (TypeError, ValueError):
         raise UserError(f"study {path}: settings physics_dt and control_dt must be numbers") from None
+    for k, v in zip(("physics_dt", "control_dt"), steps):
+        if not (math.isfinite(v) and 0 < v <= 1.0):
+            raise UserError(f"study {path}: settings {k} {v}: must be a positive time step in s (at most 1 s)")
+    settings = SimSettings(*steps, str(st.get("integrator", "RK4")))
     mc = raw.get("monte_carlo")
     if mc is not None and not isinstance(mc, dict):
         raise UserError(f"study {path}: monte_carlo must be a mapping {{n, seed, dM, dK}}")
@@ -152,6 +159,9 @@ def load_study(name_or_path: str) -> Study:
     return study
 
 
+MAX_MONTE_CARLO = 10000
+
+
 def monte_carlo_plants(mc: dict, where) -> list[Plant]:
     """n plants with dM, dK drawn uniformly from the given ranges, seeded."""
     try:
@@ -160,6 +170,9 @@ def monte_carlo_plants(mc: dict, where) -> list[Plant]:
         m_lo, m_hi, k_lo, k_hi = (float(v) for v in (m_lo, m_hi, k_lo, k_hi))
     except (KeyError, TypeError, ValueError, OverflowError):
         raise UserError(f"study {where}: monte_carlo needs n (and optional seed, dM: [low, high], dK: [low, high])") from None
+    if n > MAX_MONTE_CARLO:
+        raise UserError(f"study {where}: monte_carlo n {n} is more than {MAX_MONTE_CARLO} plants (each is a run of "
+                        f"every controller on every record); split the study or sample fewer")
     if n < 0 or not all(math.isfinite(v) and v > -1 for v in (m_lo, m_hi, k_lo, k_hi)):
         raise UserError(f"study {where}: monte_carlo ranges must be finite and above -1, n non-negative")
     rng = np.random.default_rng(seed)

@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from atmd_mujoco import UserError
 from atmd_mujoco.metrics import benchmark_criteria
 from atmd_mujoco.study import load_study, run_study
 from tests.conftest import ROOT, SHARED_RECORDS
@@ -139,6 +140,21 @@ def test_bad_study_is_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "bad.yaml"), "--out",
                         str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "unknown controller 'nosuch'" in r.stderr
+
+
+@pytest.mark.parametrize("text, message", [
+    ("records: []\n", "records is an empty list"),
+    ("records: [elcentro]\ncontrollers: []\n", "controllers is an empty list"),
+    ("records: [elcentro]\nsettings: {physics_dt: -1}\n", "settings physics_dt -1.0: must be a positive time step"),
+    ("records: [elcentro]\nsettings: {control_dt: .inf}\n", "settings control_dt inf: must be a positive"),
+    ("records: [elcentro]\nmonte_carlo: {n: 100000000}\n", "monte_carlo n 100000000 is more than 10000"),
+    ("records: [elcentro]\nduration: 5\n", "unknown key(s) ['duration']; a study's keys are name, description"),
+])
+def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
+    (tmp_path / "s.yaml").write_text(text)
+    with pytest.raises(UserError) as e:
+        load_study(str(tmp_path / "s.yaml"))
+    assert message in str(e.value)
 
 
 def test_named_imperfection_scenarios(tmp_path):
