@@ -475,12 +475,12 @@ def table(res: dict) -> str:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser
+    from .run import OneLineParser, count
     p = OneLineParser(prog="python -m atmd_mujoco.bench", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="kobe")
     p.add_argument("--records-dir")
-    p.add_argument("--repeat", type=int, default=5)
+    p.add_argument("--repeat", type=count, default=5)
     p.add_argument("--out", default="logs/bench")
     p.add_argument("--skip-study", action="store_true")
     p.add_argument("--skip-opensees", action="store_true")

@@ -38,15 +38,28 @@ def _float(text: str) -> float:
     return v
 
 
-def workers(text: str) -> int:
-    """--workers: a count of processes, 1 or more."""
+def positive_float(text: str) -> float:
+    """An option that is a finite number above zero (a time, a scale)."""
+    v = _float(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{v}: must be above 0")
+    return v
+
+
+def count(text: str, what: str = "") -> int:
+    """An option that counts something (iterations, repeats, a population): a whole number, 1 or more."""
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
     if v < 1:
-        raise argparse.ArgumentTypeError(f"{v}: give 1 or more processes")
+        raise argparse.ArgumentTypeError(f"{v}: give 1 or more{what}")
     return v
+
+
+def workers(text: str) -> int:
+    """--workers: a count of processes, 1 or more."""
+    return count(text, " processes")
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -103,19 +103,23 @@ def evaluate(out: Path, records_dir) -> str:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, workers
+    from .run import OneLineParser, count, positive_float, workers
     p = OneLineParser(prog="python -m atmd_mujoco.train", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="logs/train")
-    p.add_argument("--iterations", type=int, default=8)
-    p.add_argument("--population", type=int, default=12)
-    p.add_argument("--elite", type=int, default=3)
-    p.add_argument("--episode-s", type=float, default=20.0)
-    p.add_argument("--control-dt", type=float, default=0.005)
+    p.add_argument("--iterations", type=count, default=8)
+    p.add_argument("--population", type=count, default=12)
+    p.add_argument("--elite", type=count, default=3)
+    p.add_argument("--episode-s", type=positive_float, default=20.0)
+    p.add_argument("--control-dt", type=positive_float, default=0.005)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1)
     p.add_argument("--records-dir")
     args = p.parse_args(argv)
+    if args.elite > args.population:
+        p.error(f"--elite {args.elite} is more than --population {args.population}: the elite is a part of it")
+    if args.episode_s < args.control_dt:
+        p.error(f"--episode-s {args.episode_s} is shorter than one control period (--control-dt {args.control_dt})")
     from .run import guarded
     return guarded(lambda: _main(args))
 

@@ -216,13 +216,13 @@ def box_objective(x, keys: list[str], base: dict, best: dict, records_dir, log: 
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, workers
+    from .run import OneLineParser, count, workers
     ap = OneLineParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="logs/tune_mpc")
     ap.add_argument("--records-dir")
     ap.add_argument("--workers", type=workers, default=2)
-    ap.add_argument("--generations", type=int, default=6)
+    ap.add_argument("--generations", type=count, default=6)
     ap.add_argument("--forecast", choices=sorted({f for _, f in BOXES}), default="mixed",
                     help="the disturbance model searched over, with its own parameters")
     box = ap.add_mutually_exclusive_group()

@@ -182,3 +182,22 @@ def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
     assert p.returncode == 2, p.stderr
     line, = p.stderr.strip().splitlines()
     assert line.startswith("error: ") and "a_file" in line and "check the path" in line
+
+
+@pytest.mark.parametrize("module, args, message", [
+    ("tune", ["flc", "--budget-scale", "nan"], "'nan' is not a finite number"),
+    ("tune", ["fopid", "--budget-scale", "0"], "--budget-scale: 0.0: must be above 0"),
+    ("train", ["--iterations", "0"], "--iterations: 0: give 1 or more"),
+    ("train", ["--episode-s", "-1"], "--episode-s: -1.0: must be above 0"),
+    ("train", ["--elite", "5", "--population", "3"], "--elite 5 is more than --population 3"),
+    ("train", ["--episode-s", "0.001"], "shorter than one control period"),
+    ("tune_mpc", ["--generations", "0"], "--generations: 0: give 1 or more"),
+    ("bench", ["--repeat", "0"], "--repeat: 0: give 1 or more"),
+])
+def test_other_front_doors_refuse_bad_counts_in_one_line(capsys, module, args, message):
+    import importlib
+    main = importlib.import_module(f"atmd_mujoco.{module}").main
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and err.startswith("error: ") and message in err, err
