@@ -91,7 +91,7 @@ from atmd_mujoco.device import StrokeGuard
 from .base import ControlContext, register
 from .lqg import correct, filter_gains, kalman_gain
 from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
-from .params import integer, load_params, number, numbers
+from .params import fraction, integer, load_params, number, numbers
 
 DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "mixed", "autoregressive")
 
@@ -127,7 +127,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "persistence_s": number(positive=True),
     "mix": numbers(2, number(0.0)),
     "ar_order": integer(1),
-    "ar_forgetting": number(positive=True),
+    "ar_forgetting": fraction,
     "sigma_process": number(positive=True),
     "sigma_sensors": numbers(3, number(positive=True)),
     "residual_drift_sigma_m": number(0.0),

@@ -7,10 +7,11 @@ import pytest
 import controllers.params as params
 from atmd_mujoco import UserError
 from controllers import at2nf, flc, fopid, osac
-from controllers.params import check_params, flag, integer, load_params, number, numbers
+from controllers.params import check_params, flag, fraction, integer, load_params, number, numbers
 
-SCHEMA = {"gain": number(positive=True), "delays": integer(3), "on": flag, "box": numbers(2, numbers(3))}
-GOOD = {"gain": 0.5, "delays": 3, "on": True, "box": [[1, 2, 3], [4, 5, 6]]}
+SCHEMA = {"gain": number(positive=True), "delays": integer(3), "on": flag, "box": numbers(2, numbers(3)),
+          "forgetting": fraction}
+GOOD = {"gain": 0.5, "delays": 3, "on": True, "box": [[1, 2, 3], [4, 5, 6]], "forgetting": 1.0}
 
 
 @pytest.mark.parametrize("name, schema", [("at2nf", at2nf.PARAMS), ("osac", osac.PARAMS), ("flc", flc.PARAMS),
@@ -36,6 +37,8 @@ def test_good_parameters_come_back_converted():
     ({"on": "yes"}, "on must be true or false"),
     ({"box": [[1, 2, 3]]}, "box must be a list of 2 values"),
     ({"box": [[1, 2, 3], [4, 5, "x"]]}, "box[1][2] must be a number"),
+    ({"forgetting": 2}, "forgetting must be a number in (0, 1], got 2"),
+    ({"forgetting": 0.0}, "forgetting must be a finite number > 0"),
 ])
 def test_bad_parameters_are_refused_in_one_line(change, message):
     raw = {k: v for k, v in {**GOOD, **change}.items() if v is not None}

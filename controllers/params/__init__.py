@@ -25,6 +25,14 @@ def number(low: float = -math.inf, positive: bool = False) -> Checker:
     return check
 
 
+def fraction(value, key, where) -> float:
+    """A number in (0, 1] (a forgetting factor: above 1 the past would weigh more than the present)."""
+    v = validate.number(value, key, where, positive=True)
+    if v > 1.0:
+        raise UserError(f"{where}: {key} must be a number in (0, 1], got {value!r}")
+    return v
+
+
 def integer(low: int) -> Checker:
     def check(value, key, where):
         if isinstance(value, bool) or not isinstance(value, int) or value < low:
