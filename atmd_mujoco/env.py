@@ -11,9 +11,9 @@
   distribution {"dM": (lo, hi), "dK": (lo, hi)} drawn per episode (the model is rebuilt). All draws are seeded.
 - Observations (what a real controller may read, relative to the ground): roof_displacement (m), roof_velocity
   (m/s), stroke (m), stroke_rate (m/s), each shape (1,). Action: the normalised actuator force in [-1, 1]
-  (times u_max, the same force limit as the testbed), commanded to the device as built (`device=Device()`, as
-  in `run`): the stroke guard, the actuator's lag and rate limit, and the end stops (device.py); `device=IDEAL`
-  applies the action as it is.
+  (times u_max, the same force limit as the testbed; clipped to it; a NaN or more than one value is refused),
+  commanded to the device as built (`device=Device()`, as in `run`): the stroke guard, the actuator's lag and
+  rate limit, and the end stops (device.py); `device=IDEAL` applies the action as it is.
 - Reward:  r = -( |x_roof| / 0.1 m  +  0.5 max_i |d_i| / 0.01 m  +  0.1 |a| ),  a the action: normalised roof
   displacement, story drift and control effort.
 - Episode: the record and its ramp to zero (time limit); it ends early, with discount 0, if the roof passes 5% of
@@ -87,7 +87,10 @@ class EarthquakeTask(base.Task):
                 for k in ("roof_displacement", "roof_velocity", "stroke", "stroke_rate")}
 
     def before_step(self, action, physics: BuildingPhysics) -> None:
-        a = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], -1.0, 1.0))
+        raw = np.asarray(action, dtype=float).reshape(-1)
+        if raw.size != 1 or not np.isfinite(raw[0]):  # a learner's NaN would otherwise surface as MuJoCo's BADCTRL
+            raise UserError(f"action {action!r}: one finite number, the normalised force (clipped to [-1, 1])")
+        a = float(np.clip(raw[0], -1.0, 1.0))
         self._action = a
         physics.set_force(self.force.shape(a * self.u_max, physics.stroke(), physics.stroke_rate(),
                                            physics.damper_floor_acceleration()))

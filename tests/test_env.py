@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from dm_env import test_utils
 
+from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
 from atmd_mujoco.env import load
 from atmd_mujoco.sim import SimSettings
@@ -82,3 +83,12 @@ def test_observation_and_action_specs():
     assert set(env.observation_spec()) == {"roof_displacement", "roof_velocity", "stroke", "stroke_rate"}
     a = env.action_spec()
     assert a.shape == (1,) and a.minimum == -1.0 and a.maximum == 1.0
+
+
+@pytest.mark.parametrize("action", [np.array([np.nan]), np.array([0.5, 0.5]), np.array([])])
+def test_a_bad_action_is_refused_in_one_line(action):
+    env = load("elcentro")
+    env.reset()
+    with pytest.raises(UserError, match="one finite number, the normalised force"):
+        env.step(action)
+    env.step(np.array([3.0]))  # out of range is clipped, as the spec says; the episode goes on
