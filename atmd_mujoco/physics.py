@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 
+from . import UserError
 from .mjcf import mjcf_xml
 
 
@@ -28,8 +29,15 @@ def control_callback(cb):
 
 
 def table_drive_controls(ag: np.ndarray, h: float) -> np.ndarray:
-    """The table drive's control over each physics step: the slope of the ground acceleration (see mjcf.py)."""
-    return np.diff(ag) / h
+    """The table drive's control over each physics step: the slope of the ground acceleration (see mjcf.py).
+    MuJoCo zeroes every control beyond mjMAXVAL (1e10) with a warning (mjWARN_BADCTRL): the table would then stand
+    still while the analytic model shakes, so such a record is refused here."""
+    slope = np.diff(ag) / h
+    if len(slope) and not np.max(np.abs(slope)) < mujoco.mjMAXVAL:
+        raise UserError(f"the ground acceleration changes by {np.max(np.abs(slope)):.3g} m/s^3 within a physics step "
+                        f"(PGA {np.max(np.abs(ag)) / 9.80665:.3g} g), beyond what MuJoCo accepts as the table's "
+                        f"control ({mujoco.mjMAXVAL:g}); check the record's units, --scale and --pga")
+    return slope
 
 
 class BuildingPhysics(dm_mujoco.Physics):

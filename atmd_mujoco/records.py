@@ -273,6 +273,9 @@ def _northridge() -> Record:
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
+MAX_FILE_PGA_G = 10.0  # a record file read above this is refused (--scale may take a record beyond it)
+
+
 def read_record_file(path: Path, dt: float | None = None, units: str | None = None, column: int | None = None) -> Record:
     """Read a record file (AT2, one or two columns, CSV with a header); see the module docstring."""
     path = Path(path)
@@ -305,6 +308,10 @@ def read_record_file(path: Path, dt: float | None = None, units: str | None = No
     if unit is None:
         raise UserError(f"record file {path}: units not stated in the file; give --units (g, m/s2 or cm/s2)")
     accel = _finite(accel * UNITS[unit], path)
+    pga = float(np.max(np.abs(accel))) / G
+    if pga > MAX_FILE_PGA_G:  # the strongest records reach about 4 g: this is a units mistake
+        raise UserError(f"record file {path}: its PGA reads {pga:.3g} g in {unit}, beyond any recorded earthquake "
+                        f"(at most about 4 g); check its units (--units g, m/s2 or cm/s2), or scale it with --scale")
     return Record(path.stem, accel, float(dt), f"file {path.resolve()}", "unknown", "unknown", hashlib.sha256(raw).hexdigest())
 
 

@@ -201,11 +201,12 @@ def comparison_table(runs: list[dict], spec=None) -> str:
     intervention time and the cross-check (fits 120 columns)."""
     width = max(14, *(len(r["controller"]) + 1 for r in runs))
     columns = SUMMARY_COLUMNS if spec is None else summary_columns(spec)
-    head = f"{'controller':<{width}}" + "".join(f"{h:>{w}}" for h, _, w, _ in columns)
-    units = f"{'':<{width}}" + "".join(f"{u:>{w}}" for _, u, w, _ in columns)
+    cell = lambda text, w: f" {text:>{w - 1}}"  # noqa: E731  (a space before each: an overlong value stays apart)
+    head = f"{'controller':<{width}}" + "".join(cell(h, w) for h, _, w, _ in columns)
+    units = f"{'':<{width}}" + "".join(cell(u, w) for _, u, w, _ in columns)
     lines = [head, units, "-" * len(head)]
     for r in runs:
-        lines.append(f"{r['controller']:<{width}}" + "".join(f"{fn(r):>{w}}" for _, _, w, fn in columns))
+        lines.append(f"{r['controller']:<{width}}" + "".join(cell(fn(r), w) for _, _, w, fn in columns))
     lines.append("red.: peak roof displacement reduction; floors: mean over the floors of each floor's reduction; "
                  "! beyond s_max;\nguard: time the stroke guard changed the force; xval: MuJoCo against the analytic "
                  "model (max rel. error)")
@@ -264,6 +265,23 @@ def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
                        f"the passive TMD ({100 * roof:.2f} cm against {100 * ref:.2f}); check its sign: a positive "
                        f"force pushes the damper towards +x and the roof towards -x")
     return out
+
+
+def crosscheck_warnings(runs: list[dict], spec, settings) -> list[str]:
+    """One line naming the runs whose cross-check exceeds the testbed's tolerance (1e-6 of the peak roof, 1e-5 for
+    yielding stories; runs with end-stop impacts have their own note): at RK4 and the building's step that means
+    the run is wrong; with another integrator or a coarser step, it is that integration's error."""
+    tol = 1e-5 if spec.hysteresis is not None else 1e-6
+    over = [f"{r['controller']} ({r['crossval_max_rel_error']:.1e})" for r in runs
+            if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol]
+    if not over:
+        return []
+    defaults = settings.integrator == "RK4" and settings.physics_dt == spec.physics_dt_s
+    why = ("at the default stepping this means the run is wrong (please report it, with the command that made it)" if defaults
+           else f"expected of {settings.integrator} at {settings.physics_dt * 1e3:g} ms (the check holds at RK4 and "
+                f"the building's {spec.physics_dt_s * 1e3:g} ms)")
+    return [f"MuJoCo and the analytic model differ by more than {tol:g} of the peak roof for {', '.join(over)}: "
+            f"{why}"]
 
 
 def record_line(record) -> str:
@@ -364,7 +382,7 @@ def run(args: argparse.Namespace) -> dict:
         res.summary["reduction"] = reductions(res.summary, unc)
         runs.append(res.summary)
     passive = next(r for r in runs if r["controller"] == "passive")
-    warnings = worse_than_passive(runs, passive)
+    warnings = worse_than_passive(runs, passive) + crosscheck_warnings(runs, spec, settings)
     if "passive" not in asked:  # run for the comparison only: not reported as a run
         i = runs.index(passive)
         del runs[i], results[i]

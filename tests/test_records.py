@@ -96,6 +96,7 @@ def test_csv_with_header(tmp_path):
     ("0.1\nnan\n", "line 2: 'nan' is not a finite number"),
     ("0.0 1\n0.01 2\n0.03 3\n0.04 4\n", "line 3: uneven time step"),
     ("0.0 1\n0.01 2 3\n", "line 2: 3 columns"),
+    ("0.1\n341.7\n-20\n", "its PGA reads 342 g in g, beyond any recorded earthquake"),  # gal read as g
 ])
 def test_malformed_records(tmp_path, text, message):
     p = write(tmp_path, "bad.txt", text)
@@ -128,3 +129,12 @@ def test_interpolation_and_ramp_to_zero(records):
     np.testing.assert_allclose(ag[0:2 * rec.npts:2], rec.accel)
     np.testing.assert_allclose(ag[1:7:2], (rec.accel[:3] + rec.accel[1:4]) / 2)
     assert np.all(ag[2 * rec.npts:] == 0)
+
+
+def test_a_record_beyond_the_engine_is_refused_before_it_runs(records):
+    from atmd_mujoco.physics import table_drive_controls
+    rec = records["elcentro"].scaled(1e8)
+    ag = rec.ground_acceleration(1e-3, int(rec.duration / 1e-3))
+    with pytest.raises(UserError, match="beyond what MuJoCo accepts as the table's control"):
+        table_drive_controls(ag, 1e-3)  # MuJoCo would zero it (mjWARN_BADCTRL): a still table, a shaking model
+    assert np.isfinite(table_drive_controls(ag / 1e4, 1e-3)).all()

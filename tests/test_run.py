@@ -201,3 +201,29 @@ def test_other_front_doors_refuse_bad_counts_in_one_line(capsys, module, args, m
         main(args)
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.count("\n") == 1 and err.startswith("error: ") and message in err, err
+
+
+def test_a_cross_check_beyond_its_tolerance_is_a_warning():
+    from atmd_mujoco.run import crosscheck_warnings
+    from atmd_mujoco.sim import SimSettings
+    from atmd_mujoco.spec import load_spec
+    spec = load_spec()
+    runs = [{"controller": "lqr", "crossval_max_rel_error": 3e-2}, {"controller": "osac", "crossval_max_rel_error": 1e-9},
+            {"controller": "hits", "crossval_max_rel_error": 1e-2, "stroke_impacts": 3},
+            {"controller": "nan", "crossval_max_rel_error": float("nan")}]
+    (w,) = crosscheck_warnings(runs, spec, SimSettings())
+    assert "for lqr (3.0e-02), nan (nan): at the default stepping this means the run is wrong" in w
+    (w,) = crosscheck_warnings(runs[:1], spec, SimSettings(integrator="implicitfast"))
+    assert "expected of implicitfast at 1 ms" in w
+    assert crosscheck_warnings(runs[1:3], spec, SimSettings()) == []
+
+
+def test_table_keeps_overlong_values_apart():
+    from atmd_mujoco.run import comparison_table
+    r = {"controller": "uncontrolled", "peak_displacement_m": [1.6844], "reduction": {"displacement": [0.0],
+         "displacement_mean": 0.0}, "peak_drift_m": [0.6202], "peak_base_shear_N": 342.15e6,
+         "peak_abs_acceleration_mps2": [437.1], "peak_control_force_N": 0.0, "peak_tmd_stroke_m": None,
+         "stroke_exceeded": False, "crossval_max_rel_error": 1e-8}
+    row = comparison_table([r]).splitlines()[3]
+    assert row.split() == ["uncontrolled", "168.44", "0.0", "0.0", "62.02", "342.15", "437.1", "0", "-", "0.00",
+                           "1.0e-08"]
