@@ -267,12 +267,12 @@ def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
     return out
 
 
-def crosscheck_warnings(runs: list[dict], spec, settings) -> list[str]:
+def crosscheck_warnings(runs: list[dict], spec, settings, label=lambda r: r["controller"]) -> list[str]:
     """One line naming the runs whose cross-check exceeds the testbed's tolerance (1e-6 of the peak roof, 1e-5 for
     yielding stories; runs with end-stop impacts have their own note): at RK4 and the building's step that means
     the run is wrong; with another integrator or a coarser step, it is that integration's error."""
     tol = 1e-5 if spec.hysteresis is not None else 1e-6
-    over = [f"{r['controller']} ({r['crossval_max_rel_error']:.1e})" for r in runs
+    over = [f"{label(r)} ({r['crossval_max_rel_error']:.1e})" for r in runs
             if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol]
     if not over:
         return []

@@ -388,6 +388,10 @@ def _main(args, default_out_dir) -> int:
                     args.paper_dir)
     s = res["summary"]
     print(res["tables"])
+    from .run import crosscheck_warnings
+    for w in crosscheck_warnings(s["runs"], _spec(study.building), study.settings,
+                                 lambda r: f"{r['controller']} on {r['record']['name']}, {r['plant']}"):
+        print(f"warning: {w}", file=sys.stderr)
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "
           f"{s['wall_s']:.1f} s; wrote {out}/tables.md, tables/*.csv, figures/*.png, summary.json"
           + ("" if args.no_rerun else ", recordings/*.rrd") + (", paper_comparison.md" if study.compare_with else ""))
