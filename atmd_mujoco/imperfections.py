@@ -38,6 +38,7 @@ from . import UserError
 from .validate import known, mapping, number
 
 BUMPER_SOLREF = (0.02, 1.0)  # 20 ms time constant, critically damped: a stiff, damped bumper (about 10 MN at 2 m/s)
+MAX_ACTUATOR_DELAY_S = 10.0  # a longer pure delay is refused: no event is left for the damper to act on
 
 
 @dataclass(frozen=True)
@@ -97,8 +98,12 @@ class Imperfections:
         if raw.get("actuator") is not None:
             r = mapping(raw["actuator"], f"{where}.actuator", empty_ok=False)
             known(r, {"lag_s", "delay_s", "rate_limit_N_per_s", "failure"}, f"{where}.actuator")
+            delay = number(r.get("delay_s", 0.0), "delay_s", where, low=0)
+            if delay > MAX_ACTUATOR_DELAY_S:  # its queue is held in memory, one force per control period
+                raise UserError(f"{where}: delay_s {delay:g} is more than {MAX_ACTUATOR_DELAY_S:g} s (the damper "
+                                f"would stay passive through the whole strong motion)")
             a = ActuatorModel(number(r.get("lag_s", 0.0), "lag_s", where, low=0) if "lag_s" in r else None,
-                              number(r.get("delay_s", 0.0), "delay_s", where, low=0),
+                              delay,
                               number(r.get("rate_limit_N_per_s", math.inf), "rate_limit_N_per_s", where, low=0, allow_inf=True)
                               if "rate_limit_N_per_s" in r else None,
                               _window(r.get("failure"), f"{where}.actuator.failure", two_sided=False))

@@ -124,6 +124,7 @@ def test_unstable_run_stops_as_partial(spec, records):
     ({"sensors": {"noise_std": -1}}, "at least 0"),
     ({"sensors": {"delay_periods": 1.5}}, "whole number"),
     ({"actuator": {"lag_s": float("nan")}}, "finite"),
+    ({"actuator": {"delay_s": 1e9}}, "delay_s 1e[+]09 is more than 10 s"),
     ({"actuator": {"failure": {"t1": 1, "mode": "explode"}}}, "zero or hold"),
     ({"sensor": {}}, "unknown key"),
     ({"end_stops": "yes"}, "true or false"),
