@@ -267,13 +267,18 @@ def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
     return out
 
 
+CROSSCHECK_FLOOR_M = 1e-10  # a deviation below 0.1 nm is rounding on a near-still run (a 1 ms run: 5e-14 m of 5e-10)
+
+
 def crosscheck_warnings(runs: list[dict], spec, settings, label=lambda r: r["controller"]) -> list[str]:
     """One line naming the runs whose cross-check exceeds the testbed's tolerance (1e-6 of the peak roof, 1e-5 for
-    yielding stories; runs with end-stop impacts have their own note): at RK4 and the building's step that means
-    the run is wrong; with another integrator or a coarser step, it is that integration's error."""
+    yielding stories, and more than CROSSCHECK_FLOOR_M; runs with end-stop impacts have their own note): at RK4
+    and the building's step that means the run is wrong; with another integrator or a coarser step, it is that
+    integration's error."""
     tol = 1e-5 if spec.hysteresis is not None else 1e-6
     over = [f"{label(r)} ({r['crossval_max_rel_error']:.1e})" for r in runs
-            if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol]
+            if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol
+            and not r.get("crossval_max_abs_error_m", 1.0) <= CROSSCHECK_FLOOR_M]
     if not over:
         return []
     defaults = settings.integrator == "RK4" and settings.physics_dt == spec.physics_dt_s
@@ -350,7 +355,7 @@ def run(args: argparse.Namespace) -> dict:
         spec.record_time_scale if args.time_scale is None else args.time_scale)
     imp = imperfections_from_args(args)
     device = device_from_args(args)
-    names = args.controller or default_comparison(spec)
+    names = list(dict.fromkeys(args.controller or default_comparison(spec)))  # a name given twice runs once
     for name in names:
         lookup(name).require(spec)
     asked = list(names)

@@ -210,12 +210,13 @@ def test_a_cross_check_beyond_its_tolerance_is_a_warning():
     spec = load_spec()
     runs = [{"controller": "lqr", "crossval_max_rel_error": 3e-2}, {"controller": "osac", "crossval_max_rel_error": 1e-9},
             {"controller": "hits", "crossval_max_rel_error": 1e-2, "stroke_impacts": 3},
-            {"controller": "nan", "crossval_max_rel_error": float("nan")}]
+            {"controller": "nan", "crossval_max_rel_error": float("nan")},
+            {"controller": "still", "crossval_max_rel_error": 1e-4, "crossval_max_abs_error_m": 5e-14}]
     (w,) = crosscheck_warnings(runs, spec, SimSettings())
     assert "for lqr (3.0e-02), nan (nan): at the default stepping this means the run is wrong" in w
     (w,) = crosscheck_warnings(runs[:1], spec, SimSettings(integrator="implicitfast"))
     assert "expected of implicitfast at 1 ms" in w
-    assert crosscheck_warnings(runs[1:3], spec, SimSettings()) == []
+    assert crosscheck_warnings(runs[1:3] + runs[4:], spec, SimSettings()) == []
 
 
 def test_table_keeps_overlong_values_apart():
@@ -227,3 +228,10 @@ def test_table_keeps_overlong_values_apart():
     row = comparison_table([r]).splitlines()[3]
     assert row.split() == ["uncontrolled", "168.44", "0.0", "0.0", "62.02", "342.15", "437.1", "0", "-", "0.00",
                            "1.0e-08"]
+
+
+def test_a_controller_named_twice_runs_once(tmp_path):
+    p = run_cli("--quake", "elcentro", "--duration", "0.5", "--controller", "lqr", "--controller", "lqr",
+                "--out", str(tmp_path / "o"), "--no-rerun", "--json")
+    assert p.returncode == 0, p.stderr
+    assert [r["controller"] for r in json.loads(p.stdout)["runs"]] == ["uncontrolled", "lqr"]
