@@ -97,6 +97,7 @@ def load_study(name_or_path: str) -> Study:
     controllers = default_comparison(_spec(raw.get("building"))) if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
     if controllers is None or not all(isinstance(c, str) for c in controllers):
         raise UserError(f"study {path}: controllers must be 'all' or a list of names")
+    records, controllers = list(dict.fromkeys(records)), list(dict.fromkeys(controllers))  # each named once
     for c in controllers:
         lookup(c)
     if "uncontrolled" not in controllers:
@@ -113,6 +114,8 @@ def load_study(name_or_path: str) -> Study:
             plants.append(Plant(str(p["name"]), **values))
         else:
             raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC}}, got {p!r}")
+    if len({p.name for p in plants}) < len(plants):
+        raise UserError(f"study {path}: plants must have distinct names")
     if "nominal" not in [p.name for p in plants]:
         plants.insert(0, NAMED_PLANTS["nominal"])
     st = raw.get("settings") or {}

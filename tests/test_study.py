@@ -149,12 +149,19 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nsettings: {control_dt: .inf}\n", "settings control_dt inf: must be a positive"),
     ("records: [elcentro]\nmonte_carlo: {n: 100000000}\n", "monte_carlo n 100000000 is more than 10000"),
     ("records: [elcentro]\nduration: 5\n", "unknown key(s) ['duration']; a study's keys are name, description"),
+    ("records: [elcentro]\nplants: [model1, {name: model1, dM: 0.1}]\n", "plants must have distinct names"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
     with pytest.raises(UserError) as e:
         load_study(str(tmp_path / "s.yaml"))
     assert message in str(e.value)
+
+
+def test_names_given_twice_count_once(tmp_path):
+    (tmp_path / "s.yaml").write_text("records: [elcentro, elcentro]\ncontrollers: [lqr, passive, lqr]\n")
+    study = load_study(str(tmp_path / "s.yaml"))
+    assert study.records == ["elcentro"] and study.controllers == ["uncontrolled", "lqr", "passive"]
 
 
 def test_named_imperfection_scenarios(tmp_path):
