@@ -15,6 +15,7 @@ from dm_control import mujoco as dm_mujoco
 
 from . import UserError
 from .mjcf import mjcf_xml
+from .records import G
 
 
 @contextlib.contextmanager
@@ -35,7 +36,7 @@ def table_drive_controls(ag: np.ndarray, h: float) -> np.ndarray:
     slope = np.diff(ag) / h
     if len(slope) and not np.max(np.abs(slope)) < mujoco.mjMAXVAL:
         raise UserError(f"the ground acceleration changes by {np.max(np.abs(slope)):.3g} m/s^3 within a physics step "
-                        f"(PGA {np.max(np.abs(ag)) / 9.80665:.3g} g), beyond what MuJoCo accepts as the table's "
+                        f"(PGA {np.max(np.abs(ag)) / G:.3g} g), beyond what MuJoCo accepts as the table's "
                         f"control ({mujoco.mjMAXVAL:g}); check the record's units, --scale and --pga")
     return slope
 

@@ -282,9 +282,11 @@ def crosscheck_warnings(runs: list[dict], spec, settings, label=lambda r: r["con
     if not over:
         return []
     defaults = settings.integrator == "RK4" and settings.physics_dt == spec.physics_dt_s
-    why = ("at the default stepping this means the run is wrong (please report it, with the command that made it)" if defaults
-           else f"expected of {settings.integrator} at {settings.physics_dt * 1e3:g} ms (the check holds at RK4 and "
-                f"the building's {spec.physics_dt_s * 1e3:g} ms)")
+    if defaults:
+        why = "at the default stepping this means the run is wrong (please report it, with the command that made it)"
+    else:
+        why = (f"expected of {settings.integrator} at {settings.physics_dt * 1e3:g} ms (the check holds at RK4 and "
+               f"the building's {spec.physics_dt_s * 1e3:g} ms)")
     return [f"MuJoCo and the analytic model differ by more than {tol:g} of the peak roof for {', '.join(over)}: "
             f"{why}"]
 

@@ -36,6 +36,12 @@ INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtInteg
 MAX_DURATION_S = 600.0  # ten minutes of simulated time: the records last under one, their free vibration less
 
 
+def check_step(value, label: str) -> None:
+    """A physics step or control period: a finite number of seconds in (0, 1]; `label` names where it was given."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= 1.0):
+        raise UserError(f"{label} {value}: must be a positive time step in s (at most 1 s)")
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """Time stepping: physics step h, control period (a whole number of steps), integrator, optional duration."""
@@ -50,9 +56,7 @@ class SimSettings:
         if self.integrator not in INTEGRATORS:
             raise UserError(f"unknown integrator {self.integrator!r}; choose one of {', '.join(INTEGRATORS)}")
         for key in ("physics_dt", "control_dt"):
-            v = getattr(self, key)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 < v <= 1.0):
-                raise UserError(f"--{key.replace('_', '-')} {v}: must be a positive time step in s (at most 1 s)")
+            check_step(getattr(self, key), f"--{key.replace('_', '-')}")
         ratio = self.control_dt / self.physics_dt
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise UserError(f"--physics-dt {self.physics_dt} must divide --control-dt {self.control_dt} "

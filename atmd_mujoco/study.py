@@ -42,7 +42,7 @@ from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
-from .sim import SimSettings
+from .sim import SimSettings, check_step
 from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir
 
 
@@ -127,8 +127,7 @@ def load_study(name_or_path: str) -> Study:
     except (TypeError, ValueError):
         raise UserError(f"study {path}: settings physics_dt and control_dt must be numbers") from None
     for k, v in zip(("physics_dt", "control_dt"), steps):
-        if not (math.isfinite(v) and 0 < v <= 1.0):
-            raise UserError(f"study {path}: settings {k} {v}: must be a positive time step in s (at most 1 s)")
+        check_step(v, f"study {path}: settings {k}")
     settings = SimSettings(*steps, str(st.get("integrator", "RK4")))
     mc = raw.get("monte_carlo")
     if mc is not None and not isinstance(mc, dict):
@@ -162,7 +161,7 @@ def load_study(name_or_path: str) -> Study:
     return study
 
 
-MAX_MONTE_CARLO = 10000
+MAX_MONTE_CARLO = 10000  # plants: each is a run of every controller on every record (1e8 hung at load)
 
 
 def monte_carlo_plants(mc: dict, where) -> list[Plant]:
