@@ -290,8 +290,12 @@ def _first_violation(bm, settings, sens, stop, m, d):
     finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
     bad = np.flatnonzero(~finite | ~(np.abs(roof[:len(finite)]) <= bound))
     if stop is None and len(bad) == 0:
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
-            return len(sens) - 1, "MuJoCo reported a diverging acceleration; use a smaller --physics-dt"
+        # MuJoCo resets a diverging state (or zeroes a bad control) and goes on: its warnings are the only trace
+        bad_state = [w for w in ("BADQPOS", "BADQVEL", "BADQACC", "BADCTRL")
+                     if d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{w}")].number > 0]
+        if bad_state:
+            return len(sens) - 1, (f"MuJoCo reported a diverging state (mjWARN_{bad_state[0]}); use a smaller "
+                                   f"--physics-dt")
         return None, None
     k = int(bad[0]) if len(bad) else stop
     k = max(0, k - 1) if len(bad) and not finite[bad[0]] else k

@@ -154,3 +154,15 @@ def test_velocity_feedback_reads_the_roof(spec):
     c = VelocityFeedback()
     c.reset(ControlContext(1e-3, spec.force_limit_N, spec))
     assert c.sensors == ("roof_velocity",)
+
+
+@pytest.mark.parametrize("warning", ["BADQPOS", "BADQVEL", "BADQACC", "BADCTRL"])
+def test_a_state_mujoco_reset_makes_the_run_partial(spec, settings, warning):
+    from atmd_mujoco.sim import _first_violation
+    bm = building_model(spec, Plant(), True, settings)
+    m, d = bm.mj_model, mujoco.MjData(bm.mj_model)  # MuJoCo resets such a state and goes on: only the count says so
+    sens = np.zeros((11, m.nsensordata))
+    assert _first_violation(bm, settings, sens, None, m, d) == (None, None)
+    d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{warning}")].number = 1
+    k, reason = _first_violation(bm, settings, sens, None, m, d)
+    assert k == 10 and f"mjWARN_{warning}" in reason
