@@ -441,6 +441,10 @@ def run(args: argparse.Namespace) -> dict:
         if r["fallback"]:
             p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
               f"{r['fallback']['reason']}")
+    stale = out / "recording.rrd"
+    if args.no_rerun and stale.exists():  # an earlier run's, in this folder: it would pass for this run's
+        stale.unlink()
+        p(f"note: removed {stale}, an earlier run's recording (this run wrote none: --no-rerun)")
     p(f"\nwrote {out}/summary.json, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
       f" in {wall:.1f} s")
     if not args.no_rerun:

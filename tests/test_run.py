@@ -235,3 +235,12 @@ def test_a_controller_named_twice_runs_once(tmp_path):
                 "--out", str(tmp_path / "o"), "--no-rerun", "--json")
     assert p.returncode == 0, p.stderr
     assert [r["controller"] for r in json.loads(p.stdout)["runs"]] == ["uncontrolled", "lqr"]
+
+
+def test_an_earlier_recording_does_not_pass_for_this_run(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "recording.rrd").write_bytes(b"an earlier run's")
+    p = run_cli("--quake", "elcentro", "--duration", "0.5", "--controller", "passive", "--out", str(out), "--no-rerun")
+    assert p.returncode == 0, p.stderr
+    assert not (out / "recording.rrd").exists() and "removed" in p.stdout
