@@ -257,8 +257,8 @@ def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
     ref = passive["peak_displacement_m"][-1]
     out = []
     for r in runs:
-        if r["controller"] in ("uncontrolled", "passive") or r.get("bound"):
-            continue
+        if r["controller"] in ("uncontrolled", "passive") or r.get("bound") or r["partial"] or passive["partial"]:
+            continue  # (an unstable run has its own warning)
         roof = r["peak_displacement_m"][-1]
         if roof > (1 + WORSE_THAN_PASSIVE) * ref:
             out.append(f"{r['controller']} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "

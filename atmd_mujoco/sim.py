@@ -284,22 +284,25 @@ class ControllerError(Exception):
 
 
 def _first_violation(bm, settings, sens, stop, m, d):
-    """(step index, reason) of the first sample past the physical bound or non-finite, or (None, None)."""
-    roof = sens[:, bm.disp_idx[bm.spec.n_floors - 1]]
+    """(step index, reason) of the first sample past the physical bound or non-finite, or (None, None). Every
+    floor is held to the roof's bound: an unstable high mode may diverge below a roof that stays small."""
     bound = settings.roof_bound_m(bm.spec)
     finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
-    bad = np.flatnonzero(~finite | ~(np.abs(roof[:len(finite)]) <= bound))
+    floors = np.abs(sens[:len(finite), bm.disp_idx]).max(axis=1)
+    bad = np.flatnonzero(~finite | ~(floors <= bound))
+    # MuJoCo resets a diverging state (or zeroes a bad control) and goes on: its warnings are the only trace, and
+    # when it happened the samples do not say, so none of them is kept (a run that is merely too strong passes the
+    # physical bound below with no such warning: MuJoCo warns at 1e10)
+    bad_state = [w for w in ("BADQPOS", "BADQVEL", "BADQACC", "BADCTRL")
+                 if d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{w}")].number > 0]
+    if bad_state:
+        return 0, (f"MuJoCo reported a diverging state (mjWARN_{bad_state[0]}) and reset it, so no sample of the "
+                   f"run can be trusted; use a smaller --physics-dt")
     if stop is None and len(bad) == 0:
-        # MuJoCo resets a diverging state (or zeroes a bad control) and goes on: its warnings are the only trace
-        bad_state = [w for w in ("BADQPOS", "BADQVEL", "BADQACC", "BADCTRL")
-                     if d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{w}")].number > 0]
-        if bad_state:
-            return len(sens) - 1, (f"MuJoCo reported a diverging state (mjWARN_{bad_state[0]}); use a smaller "
-                                   f"--physics-dt")
         return None, None
     k = int(bad[0]) if len(bad) else stop
     k = max(0, k - 1) if len(bad) and not finite[bad[0]] else k
-    return k, (f"the roof passed the physical bound of {bound:.2f} m ({100 * settings.roof_bound_fraction:g}% of "
+    return k, (f"a floor passed the physical bound of {bound:.2f} m ({100 * settings.roof_bound_fraction:g}% of "
                f"the height) or the state became non-finite: the run is unstable and was stopped")
 
 

@@ -165,4 +165,4 @@ def test_a_state_mujoco_reset_makes_the_run_partial(spec, settings, warning):
     assert _first_violation(bm, settings, sens, None, m, d) == (None, None)
     d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{warning}")].number = 1
     k, reason = _first_violation(bm, settings, sens, None, m, d)
-    assert k == 10 and f"mjWARN_{warning}" in reason
+    assert k == 0 and f"mjWARN_{warning}" in reason and "no sample of the run can be trusted" in reason
