@@ -288,7 +288,7 @@ def _first_violation(bm, settings, sens, stop, m, d):
     floor is held to the roof's bound: an unstable high mode may diverge below a roof that stays small."""
     bound = settings.roof_bound_m(bm.spec)
     finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
-    floors = np.abs(sens[:len(finite), bm.disp_idx]).max(axis=1)
+    floors = np.abs(sens[:len(finite), bm.disp_idx[:bm.spec.n_floors]]).max(axis=1)  # (the dampers after them)
     bad = np.flatnonzero(~finite | ~(floors <= bound))
     # MuJoCo resets a diverging state (or zeroes a bad control) and goes on: its warnings are the only trace, and
     # when it happened the samples do not say, so none of them is kept (a run that is merely too strong passes the
