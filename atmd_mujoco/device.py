@@ -30,9 +30,9 @@ pushes the mass outwards:
     u <= u_hi = -u_max + 2 u_max clip(h / h_zone, 0, 1),      h_zone = (u_max / m_T) zone,
 
 (and u_hi = -u_max outright once the mass is at or past L still moving outwards: a damper without a spring, an
-active mass driver, would otherwise creep past L under a steady push), so far from the limit (h >= h_zone) the
-controller's force passes untouched, and as the headroom runs out the cap
-falls through zero to full braking, a force that opposes the outward velocity and dissipates the mass's energy
+active mass driver, would otherwise creep past L under a steady push). Where the two sides' caps conflict, the
+side the mass moves towards wins (StrokeGuard.limit). So far from the limit (h >= h_zone) the controller's
+force passes untouched, and as the headroom runs out the cap falls through zero to full braking, a force that opposes the outward velocity and dissipates the mass's energy
 (the dissipative layer of Venanzi et al., here sized from the stopping capacity instead of a fixed gain). The
 mirror image caps the force towards -L. The guard reads the stroke and its rate (the damper's own sensors) and
 knows the device it protects (m_T, k_T, c_T, u_max, the actuator); it never reads the plant.
@@ -173,11 +173,14 @@ class StrokeGuard:
         return F if r >= 1.0 else (-F if r <= 0.0 else F * (2.0 * r - 1.0))
 
     def limit(self, u: float, s: float, v: float, u_a: float, a_roof: float) -> float:
+        """u within [lo, hi]. Where the two sides conflict (lo > hi: near +L the -L side may already fear the swing
+        back, its stopping capacity being negative there at the design roof acceleration), the side the mass moves
+        towards now wins: its end stop is the nearer threat, the other one's comes after the reversal."""
         hi = self.ceiling(s, v, u_a, a_roof)
-        if u > hi:
-            u = hi
         lo = -self.ceiling(-s, -v, -u_a, -a_roof)
-        return lo if u < lo else u
+        if lo > hi:
+            return hi if v >= 0.0 else lo
+        return hi if u > hi else lo if u < lo else u
 
 
 

@@ -25,6 +25,19 @@ def test_guard_and_actuator_stay_within_the_force_and_rate_limits(spec):
         u_prev = u
 
 
+@pytest.mark.parametrize("sigma", [1.0, -1.0])
+def test_where_the_two_caps_conflict_the_nearer_end_stop_wins(spec, sigma):
+    """At 1.46 m moving out at 1.1 m/s the near side brakes, while the far side, fearing the swing back at the
+    design roof acceleration, asks for the opposite full force: the guard used to give the far side's, a push into
+    the nearer end stop."""
+    g = StrokeGuard(spec, spec.actuator_lag_s, spec.actuator_rate_limit_N_per_s)
+    F = spec.force_limit_N
+    s, v, u_a, a_roof = sigma * 1.46, sigma * 1.12, sigma * 0.75 * F, -sigma * 9.8
+    assert (g.ceiling(s, v, u_a, a_roof), -g.ceiling(-s, -v, -u_a, -a_roof)) == (-F, F)  # hi < lo: the conflict
+    for u in (-F, 0.0, F):
+        assert g.limit(u, s, v, u_a, a_roof) == -sigma * F  # brake the outward motion
+
+
 def test_actuator_is_a_first_order_lag_with_a_rate_limit(spec):
     dev = DeviceForce(spec, Device(stroke_guard=False), 1e-3)
     F = spec.force_limit_N
