@@ -30,11 +30,12 @@ pushes the mass outwards:
     u <= u_hi = -u_max + 2 u_max clip(h / h_zone, 0, 1),      h_zone = (u_max / m_T) zone,
 
 (and u_hi = -u_max outright once the mass is at or past L still moving outwards, unless it is predicted back
-inside: a damper without a spring, an active mass driver, would otherwise creep past L under a steady push). Where the two sides' caps conflict, the
-side the mass moves towards wins (StrokeGuard.limit). So far from the limit (h >= h_zone) the controller's
-force passes untouched, and as the headroom runs out the cap falls through zero to full braking, a force that opposes the outward velocity and dissipates the mass's energy
-(the dissipative layer of Venanzi et al., here sized from the stopping capacity instead of a fixed gain). The
-mirror image caps the force towards -L. The guard reads the stroke and its rate (the damper's own sensors) and
+inside: a damper without a spring, an active mass driver, would otherwise creep past L under a steady push).
+Where the two sides' caps conflict, the side the mass moves towards wins (StrokeGuard.limit). So far from the
+limit (h >= h_zone) the controller's force passes untouched, and as the headroom runs out the cap falls through
+zero to full braking, a force that opposes the outward velocity and dissipates the mass's energy (the
+dissipative layer of Venanzi et al., here sized from the stopping capacity instead of a fixed gain). The mirror
+image caps the force towards -L. The guard reads the stroke and its rate (the damper's own sensors) and
 knows the device it protects (m_T, k_T, c_T, u_max, the actuator); it never reads the plant.
 
 Actuator: u_a <- u_a + clip(alpha (u_g - u_a), -rate dt, +rate dt),  alpha = 1 - exp(-dt / lag): a first-order

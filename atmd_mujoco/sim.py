@@ -73,7 +73,8 @@ class SimSettings:
                    spec.control_dt_s if control_dt is None else control_dt, integrator, duration)
 
     def roof_bound_m(self, spec) -> float:
-        """The physical bound on the roof's displacement: past it a run is unstable and stops (sim and env)."""
+        """The physical bound on a floor's displacement (5 % of the height by default): past it a run is unstable
+        and stops (sim: any floor; env: the roof)."""
         return self.roof_bound_fraction * spec.height_m
 
     @property
@@ -286,10 +287,6 @@ class ControllerError(Exception):
 def _first_violation(bm, settings, sens, stop, m, d):
     """(step index, reason) of the first sample past the physical bound or non-finite, or (None, None). Every
     floor is held to the roof's bound: an unstable high mode may diverge below a roof that stays small."""
-    bound = settings.roof_bound_m(bm.spec)
-    finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
-    floors = np.abs(sens[:len(finite), bm.disp_idx[:bm.spec.n_floors]]).max(axis=1)  # (the dampers after them)
-    bad = np.flatnonzero(~finite | ~(floors <= bound))
     # MuJoCo resets a diverging state (or zeroes a bad control) and goes on: its warnings are the only trace, and
     # when it happened the samples do not say, so none of them is kept (a run that is merely too strong passes the
     # physical bound below with no such warning: MuJoCo warns at 1e10)
@@ -298,6 +295,10 @@ def _first_violation(bm, settings, sens, stop, m, d):
     if bad_state:
         return 0, (f"MuJoCo reported a diverging state (mjWARN_{bad_state[0]}) and reset it, so no sample of the "
                    f"run can be trusted; use a smaller --physics-dt")
+    bound = settings.roof_bound_m(bm.spec)
+    finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
+    floors = np.abs(sens[:len(finite), bm.disp_idx[:bm.spec.n_floors]]).max(axis=1)  # (the dampers after them)
+    bad = np.flatnonzero(~finite | ~(floors <= bound))
     if stop is None and len(bad) == 0:
         return None, None
     k = int(bad[0]) if len(bad) else stop

@@ -94,7 +94,8 @@ def load_study(name_or_path: str) -> Study:
             raise UserError(f"study {path}: a record must be a name or a path, got {r!r}")
         records += fema_set(r) if r in FEMA_SETS else [r]
     ctl = raw.get("controllers", "all")
-    controllers = default_comparison(_spec(raw.get("building"))) if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
+    b = _spec(raw.get("building"))  # its default comparison, and its own steps unless the study sets them
+    controllers = default_comparison(b) if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
     if controllers is None or not all(isinstance(c, str) for c in controllers):
         raise UserError(f"study {path}: controllers must be 'all' or a list of names")
     records, controllers = list(dict.fromkeys(records)), list(dict.fromkeys(controllers))  # each named once
@@ -121,7 +122,6 @@ def load_study(name_or_path: str) -> Study:
     st = raw.get("settings") or {}
     if not isinstance(st, dict):
         raise UserError(f"study {path}: settings must be a mapping")
-    b = _spec(raw.get("building"))  # the building's own steps unless the study sets them
     try:
         steps = [float(st.get(k, getattr(b, f"{k}_s"))) for k in ("physics_dt", "control_dt")]
     except (TypeError, ValueError):
