@@ -120,13 +120,47 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
                                True, device.label)
 
     t0 = time.perf_counter()
+    sol = solve_bound(spec, plant, record, h, n_steps, dt, m_c, stroke_limit, r_step, alpha, shaped)
+    solve_s = time.perf_counter() - t0
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_savez(path, {"force": sol.force, "peak": np.array(sol.peak_m), "certified": np.array(sol.certified_m),
+                        "solve_s": np.array(solve_s)})
+    return BoundResult(sol.force, grid_s, sol.peak_m, sol.certified_m, solve_s, False, device.label)
+
+
+class Certificate(NamedTuple):
+    """Step 2's pieces: for any force sequence a (N per control period, K of them) the multipliers' combination
+    of the grid rows, sum_j w_roof_j roof_j(a) + w_stroke_j stroke_j(a) - s_max sum_j mu_j, is affine in a,
+    `const + g @ a`, and at most the peak |roof| on the grid of every a that keeps |stroke(t_j)| <= s_max."""
+    const: float
+    g: np.ndarray
+    w_roof: np.ndarray
+    w_stroke: np.ndarray
+
+    def lagrangian(self, a: np.ndarray) -> float:
+        return self.const + float(self.g @ a)
+
+
+class BoundSolution(NamedTuple):
+    force: np.ndarray        # the LP's force per control period
+    peak_m: float            # the LP optimum
+    certified_m: float       # const + the least g @ a over the forces the actuator can produce
+    certificate: Certificate
+    roof_free: np.ndarray    # the free response at the grid points t_j = j m_c control periods
+    stroke_free: np.ndarray
+
+
+def solve_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float, n_steps: int, dt: float, m_c: int,
+                stroke_limit: bool, r_step: float, alpha: float, shaped: bool) -> BoundSolution:
+    """The LP (step 1) and its certificate (step 2), uncached: clairvoyant_bound's work."""
     mats = structural_matrices(spec, plant, with_tmd=True)
     ss = state_space(mats)
     out = spec.outputs()
     c_roof, c_stroke = out.row("roof_displacement"), out.row("stroke")
+    u_max = spec.force_limit_N
     ag = record.ground_acceleration(h, n_steps)
     free = simulate(ss, h, ag)
-    m = n_c * m_c  # physics steps per grid interval
+    m = int(round(dt / h)) * m_c  # physics steps per grid interval
     J = n_steps // m  # grid intervals; the grid points are t_j = j m h, j = 1..J
     z_free = np.hstack([free.x[m::m], free.v[m::m]])[:J]  # the grid points' states only
     roof_free, stroke_free = z_free @ c_roof, z_free @ c_stroke
@@ -137,13 +171,11 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     except ArithmeticError as exc:
         raise UserError(f"the bound's linear program failed on {record.name} ({exc})"
                         + ("; the stroke limit may be infeasible" if stroke_limit else "")) from None
-    res, force, K = lp.res, lp.force, J * m_c  # K: control periods covered by the grid
+    res, K = lp.res, J * m_c  # K: control periods covered by the grid
     ctl = discretise(ss, dt)  # one control period, force held
-    Phi_c, Gam_c = ctl.Phi, ctl.Gu
     n_roof = 2 * J
     # the certificate: multipliers of the <= rows (HiGHS reports d objective / d b <= 0)
-    lam = -res.ineqlin.marginals
-    lam = np.maximum(lam, 0.0)
+    lam = np.maximum(-res.ineqlin.marginals, 0.0)
     weights_roof = lam[:J] - lam[J:n_roof]
     total = lam[:n_roof].sum()
     if total > 1.0:  # sum lambda <= 1 keeps the bound valid (the LP's dual has it = 1 up to round-off)
@@ -154,13 +186,10 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
         mu = lam[n_roof:n_roof + 2 * J]
         weights_stroke = mu[:J] - mu[J:]
         const += float(weights_stroke @ stroke_free) - s_max * float(mu.sum())
-    g = _adjoint(Phi_c, Gam_c, c_roof, c_stroke, weights_roof, weights_stroke, m_c, K)
+    g = _adjoint(ctl.Phi, ctl.Gu, c_roof, c_stroke, weights_roof, weights_stroke, m_c, K)
     certified = const + u_max * _least_force_term(g, r_step, alpha)
-    solve_s = time.perf_counter() - t0
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_savez(path, {"force": force, "peak": np.array(res.x[-1]), "certified": np.array(certified),
-                        "solve_s": np.array(solve_s)})
-    return BoundResult(force, grid_s, float(res.x[-1]), certified, solve_s, False, device.label)
+    return BoundSolution(lp.force, float(res.x[-1]), certified, Certificate(const, g, weights_roof, weights_stroke),
+                         roof_free, stroke_free)
 
 
 @dataclass

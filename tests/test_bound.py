@@ -76,6 +76,51 @@ def test_certificate_below_the_optimum_below_the_replay(spec, records, tmp_path)
     assert dF.max() <= spec.actuator_rate_limit_N_per_s * 1e-3 * (1 + 1e-9)
 
 
+def test_certificate_is_the_lagrangian_of_every_force_history(spec, records):
+    """The certificate's pieces, checked by an independent route: its affine part g (one backward pass at the
+    control period) against the forced response simulated forwards (statespace.simulate, the eigenbasis filters)
+    for random forces; at the LP's own force the combination equals the LP optimum (complementary slackness: the
+    constant is right); the stroke rows carry weight (Kobe's first 12 s use the whole stroke); and the least force
+    term lies below g @ a for forces the actuator produces, here the command -sign(g) through its lag and rate
+    limit."""
+    from atmd_mujoco.bound import _least_force_term, solve_bound
+    from atmd_mujoco.statespace import simulate, state_space
+    from atmd_mujoco.structure import structural_matrices
+    rec, dev = records["kobe"], Device()
+    h = dt = 1e-3
+    m_c, n = 20, 12000
+    u_max = spec.force_limit_N
+    alpha, r_step = 1.0 - math.exp(-dt / dev.lag(spec)), dev.rate_limit(spec) * dt / u_max
+    sol = solve_bound(spec, Plant(), rec, h, n, dt, m_c, True, r_step, alpha, True)
+    cert = sol.certificate
+    assert np.abs(cert.w_roof).sum() <= 1 + 1e-12 and np.abs(cert.w_stroke).sum() > 1e-3
+    ss, out = state_space(structural_matrices(spec, Plant(), with_tmd=True)), spec.outputs()
+    ag, K, J = rec.ground_acceleration(h, n), len(cert.g), len(sol.roof_free)
+
+    def on_grid(a):
+        r = simulate(ss, h, ag[:K + 1], u=a)
+        z = np.hstack([r.x, r.v])[m_c::m_c][:J]
+        return z @ out.row("roof_displacement"), z @ out.row("stroke")
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        a = rng.uniform(-u_max, u_max, K)
+        roof, stroke = on_grid(a)
+        forced = cert.w_roof @ (roof - sol.roof_free) + cert.w_stroke @ (stroke - sol.stroke_free)
+        assert cert.g @ a == pytest.approx(forced, rel=1e-9, abs=1e-12 * np.abs(cert.g).sum() * u_max)
+    roof, stroke = on_grid(sol.force)
+    assert np.abs(stroke).max() <= spec.stroke_limit_m * (1 + 1e-9)
+    assert cert.lagrangian(sol.force) == pytest.approx(sol.peak_m, rel=1e-6)
+    assert cert.lagrangian(sol.force) <= np.abs(roof).max() * (1 + 1e-9)
+    least = _least_force_term(cert.g, r_step, alpha)
+    a, f = np.zeros(K), 0.0
+    for k, c in enumerate(-np.sign(cert.g)):
+        f += min(max(alpha * (c - f), -r_step), r_step)
+        a[k] = f
+    assert least <= cert.g @ a < 0
+    assert sol.certified_m == pytest.approx(cert.const + u_max * least, rel=1e-12)
+    assert sol.certified_m <= sol.peak_m
+
+
 def _causal():
     return [c for c in default_comparison() if c not in ("uncontrolled", "passive", "bound", "bound-ideal")]
 
