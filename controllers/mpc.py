@@ -81,6 +81,7 @@ from __future__ import annotations
 import collections
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 import scipy.linalg
@@ -91,6 +92,7 @@ from atmd_mujoco.device import StrokeGuard
 from .base import ControlContext, register
 from .lqg import correct, filter_gains, kalman_gain
 from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
+from .model_update import ModelUpdate, updated
 from .params import fraction, integer, load_params, number, numbers
 
 DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "mixed", "autoregressive")
@@ -139,6 +141,9 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_iterations": numbers(2, integer(1)),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
+    "identify_at_s": numbers(None, number(positive=True)),
+    "identify_accept": fraction,
+    "identify_box": number(positive=True),
 }
 
 
@@ -220,16 +225,28 @@ MAX_HORIZON_BLOCKS = 1000  # the condensed QP's matrices grow with the square of
 class MPC:
     name = "mpc"
 
-    def __init__(self, params: dict | None = None, preview_s: float | None = None):
+    def __init__(self, params: dict | None = None, preview_s: float | None = None, identify: bool = False):
         self.p = params or load_params("mpc", PARAMS)
         self.preview_s = self.p["preview_s"] if preview_s is None else preview_s
+        self.identify = identify  # on-line model updating (controllers/model_update.py): mpc-id, mpc-preview-id
         if self.preview_s > 0:
             self.name = "mpc-preview"
+        if identify:
+            self.name += "-id"
         # output names (atmd_mujoco/outputs.py): the table's accelerometer and the actuator's load cell are inputs
         self.sensors = ("roof_displacement", "roof_velocity", "stroke", "table_acc", "damper_force")
 
-    # --- design (once per run) ---------------------------------------------------------------------------------
+    # --- design (once per run, and again on an updated model) ---------------------------------------------------
     def reset(self, context: ControlContext) -> None:
+        self.updater = None
+        if self.identify and context.nominal.hysteresis is None:
+            self.updater = ModelUpdate(context.nominal, context.nominal.outputs().rows(self.sensors[:3]),
+                                       context.control_dt, self.p["identify_at_s"], self.p["identify_accept"],
+                                       self.p["identify_box"])
+        self.context = context
+        self._design(context)
+
+    def _design(self, context: ControlContext) -> None:
         p = self.p
         spec = context.nominal
         dt = context.control_dt
@@ -450,6 +467,12 @@ class MPC:
     # --- every control period ----------------------------------------------------------------------------------
     def update(self, y) -> float:
         y = np.asarray(y, dtype=float)
+        if self.updater is not None:
+            self.updater.observe(y)
+            if self.updater.due(self.k):
+                theta = self.updater.fit()
+                if theta is not None:
+                    self._redesign(theta)
         a_g, f_applied = float(y[3]), float(y[4])
         if self.k > 0:  # the time update, with the force the actuator really applied (its load cell)
             self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
@@ -666,6 +689,27 @@ class MPC:
         self.solve_s += took
         self.max_solve_s = max(self.max_solve_s, took)
 
+    # what a redesign on an updated model carries over: the run so far (its time, peak, force and command, the
+    # forecast's fit, the counters, the last plan and the guard's cuts); the rest is the model's and _design rebuilds it
+    RUN_STATE = ("k", "peak", "f", "a_prev", "u", "near", "ar", "ar_acc", "kt_pred", "solves", "iterations",
+                 "solve_failures", "solve_s", "max_solve_s", "v_plan", "plan_block", "plan", "plan_start",
+                 "first_plan_peak", "last_forced", "guard_cuts")
+
+    def _redesign(self, theta: np.ndarray) -> None:
+        """The controller designed again on the description with the updated factors (the filter, the QP or the
+        LP's model), and the new filter run over the record so far to the last period's estimate (this period's
+        update then goes on as usual)."""
+        run = {name: getattr(self, name) for name in self.RUN_STATE if hasattr(self, name)}
+        self._design(replace(self.context, nominal=updated(self.context.nominal, theta)))
+        for name, value in run.items():
+            setattr(self, name, value)
+        rows = self.updater.rows[:-1]  # through the last period; this one's is the update in progress
+        z_hat, d_hat = np.zeros(len(self.G_f)), 0.0
+        for i, row in enumerate(rows):
+            z_pred = self.Phi_z @ z_hat + self.G_f * row[4] + self.G_a * rows[i - 1][3] if i else z_hat
+            z_hat, d_hat = correct(z_pred, row[:3], self.C, self.L, self.L_drift, d_hat)
+        self.z_hat, self.d_hat = z_hat, d_hat
+
     def signals(self) -> dict:
         return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()]) + self.d_hat}
 
@@ -675,13 +719,16 @@ class MPC:
                 "mean_iterations": self.iterations / self.solves if self.solves else 0.0,
                 **({"first_plan_peak_m": self.first_plan_peak} if self.whole else {}),
                 **({"guard_lp_rounds": self.guard_cuts.rounds, "guard_cuts": self.guard_cuts.cuts}
-                   if self.whole and self.guard_cuts is not None else {})}
+                   if self.whole and self.guard_cuts is not None else {}),
+                **({"model_factors": self.updater.theta.tolist(), "model_updates": self.updater.updates,
+                    "model_fit_s": self.updater.fit_s, "model_fits": self.updater.fits}
+                   if self.updater is not None else {})}
 
 
-def preview_variant(arg: str) -> MPC:
-    """mpc-preview:<seconds> or mpc-preview:whole."""
+def preview_variant(arg: str, identify: bool = False) -> MPC:
+    """mpc-preview:<seconds> or mpc-preview:whole (mpc-preview-id:..., with on-line model updating)."""
     if arg == "whole":
-        return MPC(preview_s=math.inf)
+        return MPC(preview_s=math.inf, identify=identify)
     try:
         seconds = float(arg)
     except ValueError:
@@ -689,7 +736,7 @@ def preview_variant(arg: str) -> MPC:
     if not math.isfinite(seconds) or seconds < 0:
         raise UserError(f"mpc-preview:{arg}: the preview must be a number of seconds >= 0 or 'whole' "
                         f"(for example mpc-preview:0.5)")
-    return MPC(preview_s=seconds)
+    return MPC(preview_s=seconds, identify=identify)
 
 
 register("mpc", MPC, "constrained MPC (QP, DAQP) on the nominal model with the actuator's lag and rate limit, "
@@ -697,3 +744,9 @@ register("mpc", MPC, "constrained MPC (QP, DAQP) on the nominal model with the a
 register("mpc-preview", lambda: preview_variant("whole"), "mpc told the ground acceleration ahead "
          "(mpc-preview:<seconds>, mpc-preview:whole = the bound's LP re-solved with a shrinking horizon; not causal)",
          in_default=False, variant=preview_variant)
+register("mpc-id", lambda: MPC(identify=True), "mpc with on-line model updating: the building's mass, stiffness and "
+         "damping factors fitted to its sensors at 1, 2, 4, 8 and 16 s, the controller redesigned on the fit "
+         "(controllers/model_update.py)", in_default=False)
+register("mpc-preview-id", lambda: preview_variant("whole", identify=True), "mpc-preview with mpc-id's model "
+         "updating (mpc-preview-id:<seconds>, mpc-preview-id:whole; not causal)", in_default=False,
+         variant=lambda arg: preview_variant(arg, identify=True))

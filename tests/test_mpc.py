@@ -554,3 +554,41 @@ def test_the_filtered_loops_come_to_rest_after_the_record_on_perturbed_plants(re
     tail = h.t >= h.t[-1] - 10.0
     assert np.sqrt(np.mean(h.force[tail] ** 2)) < 10e3  # N
     assert res.summary["stroke_impacts"] == 0
+
+
+def test_model_update_fits_the_plants_factors_and_leaves_the_designers_building_alone(spec, records):
+    """mpc-id on a perturbed plant fits its three factors from the sensors (the plant is in the fitted family and
+    the sensors are noise-free: exact to 1e-6 after a second of record) and is redesigned on them; on the designer's
+    own building no fit is taken and the run is mpc's to the last bit; a yielding building is not fitted."""
+    from atmd_mujoco.spec import NAMED_PLANTS
+    rec, st = records["elcentro"], SimSettings(duration=3.0)
+    s = run_case(spec, rec, "mpc-id", NAMED_PLANTS["model3"], st).summary
+    solver = s["solver"]
+    assert solver["model_updates"] >= 1 and solver["model_fits"][0]["taken"]
+    np.testing.assert_allclose(solver["model_factors"], [-0.15, 0.25, 0.0], atol=1e-6)
+    assert s["crossval_max_rel_error"] < 1e-6
+    plain = run_case(spec, rec, "mpc", NAMED_PLANTS["model3"], st).summary
+    assert s["peak_displacement_m"][-1] != plain["peak_displacement_m"][-1]  # the redesign changed the control
+    nominal = run_case(spec, rec, "mpc-id", Plant(), st).summary
+    assert nominal["solver"]["model_updates"] == 0 and len(nominal["solver"]["model_fits"]) == 2
+    assert nominal["peak_displacement_m"] == run_case(spec, rec, "mpc", Plant(), st).summary["peak_displacement_m"]
+    yielding = run_case(load_spec("pourzeynali_11story_inelastic"), rec, "mpc-id", Plant(), st).summary
+    assert "model_factors" not in yielding["solver"]
+
+
+def test_redesign_carries_the_estimate_over(spec, records):
+    """After a redesign the new filter, run over the record so far, tracks the plant: on model 3 mpc-id's filter
+    roof estimate at the end of a short run is within 1 % of the roof's peak (measured 0.34 %; the filter's own error
+    on the nominal plant is 0.9-1.9 % at its largest), where mpc's, on the nominal model, is off by more than 5 %
+    (measured 34 %)."""
+    from atmd_mujoco.spec import NAMED_PLANTS
+    rec, st = records["elcentro"], SimSettings(duration=2.5)
+    errors = {}
+    for name in ("mpc", "mpc-id"):
+        ctl = lookup(name).factory()
+        res = run_case(spec, rec, name, NAMED_PLANTS["model3"], st, controller_object=ctl)
+        n = spec.n_floors
+        true_roof = res.hist.disp[-2, n - 1]  # the estimate of the last update is the state at its step
+        estimate = float(ctl.z_hat[ctl.C[0].argmax()])
+        errors[name] = abs(estimate - true_roof) / np.abs(res.hist.disp[:, n - 1]).max()
+    assert errors["mpc-id"] < 0.01 and errors["mpc"] > 0.05, errors
