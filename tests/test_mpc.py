@@ -592,3 +592,19 @@ def test_redesign_carries_the_estimate_over(spec, records):
         estimate = float(ctl.z_hat[ctl.C[0].argmax()])
         errors[name] = abs(estimate - true_roof) / np.abs(res.hist.disp[:, n - 1]).max()
     assert errors["mpc-id"] < 0.01 and errors["mpc"] > 0.05, errors
+
+
+@pytest.mark.slow
+def test_whole_record_follower_with_an_updated_model(spec, records):
+    """mpc-preview-id:whole on model 3 (El Centro's first 8 s): its model updated after a second of record, the
+    follower comes far nearer the plant's bound than the one on the nominal model (measured 2.16 cm against 3.91,
+    the bound 1.22), never below the bound, without an end-stop impact."""
+    from atmd_mujoco.spec import NAMED_PLANTS
+    rec, st, plant = records["elcentro"], SimSettings(duration=8.0), NAMED_PLANTS["model3"]
+    bound = run_case(spec, rec, "bound", plant, st).summary["bound"]["certified_peak_roof_displacement_m"]
+    plain = run_case(spec, rec, "mpc-preview:whole", plant, st).summary
+    updated = run_case(spec, rec, "mpc-preview-id:whole", plant, st).summary
+    np.testing.assert_allclose(updated["solver"]["model_factors"], [-0.15, 0.25, 0.0], atol=1e-6)
+    peak, peak_plain = updated["peak_displacement_m"][-1], plain["peak_displacement_m"][-1]
+    assert bound <= peak < 0.7 * peak_plain and peak < 2.0 * bound, (bound, peak, peak_plain)
+    assert updated["stroke_impacts"] == 0 and updated["crossval_max_rel_error"] < 1e-6
