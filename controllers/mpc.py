@@ -141,7 +141,7 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "lp_iterations": numbers(2, integer(1)),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
-    "identify_at_s": numbers(None, number(positive=True)),
+    "identify_at_periods": numbers(None, number(positive=True)),
     "identify_accept": fraction,
     "identify_box": number(positive=True),
 }
@@ -241,7 +241,7 @@ class MPC:
         self.updater = None
         if self.identify and context.nominal.hysteresis is None:
             self.updater = ModelUpdate(context.nominal, context.nominal.outputs().rows(self.sensors[:3]),
-                                       context.control_dt, self.p["identify_at_s"], self.p["identify_accept"],
+                                       context.control_dt, self.p["identify_at_periods"], self.p["identify_accept"],
                                        self.p["identify_box"])
         self.context = context
         self._design(context)
@@ -745,8 +745,8 @@ register("mpc-preview", lambda: preview_variant("whole"), "mpc told the ground a
          "(mpc-preview:<seconds>, mpc-preview:whole = the bound's LP re-solved with a shrinking horizon; not causal)",
          in_default=False, variant=preview_variant)
 register("mpc-id", lambda: MPC(identify=True), "mpc with on-line model updating: the building's mass, stiffness and "
-         "damping factors fitted to its sensors at 1, 2, 4, 8 and 16 s, the controller redesigned on the fit "
-         "(controllers/model_update.py)", in_default=False)
+         "damping factors fitted to its sensors after 1, 2, 4, 8 and 16 first-mode periods, the controller "
+         "redesigned on each fit taken (controllers/model_update.py)", in_default=False)
 register("mpc-preview-id", lambda: preview_variant("whole", identify=True), "mpc-preview with mpc-id's model "
          "updating (mpc-preview-id:<seconds>, mpc-preview-id:whole; not causal)", in_default=False,
          variant=lambda arg: preview_variant(arg, identify=True))

@@ -77,8 +77,8 @@ parameters:
                            # re-solve's presolved IPM needs a clean-up of over 30000. The third attempt, the
                            # presolved IPM without crossover (its limit the first number), solves it; on a fresh
                            # install Hachinohe's first plan failed every other attempt (docs/mpc.md, "Cost")
-  identify_at_s: [1.0, 2.0, 4.0, 8.0, 16.0]  # mpc-id, mpc-preview-id: when the building's factors are fitted to the
-                           # record so far (controllers/model_update.py); doubling, so the fits cost about twice the
-                           # record once
+  identify_at_periods: [1, 2, 4, 8, 16]  # mpc-id, mpc-preview-id: the building's factors are fitted to the record
+                           # after these many first-mode periods of the designer's model (controllers/model_update.py;
+                           # 0.95 s each on the 11-story): doubling, so the fits cost about twice the record once
   identify_accept: 0.25    # a fit is taken when its cost is below this share of the model in use's
   identify_box: 0.5        # each factor (dM, dK, dC) within +-this
