@@ -475,7 +475,7 @@ class MPC:
                     self._redesign(theta)
         a_g, f_applied = float(y[3]), float(y[4])
         if self.k > 0:  # the time update, with the force the actuator really applied (its load cell)
-            self.z_pred = self.Phi_z @ self.z_hat + self.G_f * f_applied + self.G_a * self.a_prev
+            self.z_pred = self._predict(self.z_hat, f_applied, self.a_prev)
         self.f, self.a_prev = f_applied, a_g
         z_hat, self.d_hat = correct(self.z_pred, y[:3], self.C, self.L, self.L_drift, self.d_hat)
         self.z_hat = z_hat
@@ -497,6 +497,10 @@ class MPC:
             u = self.u
         self.k += 1
         return u
+
+    def _predict(self, z_hat: np.ndarray, f_applied: float, a_prev: float) -> np.ndarray:
+        """The filter's time update over one control period: the force applied, the ground acceleration read."""
+        return self.Phi_z @ z_hat + self.G_f * f_applied + self.G_a * a_prev
 
     def _forecast_weights(self) -> np.ndarray | None:
         """The causal forecast as its weights on ground_basis' columns (None: no forecast): the fixed shapes' (the
@@ -706,7 +710,7 @@ class MPC:
         rows = self.updater.rows[:-1]  # through the last period; this one's is the update in progress
         z_hat, d_hat = np.zeros(len(self.G_f)), 0.0
         for i, row in enumerate(rows):
-            z_pred = self.Phi_z @ z_hat + self.G_f * row[4] + self.G_a * rows[i - 1][3] if i else z_hat
+            z_pred = self._predict(z_hat, row[4], rows[i - 1][3]) if i else z_hat
             z_hat, d_hat = correct(z_pred, row[:3], self.C, self.L, self.L_drift, d_hat)
         self.z_hat, self.d_hat = z_hat, d_hat
 
