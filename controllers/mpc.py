@@ -75,6 +75,11 @@ planes, kept over the re-solves), so the guard does not cut it and throw the pla
 max(peak so far, peak ahead), least when the peak ahead is least: the LP needs no floor at the peak so far, and
 with one it would be degenerate (any plan below the floor is optimal) and let the peak creep up by a grid's worth
 at every re-solve (El Centro measured 1.57 cm with the floor, against the bound's 1.47).
+
+`mpc-id` and `mpc-preview-id:<P or whole>` are the same with on-line model updating (controllers/model_update.py):
+at the fit times the building's mass, stiffness and damping factors are fitted to the record of the sensors, and on
+a fit taken the controller is designed again on the fitted model (_redesign: the run's state carried over, the new
+filter run over the record so far).
 """
 from __future__ import annotations
 
