@@ -743,8 +743,9 @@ def preview_variant(arg: str, identify: bool = False) -> MPC:
     except ValueError:
         seconds = math.nan
     if not math.isfinite(seconds) or seconds < 0:
-        raise UserError(f"mpc-preview:{arg}: the preview must be a number of seconds >= 0 or 'whole' "
-                        f"(for example mpc-preview:0.5)")
+        base = "mpc-preview-id" if identify else "mpc-preview"
+        raise UserError(f"{base}:{arg}: the preview must be a number of seconds >= 0 or 'whole' "
+                        f"(for example {base}:0.5)")
     return MPC(preview_s=seconds, identify=identify)
 
 
