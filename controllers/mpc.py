@@ -243,13 +243,12 @@ class MPC:
 
     # --- design (once per run, and again on an updated model) ---------------------------------------------------
     def reset(self, context: ControlContext) -> None:
-        self.updater = None
-        if self.identify and context.nominal.hysteresis is None:
-            self.updater = ModelUpdate(context.nominal, context.nominal.outputs().rows(self.sensors[:3]),
-                                       context.control_dt, self.p["identify_at_periods"], self.p["identify_accept"],
-                                       self.p["identify_box"])
         self.context = context
         self._design(context)
+        self.updater = None
+        if self.identify and context.nominal.hysteresis is None:  # fitted on the filter's sensors (self.C)
+            self.updater = ModelUpdate(context.nominal, self.C, context.control_dt, self.p["identify_at_periods"],
+                                       self.p["identify_accept"], self.p["identify_box"])
 
     def _design(self, context: ControlContext) -> None:
         p = self.p

@@ -14,7 +14,7 @@ from atmd_mujoco.case import run_case
 from atmd_mujoco.device import Device
 from atmd_mujoco.preview import preview_rows, preview_seconds
 from atmd_mujoco.sim import SimSettings
-from atmd_mujoco.spec import Plant, load_spec, make_plant
+from atmd_mujoco.spec import NAMED_PLANTS, Plant, load_spec, make_plant
 from controllers.base import ControlContext, GroundPreview, lookup
 from controllers.lqr import lqr_gain, nominal_design
 from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
@@ -560,7 +560,6 @@ def test_model_update_fits_the_plants_factors_and_leaves_the_designers_building_
     """mpc-id on a perturbed plant fits its three factors from the sensors (the plant is in the fitted family and
     the sensors are noise-free: exact to 1e-6 after a second of record) and is redesigned on them; on the designer's
     own building no fit is taken and the run is mpc's to the last bit; a yielding building is not fitted."""
-    from atmd_mujoco.spec import NAMED_PLANTS
     rec, st = records["elcentro"], SimSettings(duration=3.0)
     s = run_case(spec, rec, "mpc-id", NAMED_PLANTS["model3"], st).summary
     solver = s["solver"]
@@ -581,7 +580,6 @@ def test_redesign_carries_the_estimate_over(spec, records):
     roof estimate at the end of a short run is within 1 % of the roof's peak (measured 0.34 %; the filter's own error
     on the nominal plant is 0.9-1.9 % at its largest), where mpc's, on the nominal model, is off by more than 5 %
     (measured 34 %)."""
-    from atmd_mujoco.spec import NAMED_PLANTS
     rec, st = records["elcentro"], SimSettings(duration=2.5)
     errors = {}
     for name in ("mpc", "mpc-id"):
@@ -599,7 +597,6 @@ def test_whole_record_follower_with_an_updated_model(spec, records):
     """mpc-preview-id:whole on model 3 (El Centro's first 8 s): its model updated after a second of record, the
     follower comes far nearer the plant's bound than the one on the nominal model (measured 2.16 cm against 3.91,
     the bound 1.22), never below the bound, without an end-stop impact."""
-    from atmd_mujoco.spec import NAMED_PLANTS
     rec, st, plant = records["elcentro"], SimSettings(duration=8.0), NAMED_PLANTS["model3"]
     bound = run_case(spec, rec, "bound", plant, st).summary["bound"]["certified_peak_roof_displacement_m"]
     plain = run_case(spec, rec, "mpc-preview:whole", plant, st).summary
