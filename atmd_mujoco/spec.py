@@ -100,6 +100,7 @@ class BuildingSpec:
     control_dt_s: float = 1e-3
     plant: str = "nominal"                       # the perturbation this description carries (perturbed())
     plant_factors: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its dM, dK, dC
+    plant_story_dK: tuple[float, ...] = ()        # its stiffness factors story by story (empty: none)
     hysteresis: HysteresisSpec | None = None     # yielding stories; None: elastic
     extends: str | None = None                   # the building this one's YAML extends (its other keys)
 
@@ -148,9 +149,13 @@ class BuildingSpec:
         """The plant: M = (1 + dM) M, K = (1 + dK) K, C = (1 + dC) C of the building (C of the nominal M and K);
         dampers and device unchanged. The description keeps its nominal values and carries the factors, which
         structure.plant_properties and structure.structural_matrices (the one place) apply."""
-        if plant is None or (plant.dM, plant.dK, plant.dC) == (0.0, 0.0, 0.0):
+        if plant is None or ((plant.dM, plant.dK, plant.dC) == (0.0, 0.0, 0.0) and not any(plant.story_dK)):
             return self
-        return replace(self, plant=plant.name, plant_factors=(plant.dM, plant.dK, plant.dC))
+        if plant.story_dK and len(plant.story_dK) != self.n_floors:
+            raise UserError(f"plant {plant.name}: story_dK has {len(plant.story_dK)} values, the building "
+                            f"{self.name} has {self.n_floors} stories (give one per story, the first story first)")
+        return replace(self, plant=plant.name, plant_factors=(plant.dM, plant.dK, plant.dC),
+                       plant_story_dK=tuple(plant.story_dK) if any(plant.story_dK) else ())
 
     @classmethod
     def from_dict(cls, raw: object, source: str = "<dict>") -> "BuildingSpec":
@@ -403,7 +408,9 @@ def _read_building(path: Path, seen: tuple = ()) -> dict:
 
 @dataclass(frozen=True)
 class Plant:
-    """The building as it really is: M = (1 + dM) M_nominal, K = (1 + dK) K_nominal, C = (1 + dC) C_nominal.
+    """The building as it really is: M = (1 + dM) M_nominal, K = (1 + dK) K_nominal, C = (1 + dC) C_nominal, and
+    story by story (story_dK, one per story, the first story first) k_i = (1 + dK)(1 + story_dK_i) k_i,nominal: a
+    building that departs from its model story by story (the damping stays the nominal Rayleigh C times 1 + dC).
 
     Applied to the building only; the TMD and its actuator keep their own properties.
     """
@@ -412,9 +419,20 @@ class Plant:
     dM: float = 0.0
     dK: float = 0.0
     dC: float = 0.0
+    story_dK: tuple[float, ...] = ()
+
+    def __post_init__(self):
+        for v in self.story_dK:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= -1.0:
+                raise UserError(f"plant {self.name}: story_dK value {v!r} must be a finite number above -1 (a "
+                                f"relative change of that story's stiffness, e.g. -0.3)")
+        object.__setattr__(self, "story_dK", tuple(float(v) for v in self.story_dK))
 
     def params(self) -> dict:
-        return {"dM": self.dM, "dK": self.dK, "dC": self.dC}
+        out = {"dM": self.dM, "dK": self.dK, "dC": self.dC}
+        if any(self.story_dK):  # only then: the other plants' summaries and cache keys stay as they were
+            out["story_dK"] = list(self.story_dK)
+        return out
 
 
 NAMED_PLANTS: dict[str, Plant] = {

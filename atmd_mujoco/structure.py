@@ -70,18 +70,27 @@ def plant_properties(spec, plant=None) -> PlantProperties:
     spec = spec.perturbed(plant)
     dM, dK, dC = spec.plant_factors
     m, k = np.asarray(spec.floor_mass_kg, dtype=float), np.asarray(spec.story_stiffness_N_per_m, dtype=float)
-    return PlantProperties((1 + dM) * m, (1 + dK) * k, (1 + dC) * spec.rayleigh_a0 * m, (1 + dC) * spec.rayleigh_a1 * k)
+    return PlantProperties((1 + dM) * m, (1 + dK) * _by_story(spec, k), (1 + dC) * spec.rayleigh_a0 * m,
+                           (1 + dC) * spec.rayleigh_a1 * k)
+
+
+def _by_story(spec, k: np.ndarray) -> np.ndarray:
+    """k_i (1 + story_dK_i), or k itself when the plant has no story factors (so its numbers stay to the bit)."""
+    story = getattr(spec, "plant_story_dK", ())
+    return k * (1.0 + np.asarray(story, dtype=float)) if len(story) else k
 
 
 def structural_matrices(spec, plant=None, with_tmd: bool = True) -> StructuralMatrices:
-    """M, C, K of the plant `spec.perturbed(plant)`: M = (1 + dM) M_b, K = (1 + dK) K_b, C = (1 + dC)(a0 M_b + a1 K_b)
-    of the nominal building (Rayleigh: the mass-proportional part acts between each floor and the ground, diagonal
-    in relative coordinates), and, with_tmd, every damper tied to its floor."""
+    """M, C, K of the plant `spec.perturbed(plant)`: M = (1 + dM) M_b, K = (1 + dK) K_b (the stories' k_i times
+    1 + story_dK_i when the plant has them), C = (1 + dC)(a0 M_b + a1 K_b) of the nominal building (Rayleigh: the
+    mass-proportional part acts between each floor and the ground, diagonal in relative coordinates), and,
+    with_tmd, every damper tied to its floor."""
     spec = spec.perturbed(plant)
     dM, dK, dC = spec.plant_factors
     M_b = np.diag(np.asarray(spec.floor_mass_kg, dtype=float))
-    K_b = story_stiffness_matrix(spec.story_stiffness_N_per_m)
-    C_b = spec.rayleigh_a0 * M_b + spec.rayleigh_a1 * K_b
+    k = np.asarray(spec.story_stiffness_N_per_m, dtype=float)
+    K_b = story_stiffness_matrix(_by_story(spec, k))
+    C_b = spec.rayleigh_a0 * M_b + spec.rayleigh_a1 * story_stiffness_matrix(k)  # the nominal building's damping
     M_b, K_b, C_b = (1 + dM) * M_b, (1 + dK) * K_b, (1 + dC) * C_b
     n = spec.n_floors
     if not with_tmd:

@@ -3,8 +3,9 @@ recordings and one summary.json.
 
 A study YAML (models/studies/<name>.yaml, or a path) names `records` (named records, files, `fema:<set>:<id>:<c>`
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
-included), `plants` (names or {name, dM, dK, dC}), optional `settings` (physics_dt, control_dt, integrator),
-`monte_carlo` ({n, seed, dM: [low, high], dK: [low, high]}: n random plants drawn uniformly, seeded) and
+included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
+story first), optional `settings` (physics_dt, control_dt, integrator), `monte_carlo` ({n, seed, dM: [low, high],
+dK: [low, high]}: n random plants drawn uniformly, seeded) and
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
 (`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
 `ideal_device: nominal` (every nominal run again on the ideal device, variant "ideal-device", for the price of the
@@ -108,13 +109,20 @@ def load_study(name_or_path: str) -> Study:
         if isinstance(p, str):
             plants.append(make_plant(p))
         elif isinstance(p, dict) and "name" in p:
+            extra = set(p) - {"name", "dM", "dK", "dC", "story_dK"}
+            if extra:
+                raise UserError(f"study {path}: plant {p['name']!r}: unknown key(s) {sorted(extra)}; a plant's keys "
+                                f"are name, dM, dK, dC, story_dK")
             if not all(isinstance(p.get(k, 0.0), (int, float)) and not isinstance(p.get(k, 0.0), bool)
                        for k in ("dM", "dK", "dC")):
                 raise UserError(f"study {path}: plant {p['name']!r}: dM, dK, dC must be numbers")
             values = make_plant(None, p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0)).params()  # validated
-            plants.append(Plant(str(p["name"]), **values))
+            story = p.get("story_dK", [])
+            if not isinstance(story, list):
+                raise UserError(f"study {path}: plant {p['name']!r}: story_dK must be a list, one factor per story")
+            plants.append(Plant(str(p["name"]), **values, story_dK=tuple(story)))  # Plant checks each factor
         else:
-            raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC}}, got {p!r}")
+            raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC, story_dK}}, got {p!r}")
     if len({p.name for p in plants}) < len(plants):
         raise UserError(f"study {path}: plants must have distinct names")
     if "nominal" not in [p.name for p in plants]:
@@ -342,6 +350,8 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
               recordings: bool = True, paper_dir: str | None = None) -> dict:
     t0 = time.perf_counter()
     spec = _spec(study.building)
+    for p in study.plants + study.mc_plants:  # a plant that does not fit the building: an error before any run
+        spec.perturbed(p)
     reference = None
     if study.compare_with:  # found before the runs: a missing file is an error now, not after an hour
         from .paper import load_reference

@@ -5,7 +5,7 @@ import pytest
 import scipy.linalg
 
 from atmd_mujoco.mjcf import mjcf_xml
-from atmd_mujoco.spec import models_dir, make_plant
+from atmd_mujoco.spec import Plant, make_plant, models_dir
 from atmd_mujoco.structure import structural_matrices
 
 
@@ -30,9 +30,9 @@ def linearise(xml: str):
 
 
 @pytest.mark.parametrize("with_tmd", [False, True])
-@pytest.mark.parametrize("plant", ["nominal", "model2"])
+@pytest.mark.parametrize("plant", ["nominal", "model2", "stories"])
 def test_mujoco_matrices_equal_analytic(spec, with_tmd, plant):
-    p = make_plant(plant)
+    p = Plant("stories", 0.1, -0.1, story_dK=(-0.3,) + (0.05,) * 10) if plant == "stories" else make_plant(plant)
     M, C, K = linearise(mjcf_xml(spec, p, with_tmd))
     mats = structural_matrices(spec, p, with_tmd)
     np.testing.assert_allclose(M, mats.M, rtol=1e-12)

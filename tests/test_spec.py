@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.spec import NAMED_PLANTS, load_spec, make_plant
-from atmd_mujoco.structure import modal_analysis, structural_matrices
+from atmd_mujoco.spec import NAMED_PLANTS, Plant, load_spec, make_plant
+from atmd_mujoco.structure import modal_analysis, plant_properties, structural_matrices
 
 
 def test_bare_building_frequencies(spec):
@@ -48,6 +48,28 @@ def test_plant_scales_building_not_tmd(spec):
     assert p.K[0, 0] == pytest.approx(1.25 * nom.K[0, 0])
     assert p.M[11, 11] == nom.M[11, 11]
     assert p.K[11, 11] - 1.25 * (nom.K[11, 11] - spec.tmd.stiffness_N_per_m) == pytest.approx(spec.tmd.stiffness_N_per_m)
+
+
+def test_story_factors_change_each_story_and_not_the_damping(spec):
+    story = (-0.3,) + (0.0,) * 9 + (0.2,)  # a soft first story and a stiffer top one
+    p = Plant("stories", dK=0.1, story_dK=story)
+    k = np.array(spec.story_stiffness_N_per_m)
+    np.testing.assert_allclose(plant_properties(spec, p).story_stiffness_N_per_m, 1.1 * (1 + np.array(story)) * k,
+                               rtol=1e-15)
+    nom, mats = structural_matrices(spec), structural_matrices(spec, p)
+    assert mats.K[0, 0] == pytest.approx(1.1 * (0.7 * k[0] + k[1]), rel=1e-14)
+    assert mats.K[10, 10] - spec.tmd.stiffness_N_per_m == pytest.approx(1.1 * 1.2 * k[10], rel=1e-14)
+    np.testing.assert_array_equal(mats.C, nom.C)  # the damping is the nominal building's (dC = 0)
+    assert p.params()["story_dK"] == list(story) and "story_dK" not in NAMED_PLANTS["model1"].params()
+    # no story factors: the plant's matrices to the bit (every shipped number depends on it)
+    np.testing.assert_array_equal(structural_matrices(spec, Plant("m1", 0.15, 0.25, story_dK=(0.0,) * 11)).K,
+                                  structural_matrices(spec, NAMED_PLANTS["model1"]).K)
+    with pytest.raises(UserError, match="story_dK has 3 values, the building pourzeynali_11story has 11 stories"):
+        spec.perturbed(Plant("short", story_dK=(0.1, 0.1, 0.1)))
+    with pytest.raises(UserError, match="story_dK value -1.0 must be a finite number above -1"):
+        Plant("broken", story_dK=(-1.0,) + (0.0,) * 10)
+    with pytest.raises(UserError, match="story_dK value nan"):
+        Plant("nan", story_dK=(math.nan,) * 11)
 
 
 def test_named_plants():

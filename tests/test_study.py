@@ -150,6 +150,9 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nmonte_carlo: {n: 100000000}\n", "monte_carlo n 100000000 is more than 10000"),
     ("records: [elcentro]\nduration: 5\n", "unknown key(s) ['duration']; a study's keys are name, description"),
     ("records: [elcentro]\nplants: [model1, {name: model1, dM: 0.1}]\n", "plants must have distinct names"),
+    ("records: [elcentro]\nplants: [{name: s, story_dK: 0.1}]\n", "plant 's': story_dK must be a list"),
+    ("records: [elcentro]\nplants: [{name: s, story_dK: [0.1, x]}]\n", "story_dK value 'x' must be a finite"),
+    ("records: [elcentro]\nplants: [{name: s, dk: 0.1}]\n", "plant 's': unknown key(s) ['dk']"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
@@ -177,3 +180,24 @@ def test_named_imperfection_scenarios(tmp_path):
         assert len(rows) == 2 and rows[1][1] == "lqr"
     lag = next(r for r in res["summary"]["runs"] if r["variant"] == "lag")
     assert lag["imperfections"]["actuator"]["lag_s"] == 0.01
+
+
+def test_plant_wrong_story_by_story(tmp_path):
+    """A plant given story by story runs like any other, cross-checked; one that does not fit the building is
+    refused before any run."""
+    story = "[-0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.2]"
+    (tmp_path / "s.yaml").write_text(f"records: [elcentro]\ncontrollers: [passive]\nhistories: none\n"
+                                     f"plants: [{{name: soft-first-story, story_dK: {story}}}]\n")
+    res = run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=1,
+                    scheduler=None, recordings=False)
+    runs = {(r["plant"], r["controller"]): r for r in res["summary"]["runs"]}
+    soft = runs[("soft-first-story", "passive")]
+    assert soft["plant_params"]["story_dK"][0] == -0.3 and soft["crossval_max_rel_error"] < 1e-6
+    assert soft["peak_displacement_m"][-1] != runs[("nominal", "passive")]["peak_displacement_m"][-1]
+    (tmp_path / "bad.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\n"
+                                       "plants: [{name: short, story_dK: [0.1, 0.2]}]\n")
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "bad.yaml"), "--out",
+                        str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert "story_dK has 2 values, the building pourzeynali_11story has 11 stories" in r.stderr
+    assert not (tmp_path / "o" / "runs").exists() or not any((tmp_path / "o" / "runs").iterdir())
