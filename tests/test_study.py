@@ -201,3 +201,13 @@ def test_plant_wrong_story_by_story(tmp_path):
     assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
     assert "story_dK has 2 values, the building pourzeynali_11story has 11 stories" in r.stderr
     assert not (tmp_path / "o" / "runs").exists() or not any((tmp_path / "o" / "runs").iterdir())
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "models" / "studies").glob("*.yaml")))
+def test_every_shipped_study_loads_and_its_plants_fit_its_building(name):
+    from atmd_mujoco.spec import load_spec
+    study = load_study(name)
+    spec = load_spec(study.building)
+    for plant in study.plants + study.mc_plants:
+        spec.perturbed(plant)
+    assert study.records and study.controllers[0] == "uncontrolled"
