@@ -16,8 +16,8 @@
   rate limit, and the end stops (device.py); `device=IDEAL` applies the action as it is.
 - Reward:  r = -( |x_roof| / 0.1 m  +  0.5 max_i |d_i| / 0.01 m  +  0.1 |a| ),  a the action: normalised roof
   displacement, story drift and control effort.
-- Episode: the record and its ramp to zero (time limit); it ends early, with discount 0, if the roof passes 5% of
-  the building's height (the physical bound of the realism issue).
+- Episode: the record and its ramp to zero (time limit); it ends early, with discount 0, if a floor passes 5% of
+  the building's height or its state is no longer finite (the physical bound a run stops at, sim.py).
 - Steps: the physics step is the model's timestep (the building's, 1 ms for the full-scale ones, RK4); the control
   step is n_sub_steps physics steps (dm_control's convention); control_dt must be a whole number of physics steps.
 - `building`: any building (a name or a YAML, spec.py); its records run at its `record_time_scale`, and a yielding
@@ -108,7 +108,7 @@ class EarthquakeTask(base.Task):
                  + w["effort"] * abs(self._action))
 
     def get_termination(self, physics: BuildingPhysics):
-        if abs(physics.roof_displacement()) > self.roof_bound or not np.isfinite(physics.roof_displacement()):
+        if not np.all(np.abs(physics.floor_displacements()) <= self.roof_bound):  # every floor, as a run (NaN too)
             return 0.0  # the building passed its physical bound: a terminal failure
         if physics.steps_taken >= physics.steps_available:
             return 1.0  # the record is over

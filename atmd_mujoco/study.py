@@ -372,7 +372,7 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     wall = time.perf_counter() - t0
     summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
-    return {"summary": summary, "tables": tables}
+    return {"summary": summary, "tables": tables, "spec": spec}
 
 
 def main(argv=None) -> int:
@@ -401,7 +401,7 @@ def _main(args, default_out_dir) -> int:
     s = res["summary"]
     print(res["tables"])
     from .run import crosscheck_warnings
-    for w in crosscheck_warnings(s["runs"], _spec(study.building), study.settings,
+    for w in crosscheck_warnings(s["runs"], res["spec"], study.settings,
                                  lambda r: f"{r['controller']} on {r['record']['name']}, {r['plant']}"):
         print(f"warning: {w}", file=sys.stderr)
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "

@@ -61,7 +61,7 @@ def test_early_termination_past_the_physical_bound(spec):
     while not ts.last():
         ts = env.step(np.zeros(1))
     assert ts.discount == 0.0
-    assert abs(env.physics.roof_displacement()) > 0.05 * spec.height_m
+    assert np.abs(env.physics.floor_displacements()).max() > 0.05 * spec.height_m
 
 
 def test_random_records_and_plants_are_seeded():
