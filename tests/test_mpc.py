@@ -575,6 +575,22 @@ def test_model_update_fits_the_plants_factors_and_leaves_the_designers_building_
     assert "model_factors" not in yielding["solver"]
 
 
+def test_model_update_outside_its_family_finds_the_nearest_building(spec, records):
+    """A first story 30 % softer is no three-factor building: mpc-id's first fit (El Centro, 0.96 s) finds the
+    building of that family nearest it, one whose first frequency is within 0.5 % of the plant's (the plant's is
+    3.5 % low; measured: the fit's 3.35 %), and takes it."""
+    from atmd_mujoco.structure import modal_analysis, structural_matrices
+    story = Plant("soft-first-story", story_dK=(-0.3,) + (0.0,) * 10)
+    s = run_case(spec, records["elcentro"], "mpc-id", story, SimSettings(duration=1.5)).summary
+    fit = s["solver"]["model_fits"][0]
+    assert fit["taken"] and s["crossval_max_rel_error"] < 1e-6
+    dM, dK, dC = fit["factors"]
+    w1 = [modal_analysis(structural_matrices(spec, p, with_tmd=False)).frequencies_rad_s[0]
+          for p in (Plant(), story, Plant("fit", dM, dK, dC))]
+    assert w1[1] / w1[0] - 1 == pytest.approx(-0.0351, abs=5e-4)
+    assert w1[2] / w1[1] == pytest.approx(1.0, abs=5e-3)
+
+
 def test_redesign_carries_the_estimate_over(spec, records):
     """After a redesign the new filter, run over the record so far, tracks the plant: on model 3 mpc-id's filter
     roof estimate at the end of a short run is within 1 % of the roof's peak (measured 0.34 %; the filter's own error
