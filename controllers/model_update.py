@@ -4,8 +4,9 @@ the designer's description (the dampers kept), fitted to what the sensors have r
 
 These are the global correction factors of model updating, and also the family the testbed's perturbed plants are
 drawn from (atmd_mujoco/spec.py, Plant): on those plants the structure is exact and, the sensors being noise-free
-by default, so is the fit after a second of record. That is an optimistic structure (a real building departs from
-its model story by story), and its results say what an identified model is worth, not what identification costs.
+by default, so is the fit after a second of record. That is an optimistic structure, and its results say what an
+identified model is worth, not what identification costs. A real building departs from its model story by story
+(study model_update_stories): the fit then finds the three-factor building nearest it (docs/mpc.md).
 
 The fit, at each time t_K of `at_periods` (in the designer's first-mode periods: a fit over about one period keeps
 a frequency error of 25 % within a quarter cycle of phase, the output error's convex basin around the truth, and
@@ -19,9 +20,9 @@ description with theta, from rest, to the measured ground acceleration and the m
 (the load cell). The table's accelerometer reads late (in this testbed by one physics step: a_g(t_k - h) at step
 k), so the ground acceleration at t_k is taken as (1 - lam) r_k + lam r_(k+1) from the readings r, and the latency
 lam (in control periods: lam dt = h) is fitted with the factors, within [0, 1] (1 at the default stepping, 0.2 on
-the laboratory model's 0.2 ms step). The fit is taken when its cost is below `accept` times that of the
-model in use (at the fitted latency, which is kept either way) and it moves a factor by more than 0.5 %: on the designer's own
-building the model never moves. A yielding building is not fitted (the elastic family cannot describe its
+the laboratory model's 0.2 ms step). The fit is taken when its cost is below `accept` times that of the model in
+use (at the fitted latency, which is kept either way) and it moves a factor by more than 0.5 %: on the designer's
+own building the model never moves. A yielding building is not fitted (the elastic family cannot describe its
 hysteresis).
 """
 from __future__ import annotations
