@@ -38,6 +38,11 @@ def _float(text: str) -> float:
     return v
 
 
+def _floats(text: str) -> tuple[float, ...]:
+    """A comma-separated list of finite numbers."""
+    return tuple(_float(t.strip()) for t in text.split(","))
+
+
 def positive_float(text: str) -> float:
     """An option that is a finite number above zero (a time, a scale)."""
     v = _float(text)
@@ -76,6 +81,9 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dM", type=_float, help="relative mass change of the building, e.g. 0.15")
     p.add_argument("--dK", type=_float, help="relative stiffness change of the building")
     p.add_argument("--dC", type=_float, help="relative damping change of the building")
+    p.add_argument("--story-dK", type=_floats, default=(), metavar="K1,K2,...",
+                   help="relative stiffness change of each story, the first story first, comma-separated (one per "
+                        "story: a building that departs from its model story by story)")
     p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt "
                                          f"(default ${RECORDS_ENV}, ./records or ../shared/records)")
     p.add_argument("--duration", type=_float, help="simulated time in s (default: the record; longer = free vibration)")
@@ -303,6 +311,8 @@ def plant_label(plant) -> str:
     """plant nominal, or plant model1 (mass +15 %, stiffness +25 %): only the changed parts."""
     parts = [f"{label} {100 * v:+.0f} %" for label, v in (("mass", plant.dM), ("stiffness", plant.dK),
                                                            ("damping", plant.dC)) if v != 0]
+    if any(plant.story_dK):
+        parts.append("stories' stiffness " + " ".join(f"{100 * v:+.0f}" for v in plant.story_dK) + " %")
     return f"plant {plant.name}" + (f" ({', '.join(parts)})" if parts else "")
 
 
@@ -350,7 +360,8 @@ def run(args: argparse.Namespace) -> dict:
     from controllers.base import default_comparison, lookup
     out_stream = sys.stderr if args.json else sys.stdout
     spec = load_spec(args.building)
-    plant = make_plant(args.plant, args.dM, args.dK, args.dC)
+    plant = make_plant(args.plant, args.dM, args.dK, args.dC, args.story_dK)
+    spec.perturbed(plant)  # a plant that does not fit the building: refused before any run
     settings = SimSettings.for_building(spec, args.physics_dt, args.control_dt, args.integrator, args.duration)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga).time_scaled(

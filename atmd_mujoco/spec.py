@@ -448,8 +448,9 @@ NAMED_PLANTS: dict[str, Plant] = {
 
 
 def make_plant(name: str | None = None, dM: float | None = None, dK: float | None = None,
-               dC: float | None = None) -> Plant:
-    """A named plant, optionally overridden by explicit dM, dK, dC (then named after its values)."""
+               dC: float | None = None, story_dK: tuple[float, ...] = ()) -> Plant:
+    """A named plant, optionally overridden by explicit dM, dK, dC and given story factors story_dK (then named
+    after its values)."""
     base = NAMED_PLANTS["nominal"] if name is None else NAMED_PLANTS.get(name)
     if base is None:
         raise UserError(f"unknown plant {name!r}; choose one of {', '.join(NAMED_PLANTS)} or give --dM/--dK/--dC")
@@ -460,9 +461,9 @@ def make_plant(name: str | None = None, dM: float | None = None, dK: float | Non
         if not math.isfinite(val) or val <= -1.0:
             raise UserError(f"plant {key}={val} must be a finite number above -1 (a relative change, e.g. 0.15)")
         values[key] = float(val)
-    if all(v is None for v in (dM, dK, dC)):
+    if all(v is None for v in (dM, dK, dC)) and not any(story_dK):
         return base
-    label = name or ("custom" if any(values.values()) else "nominal")
-    if name is not None and values != {"dM": base.dM, "dK": base.dK, "dC": base.dC}:
+    label = name or ("custom" if any(values.values()) or any(story_dK) else "nominal")
+    if name is not None and (values != {"dM": base.dM, "dK": base.dK, "dC": base.dC} or any(story_dK)):
         label = f"{name}+custom"
-    return Plant(label, **values)
+    return Plant(label, **values, story_dK=tuple(story_dK))
