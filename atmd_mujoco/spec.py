@@ -147,7 +147,8 @@ class BuildingSpec:
 
     def perturbed(self, plant: "Plant | None") -> "BuildingSpec":
         """The plant: M = (1 + dM) M, K = (1 + dK) K (each story's k_i also times 1 + story_dK_i when the plant gives
-        them, one per story), C = (1 + dC) C of the building (C of the nominal M and K); dampers and device unchanged. The description keeps its nominal values and carries the factors, which
+        them, one per story), C = (1 + dC) C of the building (C of the nominal M and K); dampers and device
+        unchanged. The description keeps its nominal values and carries the factors, which
         structure.plant_properties and structure.structural_matrices (the one place) apply."""
         if plant is None or ((plant.dM, plant.dK, plant.dC) == (0.0, 0.0, 0.0) and not any(plant.story_dK)):
             return self
