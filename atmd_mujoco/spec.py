@@ -423,6 +423,12 @@ class Plant:
     story_dK: tuple[float, ...] = ()
 
     def __post_init__(self):
+        for key in ("dM", "dK", "dC"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= -1.0:
+                raise UserError(f"plant {self.name}: {key}={v!r} must be a finite number above -1 (a relative change, "
+                                f"e.g. 0.15)")
+            object.__setattr__(self, key, float(v))
         for v in self.story_dK:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= -1.0:
                 raise UserError(f"plant {self.name}: story_dK value {v!r} must be a finite number above -1 (a "
@@ -456,12 +462,7 @@ def make_plant(name: str | None = None, dM: float | None = None, dK: float | Non
     if base is None:
         raise UserError(f"unknown plant {name!r}; choose one of {', '.join(NAMED_PLANTS)} or give --dM/--dK/--dC")
     values = {"dM": base.dM, "dK": base.dK, "dC": base.dC}
-    for key, val in (("dM", dM), ("dK", dK), ("dC", dC)):
-        if val is None:
-            continue
-        if not math.isfinite(val) or val <= -1.0:
-            raise UserError(f"plant {key}={val} must be a finite number above -1 (a relative change, e.g. 0.15)")
-        values[key] = float(val)
+    values.update({k: v for k, v in (("dM", dM), ("dK", dK), ("dC", dC)) if v is not None})
     if all(v is None for v in (dM, dK, dC)) and not any(story_dK):
         return base
     label = name or ("custom" if any(values.values()) or any(story_dK) else "nominal")

@@ -5,7 +5,8 @@ A study YAML (models/studies/<name>.yaml, or a path) names `records` (named reco
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
 included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
 story first), optional `settings` (physics_dt, control_dt, integrator), `monte_carlo` ({n, seed, dM: [low, high],
-dK: [low, high]}: n random plants drawn uniformly, seeded) and
+dK: [low, high], and optional dC: [low, high] and story_dK: [low, high], one factor per story}: n random plants
+drawn uniformly, seeded) and
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
 (`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
 `ideal_device: nominal` (every nominal run again on the ideal device, variant "ideal-device", for the price of the
@@ -113,14 +114,10 @@ def load_study(name_or_path: str) -> Study:
             if extra:
                 raise UserError(f"study {path}: plant {p['name']!r}: unknown key(s) {sorted(extra)}; a plant's keys "
                                 f"are name, dM, dK, dC, story_dK")
-            if not all(isinstance(p.get(k, 0.0), (int, float)) and not isinstance(p.get(k, 0.0), bool)
-                       for k in ("dM", "dK", "dC")):
-                raise UserError(f"study {path}: plant {p['name']!r}: dM, dK, dC must be numbers")
-            values = make_plant(None, p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0)).params()  # validated
             story = p.get("story_dK", [])
             if not isinstance(story, list):
                 raise UserError(f"study {path}: plant {p['name']!r}: story_dK must be a list, one factor per story")
-            plants.append(Plant(str(p["name"]), **values, story_dK=tuple(story)))  # Plant checks each factor
+            plants.append(Plant(str(p["name"]), p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0), tuple(story)))
         else:
             raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC, story_dK}}, got {p!r}")
     if len({p.name for p in plants}) < len(plants):
@@ -145,7 +142,9 @@ def load_study(name_or_path: str) -> Study:
     study = Study(str(raw.get("name", path.stem)), records, controllers, plants, settings, raw.get("building"),
                   str(raw.get("histories", "nominal")), mc)
     if mc:
-        study.mc_plants = monte_carlo_plants(mc, path)
+        study.mc_plants = monte_carlo_plants(mc, path, b.n_floors)
+    for plant in study.plants + study.mc_plants:  # a plant that does not fit the building: an error at load
+        b.perturbed(plant)
     for key in ("stroke_guard", "end_stops"):
         if not isinstance(raw.get(key, True), bool):
             raise UserError(f"study {path}: {key} must be true or false")
@@ -172,22 +171,36 @@ def load_study(name_or_path: str) -> Study:
 MAX_MONTE_CARLO = 10000  # plants: each is a run of every controller on every record (1e8 hung at load)
 
 
-def monte_carlo_plants(mc: dict, where) -> list[Plant]:
-    """n plants with dM, dK drawn uniformly from the given ranges, seeded."""
+def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
+    """n plants with dM, dK drawn uniformly from the given ranges, seeded; with `dC: [low, high]` a damping factor
+    and with `story_dK: [low, high]` one stiffness factor per story (n_stories, each drawn on its own), both from a
+    second stream of the same seed, so that adding them leaves every plant's dM and dK as they were."""
+    known = {"n", "seed", "dM", "dK", "dC", "story_dK"}
+    if set(mc) - known:
+        raise UserError(f"study {where}: monte_carlo: unknown key(s) {sorted(map(str, set(mc) - known))}; its keys are "
+                        f"{', '.join(sorted(known))}")
+    usage = "monte_carlo needs n (and optional seed, dM, dK, dC, story_dK, each a range [low, high])"
     try:
         n, seed = int(mc["n"]), int(mc.get("seed", 0))
-        (m_lo, m_hi), (k_lo, k_hi) = mc.get("dM", [-0.15, 0.15]), mc.get("dK", [-0.25, 0.25])
-        m_lo, m_hi, k_lo, k_hi = (float(v) for v in (m_lo, m_hi, k_lo, k_hi))
+        ranges = {k: tuple(float(v) for v in mc.get(k, default)) for k, default in
+                  (("dM", [-0.15, 0.15]), ("dK", [-0.25, 0.25]), ("dC", [0.0, 0.0]), ("story_dK", [0.0, 0.0]))}
     except (KeyError, TypeError, ValueError, OverflowError):
-        raise UserError(f"study {where}: monte_carlo needs n (and optional seed, dM: [low, high], dK: [low, high])") from None
+        raise UserError(f"study {where}: {usage}") from None
+    if any(len(r) != 2 for r in ranges.values()):
+        raise UserError(f"study {where}: {usage}")
     if n > MAX_MONTE_CARLO:
         raise UserError(f"study {where}: monte_carlo n {n} is more than {MAX_MONTE_CARLO} plants (each is a run of "
                         f"every controller on every record); split the study or sample fewer")
-    if n < 0 or not all(math.isfinite(v) and v > -1 for v in (m_lo, m_hi, k_lo, k_hi)):
+    if n < 0 or not all(math.isfinite(v) and v > -1 for r in ranges.values() for v in r):
         raise UserError(f"study {where}: monte_carlo ranges must be finite and above -1, n non-negative")
-    rng = np.random.default_rng(seed)
-    return [Plant(f"mc-{i:03d}", float(rng.uniform(m_lo, m_hi)), float(rng.uniform(k_lo, k_hi)))
-            for i in range(n)]
+    rng, extra = np.random.default_rng(seed), np.random.default_rng([seed, 1])
+    plants = []
+    for i in range(n):
+        dM, dK = float(rng.uniform(*ranges["dM"])), float(rng.uniform(*ranges["dK"]))
+        dC = float(extra.uniform(*ranges["dC"])) if "dC" in mc else 0.0
+        story = tuple(float(v) for v in extra.uniform(*ranges["story_dK"], n_stories)) if "story_dK" in mc else ()
+        plants.append(Plant(f"mc-{i:03d}", dM, dK, dC, story))
+    return plants
 
 
 # --- one run ----------------------------------------------------------------------------------------------------
@@ -350,8 +363,6 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
               recordings: bool = True, paper_dir: str | None = None) -> dict:
     t0 = time.perf_counter()
     spec = _spec(study.building)
-    for p in study.plants + study.mc_plants:  # a plant that does not fit the building: an error before any run
-        spec.perturbed(p)
     reference = None
     if study.compare_with:  # found before the runs: a missing file is an error now, not after an hour
         from .paper import load_reference

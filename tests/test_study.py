@@ -153,6 +153,8 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nplants: [{name: s, story_dK: 0.1}]\n", "plant 's': story_dK must be a list"),
     ("records: [elcentro]\nplants: [{name: s, story_dK: [0.1, x]}]\n", "story_dK value 'x' must be a finite"),
     ("records: [elcentro]\nplants: [{name: s, dk: 0.1}]\n", "plant 's': unknown key(s) ['dk']"),
+    ("records: [elcentro]\nplants: [{name: s, dM: x}]\n", "plant s: dM='x' must be a finite number above -1"),
+    ("records: [elcentro]\nplants: [{name: s, dC: true}]\n", "plant s: dC=True must be a finite number above -1"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
@@ -206,8 +208,41 @@ def test_plant_wrong_story_by_story(tmp_path):
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "models" / "studies").glob("*.yaml")))
 def test_every_shipped_study_loads_and_its_plants_fit_its_building(name):
     from atmd_mujoco.spec import load_spec
-    study = load_study(name)
+    study = load_study(name)  # refuses a plant that does not fit the building
     spec = load_spec(study.building)
-    for plant in study.plants + study.mc_plants:
-        spec.perturbed(plant)
+    assert all(len(p.story_dK) in (0, spec.n_floors) for p in study.plants + study.mc_plants)
     assert study.records and study.controllers[0] == "uncontrolled"
+
+
+def test_monte_carlo_story_factors_leave_the_other_draws_as_they_were():
+    from atmd_mujoco.study import monte_carlo_plants
+    plain = monte_carlo_plants({"n": 4, "seed": 7}, "t", 11)
+    story = monte_carlo_plants({"n": 4, "seed": 7, "dC": [-0.2, 0.2], "story_dK": [-0.1, 0.3]}, "t", 11)
+    assert [(p.dM, p.dK) for p in story] == [(p.dM, p.dK) for p in plain]  # the same seed, the same buildings
+    assert all(p.dC == 0.0 and p.story_dK == () for p in plain)
+    factors = np.array([p.story_dK for p in story])
+    assert factors.shape == (4, 11) and factors.min() >= -0.1 and factors.max() <= 0.3
+    assert len({round(v, 12) for v in factors.ravel()}) == 44  # each story drawn on its own
+    assert all(-0.2 <= p.dC <= 0.2 for p in story) and len({p.dC for p in story}) == 4
+    again = monte_carlo_plants({"n": 4, "seed": 7, "dC": [-0.2, 0.2], "story_dK": [-0.1, 0.3]}, "t", 11)
+    assert again == story  # seeded: reproducible
+
+
+@pytest.mark.parametrize("mc, message", [
+    ("{n: 2, dk: [0, 0.1]}", "monte_carlo: unknown key(s) ['dk']"),
+    ("{n: 2, story_dK: [0.1]}", "each a range [low, high]"),
+    ("{n: 2, story_dK: [-1.5, 0.1]}", "ranges must be finite and above -1"),
+    ("{n: 2, dC: x}", "each a range [low, high]"),
+])
+def test_bad_monte_carlo_is_refused_at_load(tmp_path, mc, message):
+    (tmp_path / "s.yaml").write_text(f"records: [elcentro]\nmonte_carlo: {mc}\n")
+    with pytest.raises(UserError) as e:
+        load_study(str(tmp_path / "s.yaml"))
+    assert message in str(e.value)
+
+
+def test_monte_carlo_story_plants_load_for_the_building(tmp_path):
+    (tmp_path / "s.yaml").write_text("records: [elcentro]\nmonte_carlo: {n: 3, seed: 1, story_dK: [-0.2, 0.2]}\n")
+    study = load_study(str(tmp_path / "s.yaml"))
+    assert [len(p.story_dK) for p in study.mc_plants] == [11, 11, 11]
+    assert "story_dK" in study.mc_plants[0].params()
