@@ -155,6 +155,10 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nplants: [{name: s, dk: 0.1}]\n", "plant 's': unknown key(s) ['dk']"),
     ("records: [elcentro]\nplants: [{name: s, dM: x}]\n", "plant s: dM='x' must be a finite number above -1"),
     ("records: [elcentro]\nplants: [{name: s, dC: true}]\n", "plant s: dC=True must be a finite number above -1"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, dk: [0, 0.1]}\n", "monte_carlo: unknown key(s) ['dk']"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [0.1]}\n", "each a range [low, high]"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [-1.5, 0.1]}\n", "ranges must be finite and above -1"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, dC: x}\n", "each a range [low, high]"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
@@ -227,18 +231,6 @@ def test_monte_carlo_story_factors_leave_the_other_draws_as_they_were():
     again = monte_carlo_plants({"n": 4, "seed": 7, "dC": [-0.2, 0.2], "story_dK": [-0.1, 0.3]}, "t", 11)
     assert again == story  # seeded: reproducible
 
-
-@pytest.mark.parametrize("mc, message", [
-    ("{n: 2, dk: [0, 0.1]}", "monte_carlo: unknown key(s) ['dk']"),
-    ("{n: 2, story_dK: [0.1]}", "each a range [low, high]"),
-    ("{n: 2, story_dK: [-1.5, 0.1]}", "ranges must be finite and above -1"),
-    ("{n: 2, dC: x}", "each a range [low, high]"),
-])
-def test_bad_monte_carlo_is_refused_at_load(tmp_path, mc, message):
-    (tmp_path / "s.yaml").write_text(f"records: [elcentro]\nmonte_carlo: {mc}\n")
-    with pytest.raises(UserError) as e:
-        load_study(str(tmp_path / "s.yaml"))
-    assert message in str(e.value)
 
 
 def test_monte_carlo_story_plants_load_for_the_building(tmp_path):
