@@ -171,6 +171,17 @@ def load_study(name_or_path: str) -> Study:
 MAX_MONTE_CARLO = 10000  # plants: each is a run of every controller on every record (1e8 hung at load)
 
 
+def mc_ranges(mc: dict) -> dict[str, tuple[float, float]]:
+    """The ranges a Monte Carlo draws from: dM and dK always (their defaults +-15 %, +-25 %), dC and story_dK when
+    given. Raises ValueError (or TypeError) for a range that is not two numbers."""
+    out = {"dM": mc.get("dM", [-0.15, 0.15]), "dK": mc.get("dK", [-0.25, 0.25])}
+    out.update({k: mc[k] for k in ("dC", "story_dK") if k in mc})
+    ranges = {k: tuple(float(v) for v in r) for k, r in out.items()}
+    if any(len(r) != 2 for r in ranges.values()):
+        raise ValueError("a range is [low, high]")
+    return ranges
+
+
 def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
     """n plants with dM, dK drawn uniformly from the given ranges, seeded; with `dC: [low, high]` a damping factor
     and with `story_dK: [low, high]` one stiffness factor per story (n_stories, each drawn on its own), both from a
@@ -182,12 +193,9 @@ def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
     usage = "monte_carlo needs n (and optional seed, dM, dK, dC, story_dK, each a range [low, high])"
     try:
         n, seed = int(mc["n"]), int(mc.get("seed", 0))
-        ranges = {k: tuple(float(v) for v in mc.get(k, default)) for k, default in
-                  (("dM", [-0.15, 0.15]), ("dK", [-0.25, 0.25]), ("dC", [0.0, 0.0]), ("story_dK", [0.0, 0.0]))}
+        ranges = mc_ranges(mc)
     except (KeyError, TypeError, ValueError, OverflowError):
         raise UserError(f"study {where}: {usage}") from None
-    if any(len(r) != 2 for r in ranges.values()):
-        raise UserError(f"study {where}: {usage}")
     if n > MAX_MONTE_CARLO:
         raise UserError(f"study {where}: monte_carlo n {n} is more than {MAX_MONTE_CARLO} plants (each is a run of "
                         f"every controller on every record); split the study or sample fewer")
@@ -197,8 +205,8 @@ def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
     plants = []
     for i in range(n):
         dM, dK = float(rng.uniform(*ranges["dM"])), float(rng.uniform(*ranges["dK"]))
-        dC = float(extra.uniform(*ranges["dC"])) if "dC" in mc else 0.0
-        story = tuple(float(v) for v in extra.uniform(*ranges["story_dK"], n_stories)) if "story_dK" in mc else ()
+        dC = float(extra.uniform(*ranges["dC"])) if "dC" in ranges else 0.0
+        story = tuple(float(v) for v in extra.uniform(*ranges["story_dK"], n_stories)) if "story_dK" in ranges else ()
         plants.append(Plant(f"mc-{i:03d}", dM, dK, dC, story))
     return plants
 

@@ -43,6 +43,7 @@ def test_study_outputs(tiny):
     assert "| story | uncontrolled (cm) | red. % | passive (cm)" in md
     for j in ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14"):  # the legend defines every criterion
         assert f"- {j}: " in md
+    assert "Monte Carlo: 2 random plants (dM in [-0.15, 0.15], dK in [-0.25, 0.25]; seed 3)" in md  # what was drawn
 
 
 def test_tables_match_the_run_summaries(tiny):
