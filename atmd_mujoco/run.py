@@ -25,7 +25,7 @@ from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
 from .records import NAMED_RECORDS, RECORDS_ENV, load_record
 from .sim import INTEGRATORS, ControllerError, SimSettings
-from .spec import NAMED_PLANTS, load_spec, make_plant
+from .spec import NAMED_PLANTS, load_spec, make_plant, story_factors
 
 
 def _float(text: str) -> float:
@@ -41,6 +41,24 @@ def _float(text: str) -> float:
 def _floats(text: str) -> tuple[float, ...]:
     """A comma-separated list of finite numbers."""
     return tuple(_float(t.strip()) for t in text.split(","))
+
+
+def _story_factors(text: str) -> tuple[float, ...] | dict[int, float]:
+    """--story-dK: one factor per story (K1,K2,...), or STORY:K pairs for some stories (1:-0.3,6:0.1)."""
+    if ":" not in text:
+        return _floats(text)
+    out = {}
+    for item in text.split(","):
+        story, sep, factor = item.partition(":")
+        try:
+            n = int(story)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{item.strip()!r} is not STORY:K (a story number, a colon, a factor: "
+                                             f"1:-0.3)") from None
+        if not sep or n in out:
+            raise argparse.ArgumentTypeError(f"{item.strip()!r}: give each story once, as STORY:K (1:-0.3)")
+        out[n] = _float(factor.strip())
+    return out
 
 
 def positive_float(text: str) -> float:
@@ -81,9 +99,10 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dM", type=_float, help="relative mass change of the building, e.g. 0.15")
     p.add_argument("--dK", type=_float, help="relative stiffness change of the building")
     p.add_argument("--dC", type=_float, help="relative damping change of the building")
-    p.add_argument("--story-dK", type=_floats, default=(), metavar="K1,K2,...",
+    p.add_argument("--story-dK", type=_story_factors, default=(), metavar="K1,K2,... or STORY:K,...",
                    help="relative stiffness change of each story, the first story first, comma-separated (one per "
-                        "story: a building that departs from its model story by story)")
+                        "story: a building that departs from its model story by story), or only some stories as "
+                        "STORY:K pairs (1:-0.3: the first story 30%% softer)")
     p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt "
                                          f"(default ${RECORDS_ENV}, ./records or ../shared/records)")
     p.add_argument("--duration", type=_float, help="simulated time in s (default: the record; longer = free vibration)")
@@ -360,7 +379,8 @@ def run(args: argparse.Namespace) -> dict:
     from controllers.base import default_comparison, lookup
     out_stream = sys.stderr if args.json else sys.stdout
     spec = load_spec(args.building)
-    plant = make_plant(args.plant, args.dM, args.dK, args.dC, args.story_dK)
+    story = story_factors(args.story_dK, spec.n_floors, "--story-dK")
+    plant = make_plant(args.plant, args.dM, args.dK, args.dC, story)
     spec.perturbed(plant)  # a plant that does not fit the building: refused before any run
     settings = SimSettings.for_building(spec, args.physics_dt, args.control_dt, args.integrator, args.duration)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)

@@ -454,6 +454,24 @@ NAMED_PLANTS: dict[str, Plant] = {
 }
 
 
+def story_factors(value, n_stories: int, where: str) -> tuple:
+    """story_dK as given, one factor per story (a list, the first story first), or only some stories as a mapping
+    {story number (1 = the first story): factor}, the others 0: the factors of every story, in order. The factors
+    themselves are checked by Plant, their count by BuildingSpec.perturbed."""
+    if isinstance(value, (list, tuple)):
+        return tuple(value)
+    if not isinstance(value, dict):
+        raise UserError(f"{where}: story_dK must be a list (one factor per story) or a mapping {{story: factor}}, "
+                        f"got {value!r}")
+    out = [0.0] * n_stories
+    for story, factor in value.items():
+        if isinstance(story, bool) or not isinstance(story, int) or not 1 <= story <= n_stories:
+            raise UserError(f"{where}: story_dK story {story!r} must be a story number from 1 (the first story) to "
+                            f"{n_stories}")
+        out[story - 1] = factor
+    return tuple(out)
+
+
 def make_plant(name: str | None = None, dM: float | None = None, dK: float | None = None,
                dC: float | None = None, story_dK: tuple[float, ...] = ()) -> Plant:
     """A named plant, optionally overridden by explicit dM, dK, dC and given story factors story_dK (then named

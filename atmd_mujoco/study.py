@@ -4,7 +4,7 @@ recordings and one summary.json.
 A study YAML (models/studies/<name>.yaml, or a path) names `records` (named records, files, `fema:<set>:<id>:<c>`
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
 included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
-story first), optional `settings` (physics_dt, control_dt, integrator), `monte_carlo` ({n, seed, dM: [low, high],
+story first, or {story number: factor} for some stories), optional `settings` (physics_dt, control_dt, integrator), `monte_carlo` ({n, seed, dM: [low, high],
 dK: [low, high], and optional dC: [low, high] and story_dK: [low, high], one factor per story}: n random plants
 drawn uniformly, seeded) and
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
@@ -45,7 +45,7 @@ from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
 from .sim import SimSettings, check_step
-from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir
+from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, story_factors
 
 
 
@@ -114,10 +114,8 @@ def load_study(name_or_path: str) -> Study:
             if extra:
                 raise UserError(f"study {path}: plant {p['name']!r}: unknown key(s) {sorted(extra)}; a plant's keys "
                                 f"are name, dM, dK, dC, story_dK")
-            story = p.get("story_dK", [])
-            if not isinstance(story, list):
-                raise UserError(f"study {path}: plant {p['name']!r}: story_dK must be a list, one factor per story")
-            plants.append(Plant(str(p["name"]), p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0), tuple(story)))
+            story = story_factors(p.get("story_dK", []), b.n_floors, f"study {path}: plant {p['name']!r}")
+            plants.append(Plant(str(p["name"]), p.get("dM", 0.0), p.get("dK", 0.0), p.get("dC", 0.0), story))
         else:
             raise UserError(f"study {path}: a plant is a name or {{name, dM, dK, dC, story_dK}}, got {p!r}")
     if len({p.name for p in plants}) < len(plants):

@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import pytest
@@ -112,3 +113,13 @@ def test_other_building(tmp_path):
     s = load_spec(path)
     assert s.n_floors == 3 and s.height_m == 10
     assert math.isclose(s.tmd.mass_kg, 0.03 * 2.8e5)
+
+
+def test_story_factors_for_some_stories_only():
+    from atmd_mujoco.spec import story_factors
+    assert story_factors({1: -0.3, 11: 0.2}, 11, "t") == (-0.3,) + (0.0,) * 9 + (0.2,)
+    assert story_factors([0.1, 0.2], 11, "t") == (0.1, 0.2)  # a list as given: its count is the plant's to check
+    for bad, message in (({0: 0.1}, "story 0 must be a story number from 1"), ({"1": 0.1}, "story '1' must be"),
+                         (0.3, "story_dK must be a list (one factor per story) or a mapping")):
+        with pytest.raises(UserError, match=re.escape(message)):
+            story_factors(bad, 11, "t")

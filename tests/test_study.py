@@ -234,6 +234,12 @@ def test_monte_carlo_story_factors_leave_the_other_draws_as_they_were():
 
 
 
+def test_a_study_plant_may_name_some_stories_only(tmp_path):
+    (tmp_path / "s.yaml").write_text("records: [elcentro]\nplants: [{name: soft, story_dK: {1: -0.3}}]\n")
+    soft = next(p for p in load_study(str(tmp_path / "s.yaml")).plants if p.name == "soft")
+    assert soft.story_dK == (-0.3,) + (0.0,) * 10
+
+
 def test_monte_carlo_story_plants_load_for_the_building(tmp_path):
     (tmp_path / "s.yaml").write_text("records: [elcentro]\nmonte_carlo: {n: 3, seed: 1, story_dK: [-0.2, 0.2]}\n")
     study = load_study(str(tmp_path / "s.yaml"))
