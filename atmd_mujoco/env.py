@@ -8,7 +8,8 @@
   record's slope over that step.
 - Task: `EarthquakeTask`; an episode is one record on one plant. `quake` may be a list of names or files (one is
   drawn per episode) with an optional random scale `scale_range=(lo, hi)`; `plant` a name, a Plant, or a
-  distribution {"dM": (lo, hi), "dK": (lo, hi)} drawn per episode (the model is rebuilt). All draws are seeded.
+  distribution {"dM": (lo, hi), "dK": (lo, hi)} (and optional "dC", and "story_dK", each story drawn on its own)
+  drawn per episode (the model is rebuilt). All draws are seeded.
 - Observations (what a real controller may read, relative to the ground): roof_displacement (m), roof_velocity
   (m/s), stroke (m), stroke_rate (m/s), each shape (1,). Action: the normalised actuator force in [-1, 1]
   (times u_max, the same force limit as the testbed; clipped to it; a NaN or more than one value is refused),
@@ -36,7 +37,7 @@ from .mjcf import mjcf_xml
 from .records import Record, load_record
 from .physics import BuildingPhysics
 from .sim import SimSettings
-from .spec import BuildingSpec, Plant, load_spec, make_plant
+from .spec import BuildingSpec, Plant, load_spec, make_plant, plant_ranges
 
 REWARD_WEIGHTS = {"roof": 1.0, "drift": 0.5, "effort": 0.1}
 ROOF_REF, DRIFT_REF = 0.1, 0.01
@@ -61,9 +62,11 @@ class EarthquakeTask(base.Task):
             return p
         if isinstance(p, str) or p is None:
             return make_plant(p)
-        lo_m, hi_m = p.get("dM", (0.0, 0.0))
-        lo_k, hi_k = p.get("dK", (0.0, 0.0))
-        return make_plant(None, float(self.random.uniform(lo_m, hi_m)), float(self.random.uniform(lo_k, hi_k)))
+        r = {"dM": (0.0, 0.0), "dK": (0.0, 0.0), **plant_ranges(p, "env.load: plant")}
+        dM, dK = float(self.random.uniform(*r["dM"])), float(self.random.uniform(*r["dK"]))  # drawn as always
+        dC = float(self.random.uniform(*r["dC"])) if "dC" in r else None
+        story = tuple(self.random.uniform(*r["story_dK"], self.spec.n_floors)) if "story_dK" in r else ()
+        return make_plant(None, dM, dK, dC, story)
 
     def initialize_episode(self, physics: BuildingPhysics) -> None:
         rec = self.records[self.random.randint(len(self.records))]
@@ -125,6 +128,8 @@ def load(quake="elcentro", plant="nominal", seed: int | None = 0, *, records_dir
     if not names:
         raise UserError("env.load: quake must name at least one record")
     records = [load_record(q, records_dir).time_scaled(spec.record_time_scale) for q in names]
+    if isinstance(plant, dict):
+        plant_ranges(plant, "env.load: plant")  # a bad distribution: an error now, not at the first episode
     task = EarthquakeTask(spec, records, plant, settings, scale_range, random=np.random.RandomState(seed),
                           device=device)
     first_plant = task.draw_plant() if isinstance(plant, (str, Plant)) or plant is None else make_plant(None)

@@ -454,6 +454,31 @@ NAMED_PLANTS: dict[str, Plant] = {
 }
 
 
+PLANT_RANGE_KEYS = ("dM", "dK", "dC", "story_dK")
+
+
+def plant_ranges(raw: dict, where: str, extra: tuple[str, ...] = ()) -> dict[str, tuple[float, float]]:
+    """The ranges random plants are drawn from (a study's Monte Carlo, the environment's plants): any of dM, dK,
+    dC and story_dK (one factor per story, each story drawn on its own), each [low, high] of finite numbers above
+    -1; keys in `extra` (the Monte Carlo's n and seed) are left to the caller. Only the keys given are returned."""
+    unknown = set(raw) - set(PLANT_RANGE_KEYS) - set(extra)
+    if unknown:
+        raise UserError(f"{where}: unknown key(s) {sorted(map(str, unknown))}; its keys are "
+                        f"{', '.join(extra + PLANT_RANGE_KEYS)}")
+    out = {}
+    for key in PLANT_RANGE_KEYS:
+        if key not in raw:
+            continue
+        r = raw[key]
+        ok = isinstance(r, (list, tuple)) and len(r) == 2 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > -1 for v in r)
+        if not ok:
+            raise UserError(f"{where}: {key} must be a range [low, high] of finite numbers above -1 (relative "
+                            f"changes), got {r!r}")
+        out[key] = (float(r[0]), float(r[1]))
+    return out
+
+
 def story_factors(value, n_stories: int, where: str) -> tuple:
     """story_dK as given, one factor per story (a list, the first story first), or only some stories as a mapping
     {story number (1 = the first story): factor}, the others 0: the factors of every story, in order. The factors

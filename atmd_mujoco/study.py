@@ -45,7 +45,7 @@ from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
 from .sim import SimSettings, check_step
-from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, story_factors
+from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, plant_ranges, story_factors
 
 
 
@@ -169,36 +169,29 @@ def load_study(name_or_path: str) -> Study:
 MAX_MONTE_CARLO = 10000  # plants: each is a run of every controller on every record (1e8 hung at load)
 
 
-def mc_ranges(mc: dict) -> dict[str, tuple[float, float]]:
-    """The ranges a Monte Carlo draws from: dM and dK always (their defaults +-15 %, +-25 %), dC and story_dK when
-    given. Raises ValueError (or TypeError) for a range that is not two numbers."""
-    out = {"dM": mc.get("dM", [-0.15, 0.15]), "dK": mc.get("dK", [-0.25, 0.25])}
-    out.update({k: mc[k] for k in ("dC", "story_dK") if k in mc})
-    ranges = {k: tuple(float(v) for v in r) for k, r in out.items()}
-    if any(len(r) != 2 for r in ranges.values()):
-        raise ValueError("a range is [low, high]")
-    return ranges
+MC_DEFAULTS = {"dM": (-0.15, 0.15), "dK": (-0.25, 0.25)}  # drawn always; dC and story_dK only when given
+
+
+def mc_ranges(mc: dict, where="") -> dict[str, tuple[float, float]]:
+    """The ranges a Monte Carlo draws from: dM and dK always (MC_DEFAULTS unless given), dC and story_dK when given."""
+    return {**MC_DEFAULTS, **plant_ranges(mc, f"study {where}: monte_carlo", extra=("n", "seed"))}
 
 
 def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
     """n plants with dM, dK drawn uniformly from the given ranges, seeded; with `dC: [low, high]` a damping factor
     and with `story_dK: [low, high]` one stiffness factor per story (n_stories, each drawn on its own), both from a
     second stream of the same seed, so that adding them leaves every plant's dM and dK as they were."""
-    known = {"n", "seed", "dM", "dK", "dC", "story_dK"}
-    if set(mc) - known:
-        raise UserError(f"study {where}: monte_carlo: unknown key(s) {sorted(map(str, set(mc) - known))}; its keys are "
-                        f"{', '.join(sorted(known))}")
-    usage = "monte_carlo needs n (and optional seed, dM, dK, dC, story_dK, each a range [low, high])"
+    ranges = mc_ranges(mc, where)
     try:
         n, seed = int(mc["n"]), int(mc.get("seed", 0))
-        ranges = mc_ranges(mc)
     except (KeyError, TypeError, ValueError, OverflowError):
-        raise UserError(f"study {where}: {usage}") from None
+        raise UserError(f"study {where}: monte_carlo needs n, a number of plants (and optional seed, and dM, dK, dC, "
+                        f"story_dK, each a range [low, high])") from None
     if n > MAX_MONTE_CARLO:
         raise UserError(f"study {where}: monte_carlo n {n} is more than {MAX_MONTE_CARLO} plants (each is a run of "
                         f"every controller on every record); split the study or sample fewer")
-    if n < 0 or not all(math.isfinite(v) and v > -1 for r in ranges.values() for v in r):
-        raise UserError(f"study {where}: monte_carlo ranges must be finite and above -1, n non-negative")
+    if n < 0:
+        raise UserError(f"study {where}: monte_carlo n {n} must not be negative")
     rng, extra = np.random.default_rng(seed), np.random.default_rng([seed, 1])
     plants = []
     for i in range(n):

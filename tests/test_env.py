@@ -78,6 +78,31 @@ def test_random_records_and_plants_are_seeded():
     assert len({d[0] for d in draws(3) + draws(5)}) == 2
 
 
+def test_random_plants_may_differ_in_damping_and_story_by_story(spec):
+    from atmd_mujoco.structure import plant_properties
+    env = load("elcentro", plant={"dM": (-0.1, 0.1), "dK": (-0.2, 0.2), "dC": (-0.3, 0.3), "story_dK": (-0.2, 0.1)},
+               seed=3)
+    plain = load("elcentro", plant={"dM": (-0.1, 0.1), "dK": (-0.2, 0.2)}, seed=3)
+    env.reset(), plain.reset()
+    p = env.task.plant
+    assert (p.dM, p.dK) == (plain.task.plant.dM, plain.task.plant.dK)  # drawn first, as without the new keys
+    assert -0.3 <= p.dC <= 0.3 and len(p.story_dK) == 11 and -0.2 <= min(p.story_dK) < max(p.story_dK) <= 0.1
+    m = env.physics.model
+    k = [m.tendon_stiffness[m.name2id(f"story_{i + 1}", "tendon")] for i in range(11)]
+    np.testing.assert_allclose(k, plant_properties(spec, p).story_stiffness_N_per_m, rtol=1e-12)  # the model rebuilt
+
+
+@pytest.mark.parametrize("plant, message", [
+    ({"dm": (0.0, 0.1)}, "env.load: plant: unknown key(s) ['dm']"),
+    ({"story_dK": (-1.5, 0.1)}, "env.load: plant: story_dK must be a range [low, high] of finite numbers above -1"),
+    ({"dC": 0.1}, "dC must be a range [low, high]"),
+])
+def test_a_bad_plant_distribution_is_refused_at_load(plant, message):
+    with pytest.raises(UserError) as e:
+        load("elcentro", plant=plant)
+    assert message in str(e.value)
+
+
 def test_observation_and_action_specs():
     env = load("elcentro")
     assert set(env.observation_spec()) == {"roof_displacement", "roof_velocity", "stroke", "stroke_rate"}

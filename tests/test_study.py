@@ -157,9 +157,10 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nplants: [{name: s, dM: x}]\n", "plant s: dM='x' must be a finite number above -1"),
     ("records: [elcentro]\nplants: [{name: s, dC: true}]\n", "plant s: dC=True must be a finite number above -1"),
     ("records: [elcentro]\nmonte_carlo: {n: 2, dk: [0, 0.1]}\n", "monte_carlo: unknown key(s) ['dk']"),
-    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [0.1]}\n", "each a range [low, high]"),
-    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [-1.5, 0.1]}\n", "ranges must be finite and above -1"),
-    ("records: [elcentro]\nmonte_carlo: {n: 2, dC: x}\n", "each a range [low, high]"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [0.1]}\n", "story_dK must be a range [low, high]"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [-1.5, 0.1]}\n", "of finite numbers above -1"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, dC: x}\n", "monte_carlo: dC must be a range [low, high]"),
+    ("records: [elcentro]\nmonte_carlo: {seed: 2}\n", "monte_carlo needs n, a number of plants"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
