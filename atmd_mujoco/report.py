@@ -13,7 +13,6 @@ import numpy as np
 
 from .histories import read_series, stored_histories
 from .io import atomic_write_text
-from .study import mc_ranges
 
 CRITERIA = ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14")
 CRITERIA_LEGEND = {  # each criterion in words (atmd_mujoco/metrics.benchmark_criteria has the formulas)
@@ -126,7 +125,7 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                 red = np.array([s["reduction"]["displacement_mean"] for s in rs])
                 rows.append([q, c, len(rs), roof.mean(), *np.percentile(roof, [5, 50, 95]), roof.max(), red.mean(),
                              red.min()])
-        drawn = ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in mc_ranges(study.monte_carlo).items())
+        drawn = ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in study.mc_ranges.items())
         t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants ({drawn}; seed "
                              f"{study.monte_carlo.get('seed', 0)}), peak roof displacement and average reduction per "
                              f"controller", header, rows)

@@ -4,9 +4,9 @@ recordings and one summary.json.
 A study YAML (models/studies/<name>.yaml, or a path) names `records` (named records, files, `fema:<set>:<id>:<c>`
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
 included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
-story first, or {story number: factor} for some stories), optional `settings` (physics_dt, control_dt, integrator), `monte_carlo` ({n, seed, dM: [low, high],
-dK: [low, high], and optional dC: [low, high] and story_dK: [low, high], one factor per story}: n random plants
-drawn uniformly, seeded) and
+story first, or {story number: factor} for some stories), optional `settings` (physics_dt, control_dt,
+integrator), `monte_carlo` ({n, seed, dM: [low, high], dK: [low, high], and optional dC: [low, high] and
+story_dK: [low, high], one factor per story}: n random plants drawn uniformly, seeded) and
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
 (`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
 `ideal_device: nominal` (every nominal run again on the ideal device, variant "ideal-device", for the price of the
@@ -60,6 +60,7 @@ class Study:
     histories: str = "nominal"
     monte_carlo: dict | None = None
     mc_plants: list[Plant] = field(default_factory=list)
+    mc_ranges: dict[str, tuple[float, float]] = field(default_factory=dict)  # what mc_plants were drawn from
     # scenario name -> imperfections: every nominal run again under each, beside the ideal one
     scenarios: dict[str, Imperfections] = field(default_factory=dict)
     device: Device = Device()
@@ -140,7 +141,7 @@ def load_study(name_or_path: str) -> Study:
     study = Study(str(raw.get("name", path.stem)), records, controllers, plants, settings, raw.get("building"),
                   str(raw.get("histories", "nominal")), mc)
     if mc:
-        study.mc_plants = monte_carlo_plants(mc, path, b.n_floors)
+        study.mc_plants, study.mc_ranges = monte_carlo_plants(mc, path, b.n_floors), mc_ranges(mc, path)
     for plant in study.plants + study.mc_plants:  # a plant that does not fit the building: an error at load
         b.perturbed(plant)
     for key in ("stroke_guard", "end_stops"):
@@ -172,7 +173,7 @@ MAX_MONTE_CARLO = 10000  # plants: each is a run of every controller on every re
 MC_DEFAULTS = {"dM": (-0.15, 0.15), "dK": (-0.25, 0.25)}  # drawn always; dC and story_dK only when given
 
 
-def mc_ranges(mc: dict, where="") -> dict[str, tuple[float, float]]:
+def mc_ranges(mc: dict, where) -> dict[str, tuple[float, float]]:
     """The ranges a Monte Carlo draws from: dM and dK always (MC_DEFAULTS unless given), dC and story_dK when given."""
     return {**MC_DEFAULTS, **plant_ranges(mc, f"study {where}: monte_carlo", extra=("n", "seed"))}
 
