@@ -67,6 +67,24 @@ def index(summaries: list[dict], variant: str = "ideal") -> dict:
     return {(s["quake"], s["plant"], s["controller"]): s for s in summaries if s.get("variant", "ideal") == variant}
 
 
+def against_the_best(peaks: dict, c: str) -> list:
+    """From peaks {(plant, controller): peak roof} of the controlled runs: on how many plants c's peak is the least
+    (ties count for each), and c's peak over the least of the other controllers' on the same plant, median and
+    worst over the plants (blank where c has no run or no other controller ran)."""
+    best_in, ratios = 0, []
+    for p in sorted({p for p, _ in peaks}):
+        if (p, c) not in peaks:
+            continue
+        others = [v for (q, o), v in peaks.items() if q == p and o != c]
+        if not others:
+            continue
+        best_in += peaks[(p, c)] <= min(others)
+        ratios.append(peaks[(p, c)] / min(others))
+    if not ratios:
+        return ["", "", ""]
+    return [best_in, float(np.median(ratios)), max(ratios)]
+
+
 def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
@@ -114,9 +132,11 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
     if study.mc_plants:
         names = {p.name for p in study.mc_plants}
         header = ["record", "controller", "runs", "mean roof (cm)", "p5", "p50", "p95", "worst roof (cm)",
-                  "mean red. %", "worst red. %"]
+                  "mean red. %", "worst red. %", "best in", "vs best other p50", "vs best other worst"]
         rows = []
         for q in quakes:
+            peaks = {(p, c): by[(q, p, c)]["peak_displacement_m"][-1] for p in names for c in ctls
+                     if c != "uncontrolled" and (q, p, c) in by}
             for c in ctls:
                 rs = [s for s in summaries if s["quake"] == q and s["controller"] == c and s["plant"] in names]
                 if not rs:
@@ -124,11 +144,13 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
                 roof = np.array([100 * s["peak_displacement_m"][-1] for s in rs])
                 red = np.array([s["reduction"]["displacement_mean"] for s in rs])
                 rows.append([q, c, len(rs), roof.mean(), *np.percentile(roof, [5, 50, 95]), roof.max(), red.mean(),
-                             red.min()])
+                             red.min(), *against_the_best(peaks, c)])
         drawn = ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in study.mc_ranges.items())
         t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants ({drawn}; seed "
                              f"{study.monte_carlo.get('seed', 0)}), peak roof displacement and average reduction per "
-                             f"controller", header, rows)
+                             f"controller; best in: on how many plants its peak roof is the least of the controlled "
+                             f"runs; vs best other: its peak over the least of the others', median and worst over "
+                             f"the plants", header, rows)
     for scenario in study.scenarios:
         imp = index(summaries, scenario)
         header = ["record", "controller", "ideal roof (cm)", f"{scenario} roof (cm)", "change %", "ideal avg red. %",

@@ -246,3 +246,11 @@ def test_monte_carlo_story_plants_load_for_the_building(tmp_path):
     study = load_study(str(tmp_path / "s.yaml"))
     assert [len(p.story_dK) for p in study.mc_plants] == [11, 11, 11]
     assert "story_dK" in study.mc_plants[0].params()
+
+
+def test_against_the_best_by_hand():
+    from atmd_mujoco.report import against_the_best
+    peaks = {("a", "x"): 1.0, ("a", "y"): 2.0, ("b", "x"): 3.0, ("b", "y"): 2.0, ("c", "x"): 1.0, ("c", "y"): 1.0}
+    assert against_the_best(peaks, "x") == [2, 1.0, 1.5]  # best on a and c (a tie counts), 3/2 on b
+    assert against_the_best(peaks, "y") == [2, 1.0, 2.0]  # best on b and c, 2/1 on a; median of 2, 2/3, 1
+    assert against_the_best({("a", "x"): 1.0}, "x") == ["", "", ""]  # nobody to compare with
