@@ -191,8 +191,8 @@ def monte_carlo_plants(mc: dict, where, n_stories: int) -> list[Plant]:
     if n > MAX_MONTE_CARLO:
         raise UserError(f"study {where}: monte_carlo n {n} is more than {MAX_MONTE_CARLO} plants (each is a run of "
                         f"every controller on every record); split the study or sample fewer")
-    if n < 0:
-        raise UserError(f"study {where}: monte_carlo n {n} must not be negative")
+    if n < 0 or seed < 0:
+        raise UserError(f"study {where}: monte_carlo n and seed must not be negative (n {n}, seed {seed})")
     rng, extra = np.random.default_rng(seed), np.random.default_rng([seed, 1])
     plants = []
     for i in range(n):

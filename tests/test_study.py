@@ -161,6 +161,7 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nmonte_carlo: {n: 2, story_dK: [-1.5, 0.1]}\n", "of finite numbers above -1"),
     ("records: [elcentro]\nmonte_carlo: {n: 2, dC: x}\n", "monte_carlo: dC must be a range [low, high]"),
     ("records: [elcentro]\nmonte_carlo: {seed: 2}\n", "monte_carlo needs n, a number of plants"),
+    ("records: [elcentro]\nmonte_carlo: {n: 2, seed: -1}\n", "monte_carlo n and seed must not be negative"),
 ])
 def test_bad_study_yaml_is_refused_at_load(tmp_path, text, message):
     (tmp_path / "s.yaml").write_text(text)
