@@ -80,6 +80,17 @@ def count(text: str, what: str = "") -> int:
     return v
 
 
+def seed(text: str) -> int:
+    """--seed: a whole number, 0 or more (what numpy's generators take)."""
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"{v}: a seed is 0 or more")
+    return v
+
+
 def workers(text: str) -> int:
     """--workers: a count of processes, 1 or more."""
     return count(text, " processes")
@@ -110,7 +121,7 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
                    "full-scale buildings)")
     p.add_argument("--control-dt", type=_float, help="control period in s (default: the building's, 0.001 s)")
     p.add_argument("--integrator", default="RK4", choices=list(INTEGRATORS), help="MuJoCo integrator (default RK4)")
-    p.add_argument("--seed", type=int, default=0, help="seed for anything random (default 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed for anything random (default 0)")
     p.add_argument("--out", help="output folder (default a new folder under logs/)")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
     p.add_argument("--json", action="store_true", help="print summary.json to standard output (the rest to stderr)")

@@ -103,7 +103,7 @@ def evaluate(out: Path, records_dir) -> str:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, count, positive_float, workers
+    from .run import OneLineParser, count, positive_float, seed, workers
     p = OneLineParser(prog="python -m atmd_mujoco.train", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="logs/train")
@@ -112,7 +112,7 @@ def main(argv=None) -> int:
     p.add_argument("--elite", type=count, default=3)
     p.add_argument("--episode-s", type=positive_float, default=20.0)
     p.add_argument("--control-dt", type=positive_float, default=0.005)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1)
     p.add_argument("--records-dir")
     args = p.parse_args(argv)

@@ -177,12 +177,12 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, guarded, positive_float, workers
+    from .run import OneLineParser, guarded, positive_float, seed, workers
     p = OneLineParser(prog="python -m atmd_mujoco.tune", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("controller", choices=list(PROBLEMS))
     p.add_argument("--out", help="output folder (default logs/tune-<controller>-<time>)")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed, default=1)
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--budget-scale", type=positive_float, default=1.0,
                    help="scale the number of generations (1 = the documented budget)")

@@ -56,6 +56,7 @@ def test_run_options(tmp_path):
     (["--story-dK=-0.3,0.1"], "story_dK has 2 values, the building pourzeynali_11story has 11 stories"),
     (["--story-dK=-1" + ",0" * 10], "story_dK value -1.0 must be a finite number above -1"),
     (["--story-dK", "0.1,x"], "argument --story-dK: 'x' is not a number"),
+    (["--seed", "-1"], "argument --seed: -1: a seed is 0 or more"),
     (["--story-dK", "12:0.1"], "--story-dK: story_dK story 12 must be a story number from 1 (the first story) to 11"),
     (["--story-dK", "1:0.1,1:0.2"], "'1:0.2': give each story once, as STORY:K"),
     (["--story-dK", "a:0.1"], "'a:0.1' is not STORY:K"),
