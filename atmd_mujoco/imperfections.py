@@ -110,7 +110,7 @@ class Imperfections:
         stops = raw.get("end_stops", False)
         if not isinstance(stops, bool):
             raise UserError(f"{where}.end_stops must be true or false")
-        return cls(s, a, stops, int(number(raw.get("seed", 0), "seed", where, integer=True)))
+        return cls(s, a, stops, int(number(raw.get("seed", 0), "seed", where, low=0, integer=True)))
 
 
 class ImperfectController:

@@ -128,6 +128,7 @@ def test_unstable_run_stops_as_partial(spec, records):
     ({"actuator": {"failure": {"t1": 1, "mode": "explode"}}}, "zero or hold"),
     ({"sensor": {}}, "unknown key"),
     ({"end_stops": "yes"}, "true or false"),
+    ({"seed": -1}, "seed must be a finite number at least 0"),  # numpy's generators take none below 0
     ([1, 2], "mapping"),
 ])
 def test_bad_imperfections(raw, message):
