@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from dm_control import mjcf
 
+from .io import atomic_write_text
 from .spec import BuildingSpec, Plant
 from .structure import plant_properties
 
@@ -172,13 +173,23 @@ def mjcf_xml(spec: BuildingSpec, plant: Plant | None = None, with_tmd: bool = Tr
 
 def write_model_xml(spec: BuildingSpec, path: Path) -> None:
     """The nominal model with its TMD, as a user opens it in MuJoCo's viewer (`python -m mujoco.viewer`)."""
-    path.write_text(mjcf_xml(spec), encoding="utf-8")
+    atomic_write_text(path, mjcf_xml(spec))  # a reader never finds half a model
 
 
-if __name__ == "__main__":  # python -m atmd_mujoco.mjcf: regenerate the shipped XMLs from the shipped specs
-    from .spec import load_spec, models_dir
+def main(argv=None) -> int:
+    """python -m atmd_mujoco.mjcf: regenerate the shipped XMLs (models/<building>.xml) from the shipped specs."""
+    from .run import OneLineParser, guarded  # noqa: PLC0415
+    from .spec import load_spec, models_dir  # noqa: PLC0415
+    OneLineParser(prog="python -m atmd_mujoco.mjcf", description=main.__doc__).parse_args(argv)
 
-    for yaml_path in sorted(models_dir().glob("*.yaml")):
-        target = yaml_path.with_suffix(".xml")
-        write_model_xml(load_spec(yaml_path), target)
-        print(f"wrote {target}")
+    def regenerate() -> int:
+        for yaml_path in sorted(models_dir().glob("*.yaml")):
+            target = yaml_path.with_suffix(".xml")
+            write_model_xml(load_spec(yaml_path), target)
+            print(f"wrote {target}")
+        return 0
+    return guarded(regenerate)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
