@@ -178,17 +178,15 @@ def write_model_xml(spec: BuildingSpec, path: Path) -> None:
 
 def main(argv=None) -> int:
     """python -m atmd_mujoco.mjcf: regenerate the shipped XMLs (models/<building>.xml) from the shipped specs."""
-    from .run import OneLineParser, guarded  # noqa: PLC0415
-    from .spec import load_spec, models_dir  # noqa: PLC0415
-    OneLineParser(prog="python -m atmd_mujoco.mjcf", description=main.__doc__).parse_args(argv)
+    import argparse  # noqa: PLC0415  (a maintainer's command: argparse's own usage line; run's parser would be a cycle)
 
-    def regenerate() -> int:
-        for yaml_path in sorted(models_dir().glob("*.yaml")):
-            target = yaml_path.with_suffix(".xml")
-            write_model_xml(load_spec(yaml_path), target)
-            print(f"wrote {target}")
-        return 0
-    return guarded(regenerate)
+    from .spec import load_spec, models_dir  # noqa: PLC0415
+    argparse.ArgumentParser(prog="python -m atmd_mujoco.mjcf", description=main.__doc__).parse_args(argv)
+    for yaml_path in sorted(models_dir().glob("*.yaml")):
+        target = yaml_path.with_suffix(".xml")
+        write_model_xml(load_spec(yaml_path), target)
+        print(f"wrote {target}")
+    return 0
 
 
 if __name__ == "__main__":
