@@ -69,12 +69,16 @@ def positive_float(text: str) -> float:
     return v
 
 
-def count(text: str, what: str = "") -> int:
-    """An option that counts something (iterations, repeats, a population): a whole number, 1 or more."""
+def _whole(text: str) -> int:
     try:
-        v = int(text)
+        return int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+
+
+def count(text: str, what: str = "") -> int:
+    """An option that counts something (iterations, repeats, a population): a whole number, 1 or more."""
+    v = _whole(text)
     if v < 1:
         raise argparse.ArgumentTypeError(f"{v}: give 1 or more{what}")
     return v
@@ -82,10 +86,7 @@ def count(text: str, what: str = "") -> int:
 
 def seed(text: str) -> int:
     """--seed: a whole number, 0 or more (what numpy's generators take)."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    v = _whole(text)
     if v < 0:
         raise argparse.ArgumentTypeError(f"{v}: a seed is 0 or more")
     return v
