@@ -48,6 +48,9 @@ class EarthquakeTask(base.Task):
                  scale_range: tuple[float, float] | None = None, random=None, device: Device = Device()):
         super().__init__(random=random)
         self.spec, self.records, self.plant_def, self.settings = spec, records, plant, settings
+        # a distribution: its ranges read (and a bad one refused) once, here, not at every episode
+        self.plant_ranges = ({"dM": (0.0, 0.0), "dK": (0.0, 0.0), **plant_ranges(plant, "env.load: plant")}
+                             if isinstance(plant, dict) else None)
         self.device = device
         self.scale_range = scale_range
         self.u_max = spec.force_limit_N
@@ -62,7 +65,7 @@ class EarthquakeTask(base.Task):
             return p
         if isinstance(p, str) or p is None:
             return make_plant(p)
-        r = {"dM": (0.0, 0.0), "dK": (0.0, 0.0), **plant_ranges(p, "env.load: plant")}
+        r = self.plant_ranges
         dM, dK = float(self.random.uniform(*r["dM"])), float(self.random.uniform(*r["dK"]))  # drawn as always
         dC = float(self.random.uniform(*r["dC"])) if "dC" in r else None
         story = tuple(self.random.uniform(*r["story_dK"], self.spec.n_floors)) if "story_dK" in r else ()
@@ -128,8 +131,6 @@ def load(quake="elcentro", plant="nominal", seed: int | None = 0, *, records_dir
     if not names:
         raise UserError("env.load: quake must name at least one record")
     records = [load_record(q, records_dir).time_scaled(spec.record_time_scale) for q in names]
-    if isinstance(plant, dict):
-        plant_ranges(plant, "env.load: plant")  # a bad distribution: an error now, not at the first episode
     task = EarthquakeTask(spec, records, plant, settings, scale_range, random=np.random.RandomState(seed),
                           device=device)
     first_plant = task.draw_plant() if isinstance(plant, (str, Plant)) or plant is None else make_plant(None)

@@ -407,6 +407,11 @@ def _read_building(path: Path, seen: tuple = ()) -> dict:
 
 # --- plants -------------------------------------------------------------------------------------------------------
 
+def is_relative_change(v) -> bool:
+    """A plant factor (1 + v scales a mass, a stiffness or a damping): a finite number above -1, not a bool."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > -1.0
+
+
 @dataclass(frozen=True)
 class Plant:
     """The building as it really is: M = (1 + dM) M_nominal, K = (1 + dK) K_nominal, C = (1 + dC) C_nominal, and
@@ -425,12 +430,12 @@ class Plant:
     def __post_init__(self):
         for key in ("dM", "dK", "dC"):
             v = getattr(self, key)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= -1.0:
+            if not is_relative_change(v):
                 raise UserError(f"plant {self.name}: {key}={v!r} must be a finite number above -1 (a relative change, "
                                 f"e.g. 0.15)")
             object.__setattr__(self, key, float(v))
         for v in self.story_dK:
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= -1.0:
+            if not is_relative_change(v):
                 raise UserError(f"plant {self.name}: story_dK value {v!r} must be a finite number above -1 (a "
                                 f"relative change of that story's stiffness, e.g. -0.3)")
         object.__setattr__(self, "story_dK", tuple(float(v) for v in self.story_dK))
@@ -470,9 +475,7 @@ def plant_ranges(raw: dict, where: str, extra: tuple[str, ...] = ()) -> dict[str
         if key not in raw:
             continue
         r = raw[key]
-        ok = isinstance(r, (list, tuple)) and len(r) == 2 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > -1 for v in r)
-        if not ok:
+        if not (isinstance(r, (list, tuple)) and len(r) == 2 and all(is_relative_change(v) for v in r)):
             raise UserError(f"{where}: {key} must be a range [low, high] of finite numbers above -1 (relative "
                             f"changes), got {r!r}")
         out[key] = (float(r[0]), float(r[1]))
