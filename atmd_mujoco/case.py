@@ -102,6 +102,9 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         ctl = ImperfectController(ctl, imp, peaks)
     hist = simulate(bm, record, settings, ctl)
     wall = time.perf_counter() - t0
+    remote = guarded.inner.report() if guarded is not None and hasattr(guarded.inner, "report") else None
+    if remote is not None:  # the link's events beside the fallback, in the recording
+        hist.events += [(e["time_s"], e["message"]) for e in remote["events"]]
     masses = np.diag(structural_matrices(spec, plant, entry.with_tmd).M)
     run = RunSummary(
         quake=record.name, controller=controller, plant=plant.name, plant_params=plant.params(),
@@ -120,7 +123,8 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         partial_reason=hist.partial["reason"] if hist.partial else None,
         stopped_at_s=hist.partial["time_s"] if hist.partial else None,
         end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec),
-        solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None)
+        solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None,
+        remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None)
     return CaseResult(run, hist)
 
 

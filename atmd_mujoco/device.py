@@ -254,6 +254,11 @@ class DeviceController:
             return self.force.shape(u, s, v, a)
         return self.force.shape(u, 0.0, 0.0, 0.0)
 
+    def close(self) -> None:
+        """The end of the run, passed on (a remote controller says bye and closes its link)."""
+        if hasattr(self.inner, "close"):
+            self.inner.close()
+
     def signals(self) -> dict:
         out = dict(self.inner.signals()) if self.has_signals else {}
         if self.device.stroke_guard:

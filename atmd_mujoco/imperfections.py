@@ -186,6 +186,10 @@ class ImperfectController:
     def signals(self) -> dict:
         return self.inner.signals() if hasattr(self.inner, "signals") else {}
 
+    def close(self) -> None:
+        if hasattr(self.inner, "close"):
+            self.inner.close()
+
 
 # --- validation helpers -------------------------------------------------------------------------------------------
 

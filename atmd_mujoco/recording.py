@@ -143,6 +143,7 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
                         hist.fallback["time_s"]))
         if hist.partial:
             out.append((name, f"{name} stopped: {hist.partial['reason']}", hist.partial["time_s"]))
+        out += [(name, f"{name}: {text}", t) for t, text in getattr(hist, "events", ())]
     return out
 
 

@@ -78,6 +78,8 @@ class RunSummary:
     bound: dict | None = None     # the clairvoyant bound's numbers (bound.py), for the bound's rows
     damage: Damage | None = None  # a yielding building's
     solver: dict | None = None    # the controller's own counters when it keeps them (mpc: solves, solve time)
+    remote: dict | None = None    # a remote controller's link: counters, round trip, events (remote.py)
+    realtime: dict | None = None  # a paced run's timing (realtime.py, PacingReport)
 
     @property
     def partial(self) -> bool:
@@ -92,7 +94,7 @@ class RunSummary:
                 if value is not None:
                     out.update({k: v for k, v in asdict(value).items()
                                 if not (k == "crossval_note" and v is None)})
-            elif f.name in ("partial_reason", "stopped_at_s", "bound", "solver"):
+            elif f.name in ("partial_reason", "stopped_at_s", "bound", "solver", "remote", "realtime"):
                 if value is not None:
                     out[f.name] = value
             else:

@@ -177,6 +177,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--time-scale", type=_float, help="run the record at dt x this factor (similitude of a laboratory "
                    "model; default: the building's record_time_scale, 1 for full-scale buildings)")
     p.add_argument("--pga", type=_float, help="scale the record to this peak ground acceleration, in g")
+    p.add_argument("--realtime", nargs="?", const=True, type=positive_float, metavar="HZ",
+                   help="pace every closed-loop run against the wall clock, one control period per period (default "
+                        "the control rate, 1000 Hz; HZ sets the control period to 1/HZ: 1024); runs one at a time; "
+                        "the summary reports jitter and deadline misses (docs/bridge.md)")
     add_common_options(p)
     return p
 
@@ -395,6 +399,9 @@ def run(args: argparse.Namespace) -> dict:
     plant = make_plant(args.plant, args.dM, args.dK, args.dC, story)
     spec.perturbed(plant)  # a plant that does not fit the building: refused before any run
     settings = SimSettings.for_building(spec, args.physics_dt, args.control_dt, args.integrator, args.duration)
+    if args.realtime is not None:
+        from .realtime import paced_settings
+        settings = paced_settings(settings, spec, args.realtime, args.control_dt, args.physics_dt)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga).time_scaled(
         spec.record_time_scale if args.time_scale is None else args.time_scale)
@@ -422,7 +429,8 @@ def run(args: argparse.Namespace) -> dict:
     background = ThreadPoolExecutor(max_workers=1)  # work of this process while its workers run or it writes
     if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
         background.submit(_import_recording)
-    done = run_cases(jobs, args.workers or os.cpu_count() or 1, f"{record.name} ({plant.name})", quiet=args.json)
+    n_workers = 1 if settings.realtime else args.workers or os.cpu_count() or 1  # paced: one run at a time
+    done = run_cases(jobs, n_workers, f"{record.name} ({plant.name})", quiet=args.json)
     results = [None] * len(names)
     for i, res in zip(order, done):
         results[i] = res
@@ -442,6 +450,8 @@ def run(args: argparse.Namespace) -> dict:
     for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
         arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
                                      with_time=i == 0))
+        if res.hist.realtime is not None:  # the paced run's per-period lateness, work, misses, overruns
+            arrays.update({f"{res.summary['controller']}/{k}": v for k, v in res.hist.realtime.arrays().items()})
     # the histories' compression (zlib lets go of the GIL) beside the recording
     saving = background.submit(atomic_savez, out / "histories.npz", arrays)
     try:
@@ -481,6 +491,12 @@ def run(args: argparse.Namespace) -> dict:
         if r.get("stroke_impacts"):
             p(f"note: {r['controller']} hit the end stops {r['stroke_impacts']} times (peak bumper force "
               f"{r['peak_bumper_force_N'] / 1e6:.1f} MN); its cross-validation deviation is expected")
+        if r.get("remote"):
+            from .remote import summary_lines
+            p("\n".join(summary_lines(r["controller"], r["remote"])))
+        if r.get("realtime"):
+            from .realtime import summary_lines
+            p("\n".join(summary_lines(r["controller"], r["realtime"])))
         if r["fallback"]:
             p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
               f"{r['fallback']['reason']}")

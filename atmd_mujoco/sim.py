@@ -14,6 +14,7 @@ Runs without a controller (uncontrolled, passive) are open-loop and go through `
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -23,6 +24,7 @@ from mujoco import rollout
 
 from . import UserError
 from .physics import BuildingPhysics, control_callback, table_drive_controls  # noqa: F401 (sim's API)
+from .realtime import Pacer
 from .records import Record
 from .spec import BuildingSpec, Plant
 from controllers.base import Diverged
@@ -51,6 +53,7 @@ class SimSettings:
     duration: float | None = None  # default: the record and its ramp to zero
     roof_bound_fraction: float = 0.05  # a run stops (partial) when the roof passes this fraction of the height
     seed: int = 0  # the one seed of a run: controllers (ControlContext.seed) and imperfections draw from it
+    realtime: bool = False  # a closed-loop run paced against the wall clock, one control period each (realtime.py)
 
     def __post_init__(self):
         if self.integrator not in INTEGRATORS:
@@ -118,6 +121,8 @@ class Histories:
     partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
     bumper_force: np.ndarray | None = None  # end stops' force on the stroke (the actuator's sign), when modelled
     hysteretic_force: np.ndarray | None = None  # (N+1, n) yielding stories' Bouc-Wen restoring part (N)
+    realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
+    events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
 
 
 class _ControlCallback:
@@ -228,10 +233,13 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
         drive = bm.drive
         step = mujoco.mj_step
         qpos, roof_q, bound = d.qpos, m.jnt_qposadr[m.joint(f"floor_{bm.spec.n_floors}").id], settings.roof_bound_m(bm.spec)
-        with control_callback(cb.function(d)):
+        pacer = Pacer(settings.control_dt, -(-N // spc)) if settings.realtime else None
+        with control_callback(cb.function(d)), closing(controller):
             for k in range(N):
                 if k % spc == 0:
                     cb.pending = True
+                    if pacer is not None:
+                        pacer.tick()  # waits for this period's release on the wall clock
                 ctrl[drive] = slope[k]
                 step(m, d)
                 if cb.error is not None:
@@ -241,6 +249,8 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
                     stop = k
                     break
             cb.pending = False
+            if pacer is not None:
+                pacer.finish()
             if stop is None:
                 mujoco.mj_forward(m, d)
                 sens[N] = sensordata
@@ -265,11 +275,23 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
         hist.bumper_force = -np.sign(hist.stroke) * np.abs(sens[:, ch["bumper_force"]])
     if cb is not None:
         hist.fallback = cb.fallback
+        hist.realtime = pacer
         if cb.signal_rows:
             keys = cb.signal_rows[0].keys()
             hist.signals = {k: np.array([row[k] for row in cb.signal_rows]) for k in keys}
             hist.signal_t = np.arange(len(cb.signal_rows)) * settings.control_dt * cb.signal_every
     return hist
+
+
+@contextmanager
+def closing(controller):
+    """A controller holding a resource (remote.py's link) is closed when its run ends, however it ends."""
+    try:
+        yield
+    finally:
+        close = getattr(controller, "close", None)
+        if close is not None:
+            close()
 
 
 class ControllerError(Exception):

@@ -1,0 +1,135 @@
+"""`python -m atmd_mujoco.remote --bench`: the bridge's timing on this machine, measured through the real paths.
+
+Each measurement is a paced run (`run --realtime`) of El Centro with the device as built, the roof PD law of
+examples/roof_pd.py computed (a) in-process, (b) by the Python reference client (`python -m atmd_mujoco.remote`,
+its own process), (c) by the C client (examples/remote_pd.c, compiled with the system's cc), over UDP on localhost,
+with the reply deadline one control period. It reports the round trip per period (SENSOR sent to FORCE accepted)
+and the release jitter, idle and with one busy process added (a spinning Python loop: "the other core busy"),
+then the rate at which deadline misses begin (the control period 1/rate, the physics step the same).
+The machine is shared: other processes' load is part of every number.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+from .device import Device
+from .io import atomic_write_text
+
+ROOT = Path(__file__).resolve().parents[1]
+PD = f"policy:{ROOT / 'examples' / 'roof_pd.py'}:make"
+SENSORS = "roof_displacement,roof_velocity"
+RATES_HZ = (1000, 2000, 4000, 8000, 16000)
+ONSET_FRACTION = 0.01  # misses begin where more than 1 % of the periods miss their deadline
+
+
+@contextmanager
+def client(kind: str, workdir: Path):
+    """A reference client process listening on a free port: yields the port; stopped (by its pid) afterwards."""
+    if kind == "python":
+        cmd = [sys.executable, "-m", "atmd_mujoco.remote", "--controller", PD, "--listen", "0"]
+    else:
+        exe = workdir / "remote_pd"
+        if not exe.exists():
+            subprocess.run([shutil.which("cc"), "-O2", "-ffp-contract=off", "-o", str(exe),
+                            str(ROOT / "examples" / "remote_pd.c")], check=True)
+        cmd = [str(exe), "0", "1000000"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
+    try:
+        line = proc.stdout.readline()
+        yield int(line.rsplit(":", 1)[1].split()[0])
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+@contextmanager
+def busy(on: bool):
+    """One more process spinning on a core while the measurement runs (nothing when `on` is False)."""
+    proc = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if on else None
+    try:
+        yield
+    finally:
+        if proc is not None:
+            proc.kill()
+            proc.wait()
+
+
+def measure(spec, record, controller: str, rate_hz: float, seconds: float) -> dict:
+    from .case import run_case
+    from .sim import SimSettings
+    from .spec import make_plant
+    dt = 1.0 / rate_hz
+    settings = SimSettings(physics_dt=spec.physics_dt_s if rate_hz == 1000 else dt, control_dt=dt,
+                           duration=seconds, realtime=True)
+    s = run_case(spec, record, controller, make_plant("nominal"), settings, device=Device()).summary
+    out = {"rate_hz": rate_hz, **{k: v for k, v in s["realtime"].items() if k != "rate_hz"}}
+    if s.get("remote"):
+        r = s["remote"]
+        out |= {k: r[k] for k in ("round_trip_p50_s", "round_trip_p99_s", "round_trip_max_s", "misses", "late")}
+        out["reply_misses"] = out.pop("misses")
+        out["misses"] = s["realtime"]["misses"]
+    return out
+
+
+def remote_name(port: int) -> str:
+    return f"remote:udp://127.0.0.1:{port}?sensors={SENSORS}&fallback=100000000"
+
+
+def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
+    from .records import load_record
+    from .spec import load_spec
+    spec = load_spec()
+    record = load_record("elcentro", None)
+    kinds = ["python"] + (["c"] if shutil.which("cc") else [])
+    rows = []
+    us = lambda s: "-" if s is None else f"{1e6 * s:7.0f}"  # noqa: E731
+    print(f"El Centro, {seconds:g} s simulated per row, UDP on 127.0.0.1, reply deadline one period; times in us; "
+          f"the machine is shared with other processes")
+    print(f"{'client':<10}{'load':<7}{'Hz':>6}{'periods':>8}{'rtt p50':>8}{'p99':>8}{'max':>8}{'jit p50':>8}"
+          f"{'p99':>8}{'max':>8}{'misses':>8}{'late rpl':>9}")
+
+    def show(row):
+        print(f"{row['client']:<10}{row['load']:<7}{row['rate_hz']:>6g}{row['periods']:>8}"
+              f"{us(row.get('round_trip_p50_s'))}{us(row.get('round_trip_p99_s'))}{us(row.get('round_trip_max_s'))}"
+              f"{us(row['jitter_p50_s'])}{us(row['jitter_p99_s'])}{us(row['jitter_max_s'])}{row['misses']:>8}"
+              f"{row.get('reply_misses', '-'):>9}", flush=True)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for load in ("idle", "busy"):
+            with busy(load == "busy"):
+                row = {"client": "in-process", "load": load, **measure(spec, record, PD, 1000, seconds)}
+                rows.append(row)
+                show(row)
+                for kind in kinds:
+                    with client(kind, Path(tmp)) as port:
+                        row = {"client": kind, "load": load,
+                               **measure(spec, record, remote_name(port), 1000, seconds)}
+                    rows.append(row)
+                    show(row)
+        onset = {}
+        for kind in ["in-process"] + kinds:
+            onset[kind] = None
+            for rate in RATES_HZ:
+                if kind == "in-process":
+                    row = {"client": kind, "load": "idle", **measure(spec, record, PD, rate, min(seconds, 2.0))}
+                else:
+                    with client(kind, Path(tmp)) as port:
+                        row = {"client": kind, "load": "idle",
+                               **measure(spec, record, remote_name(port), rate, min(seconds, 2.0))}
+                rows.append(row)
+                show(row)
+                if row["misses"] > ONSET_FRACTION * row["periods"]:
+                    onset[kind] = rate
+                    break
+    for kind, rate in onset.items():
+        print(f"{kind}: deadline misses begin (> {100 * ONSET_FRACTION:g} % of periods) at "
+              + (f"{rate} Hz" if rate else f"none up to {RATES_HZ[-1]} Hz"))
+    if json_path:
+        atomic_write_text(Path(json_path), json.dumps({"rows": rows, "miss_onset_hz": onset}, indent=2))
+    return 0
