@@ -150,16 +150,3 @@ def paced_settings(settings, spec, rate, control_dt: float | None, physics_dt: f
         physics_dt = spec.physics_dt_s if abs(ratio - round(ratio)) <= 1e-9 * ratio and round(ratio) >= 1 \
             else period
     return replace(settings, control_dt=period, physics_dt=physics_dt, realtime=True)
-
-
-def summary_lines(name: str, report: dict) -> list[str]:
-    """What `run` prints of a paced run."""
-    r = report
-    us = lambda s: f"{1e6 * s:.0f} us"  # noqa: E731
-    line = (f"note: {name} paced at {r['rate_hz']:g} Hz over {r['periods']} periods: release jitter p50 "
-            f"{us(r['jitter_p50_s'])}, p99 {us(r['jitter_p99_s'])}, max {us(r['jitter_max_s'])}; ")
-    if r["misses"] == 0:
-        return [line + "no deadline missed"]
-    return [line + f"{r['misses']} deadlines missed (first at t = {r['first_miss_at_s']:.3f} s; longest by "
-            f"{us(r['longest_miss_s'])} at t = {r['longest_miss_at_s']:.3f} s; {r['longest_miss_streak']} in a row "
-            f"at most), {r['overruns']} overruns"]

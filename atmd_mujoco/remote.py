@@ -502,17 +502,6 @@ class RemoteController:
                 "events": [{"time_s": t, "message": m} for t, m in st.events]}
 
 
-def summary_lines(name: str, r: dict) -> list[str]:
-    """What `run` prints of a remote run (the fallback has its own note)."""
-    us = lambda s: "-" if s is None else f"{1e6 * s:.0f} us"  # noqa: E731
-    counts = ", ".join(f"{r[k]} {k}" for k in ("late", "malformed", "foreign") if r[k])
-    lines = [f"note: {name}: {r['replies']} replies in {r['periods']} periods, {r['misses']} missed (force held)"
-             + (f", {counts} refused" if counts else "") + f"; round trip p50 {us(r['round_trip_p50_s'])}, p99 "
-             f"{us(r['round_trip_p99_s'])}, max {us(r['round_trip_max_s'])}"]
-    lines += [f"note: {name}: {e['message']}" for e in r["events"]]
-    return lines
-
-
 # --- the reference client -----------------------------------------------------------------------------------------
 
 class Session:

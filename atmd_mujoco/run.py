@@ -492,11 +492,11 @@ def run(args: argparse.Namespace) -> dict:
             p(f"note: {r['controller']} hit the end stops {r['stroke_impacts']} times (peak bumper force "
               f"{r['peak_bumper_force_N'] / 1e6:.1f} MN); its cross-validation deviation is expected")
         if r.get("remote"):
-            from .remote import summary_lines
-            p("\n".join(summary_lines(r["controller"], r["remote"])))
+            from .bridge_report import remote_lines
+            p("\n".join(remote_lines(r["controller"], r["remote"])))
         if r.get("realtime"):
-            from .realtime import summary_lines
-            p("\n".join(summary_lines(r["controller"], r["realtime"])))
+            from .bridge_report import paced_lines
+            p("\n".join(paced_lines(r["controller"], r["realtime"])))
         if r["fallback"]:
             p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
               f"{r['fallback']['reason']}")
