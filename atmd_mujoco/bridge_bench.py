@@ -11,6 +11,7 @@ The machine is shared: other processes' load is part of every number.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -23,8 +24,8 @@ from .io import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 PD = f"policy:{ROOT / 'examples' / 'roof_pd.py'}:make"
-SENSORS = "roof_displacement,roof_velocity"
-RATES_HZ = (1000, 2000, 4000, 8000, 16000)
+SENSORS = "roof_displacement,roof_velocity,stroke,stroke_rate"  # what roof_pd.py reads; the C law the first two
+RATES_HZ = (250, 500, 1000, 2000, 4000, 8000)  # the sweep for the onset of misses
 ONSET_FRACTION = 0.01  # misses begin where more than 1 % of the periods miss their deadline
 
 
@@ -64,9 +65,8 @@ def measure(spec, record, controller: str, rate_hz: float, seconds: float) -> di
     from .case import run_case
     from .sim import SimSettings
     from .spec import make_plant
-    dt = 1.0 / rate_hz
-    settings = SimSettings(physics_dt=spec.physics_dt_s if rate_hz == 1000 else dt, control_dt=dt,
-                           duration=seconds, realtime=True)
+    from .realtime import paced_settings
+    settings = paced_settings(SimSettings.for_building(spec, duration=seconds), spec, rate_hz, None, None)
     s = run_case(spec, record, controller, make_plant("nominal"), settings, device=Device()).summary
     out = {"rate_hz": rate_hz, **{k: v for k, v in s["realtime"].items() if k != "rate_hz"}}
     if s.get("remote"):
@@ -88,14 +88,15 @@ def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
     record = load_record("elcentro", None)
     kinds = ["python"] + (["c"] if shutil.which("cc") else [])
     rows = []
-    us = lambda s: "-" if s is None else f"{1e6 * s:7.0f}"  # noqa: E731
+    us = lambda s: f"{'-' if s is None else f'{1e6 * s:.0f}':>8}"  # noqa: E731
+    load = os.getloadavg()
     print(f"El Centro, {seconds:g} s simulated per row, UDP on 127.0.0.1, reply deadline one period; times in us; "
-          f"the machine is shared with other processes")
-    print(f"{'client':<10}{'load':<7}{'Hz':>6}{'periods':>8}{'rtt p50':>8}{'p99':>8}{'max':>8}{'jit p50':>8}"
+          f"the machine is shared: {os.cpu_count()} cores, load average {load[0]:.1f} (1 min) at the start")
+    print(f"{'client':<11}{'load':<6}{'Hz':>6}{'periods':>8}{'rtt p50':>8}{'p99':>8}{'max':>8}{'jit p50':>8}"
           f"{'p99':>8}{'max':>8}{'misses':>8}{'late rpl':>9}")
 
     def show(row):
-        print(f"{row['client']:<10}{row['load']:<7}{row['rate_hz']:>6g}{row['periods']:>8}"
+        print(f"{row['client']:<11}{row['load']:<6}{row['rate_hz']:>6g}{row['periods']:>8}"
               f"{us(row.get('round_trip_p50_s'))}{us(row.get('round_trip_p99_s'))}{us(row.get('round_trip_max_s'))}"
               f"{us(row['jitter_p50_s'])}{us(row['jitter_p99_s'])}{us(row['jitter_max_s'])}{row['misses']:>8}"
               f"{row.get('reply_misses', '-'):>9}", flush=True)
@@ -112,9 +113,9 @@ def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
                                **measure(spec, record, remote_name(port), 1000, seconds)}
                     rows.append(row)
                     show(row)
-        onset = {}
+        onset, clean = {}, {}
         for kind in ["in-process"] + kinds:
-            onset[kind] = None
+            onset[kind] = clean[kind] = None
             for rate in RATES_HZ:
                 if kind == "in-process":
                     row = {"client": kind, "load": "idle", **measure(spec, record, PD, rate, min(seconds, 2.0))}
@@ -124,12 +125,17 @@ def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
                                **measure(spec, record, remote_name(port), rate, min(seconds, 2.0))}
                 rows.append(row)
                 show(row)
-                if row["misses"] > ONSET_FRACTION * row["periods"]:
+                if row["misses"] > ONSET_FRACTION * row["periods"]:  # the first rate past 1 %
                     onset[kind] = rate
                     break
+                clean[kind] = rate
+    end_load = os.getloadavg()[0]
+    print(f"load average {end_load:.1f} (1 min) at the end")
     for kind, rate in onset.items():
-        print(f"{kind}: deadline misses begin (> {100 * ONSET_FRACTION:g} % of periods) at "
-              + (f"{rate} Hz" if rate else f"none up to {RATES_HZ[-1]} Hz"))
+        below = f"above {clean[kind]} Hz, at {rate} Hz" if clean[kind] else f"at {rate} Hz or below"
+        print(f"{kind}: deadline misses begin (> {100 * ONSET_FRACTION:g} % of the periods) "
+              + (below if rate else f"nowhere up to {RATES_HZ[-1]} Hz"))
     if json_path:
-        atomic_write_text(Path(json_path), json.dumps({"rows": rows, "miss_onset_hz": onset}, indent=2))
+        atomic_write_text(Path(json_path), json.dumps({"rows": rows, "miss_onset_hz": onset, "clean_up_to_hz": clean,
+                                                         "load_average_1min": [load[0], end_load]}, indent=2))
     return 0

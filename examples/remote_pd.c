@@ -1,4 +1,3 @@
-#define _GNU_SOURCE
 /* A controller of the testbed in C, over the bridge's UDP protocol (docs/bridge.md, version 1):
  *
  *     cc -O2 -ffp-contract=off -o remote_pd examples/remote_pd.c
@@ -6,8 +5,8 @@
  *     python -m atmd_mujoco.run --quake elcentro \
  *         --controller 'remote:udp://127.0.0.1:9000?sensors=roof_displacement,roof_velocity'
  *
- * The law is examples/roof_pd.py's PD on the roof: u = u_max clip(KD x_roof + KV v_roof, -1, 1), so the run gives
- * the numbers of `--controller policy:examples/roof_pd.py:make` (-ffp-contract=off: no fused multiply-add, the
+ * (the first two sensors named must be those two; more may follow, unread). The law is examples/roof_pd.py's
+ * PD on the roof, u = u_max clip(KD x_roof + KV v_roof, -1, 1), so the run gives the numbers of `--controller policy:examples/roof_pd.py:make` (-ffp-contract=off: no fused multiply-add, the
  * same rounding as Python's). Every field is a little-endian float64; the client listens on 127.0.0.1:PORT (port 0:
  * any, printed), answers one testbed's HELLO, then one FORCE per SENSOR packet, until the testbed's BYE.
  * Usage: remote_pd PORT [SESSIONS (default 1)] [BIND_ADDRESS (default 127.0.0.1)]
@@ -83,12 +82,13 @@ int main(int argc, char **argv) {
         if (seq == HELLO && got >= 8 * HEADER_FIELDS) {
             if (in_session && !same) { reply(fd, &from, HELLO, 4.0); continue; } /* busy */
             double version = get_f64(buf + 8), count = get_f64(buf + 16);
-            /* the sensors must be the roof's displacement and velocity, in that order (?sensors=...) */
-            const char *text = (const char *)buf + 8 * HEADER_FIELDS;
-            size_t text_len = (size_t)(got - 8 * HEADER_FIELDS);
-            const char *names = memchr(text, '\n', text_len); /* after the building's name */
-            int ok_names = names && count == 2.0 && strncmp(names + 1, "disp_", 5) == 0 &&
-                           memmem(names + 1, text_len - (size_t)(names + 1 - text), "\nvel_", 5) != NULL;
+            /* the first two sensors must be the roof's displacement and velocity (?sensors=roof_displacement,
+             * roof_velocity,...): the text is the building's name, then one sensor name per line */
+            const char *text = (const char *)buf + 8 * HEADER_FIELDS, *end = (const char *)buf + got;
+            const char *first = memchr(text, '\n', (size_t)(end - text));
+            const char *second = first ? memchr(first + 1, '\n', (size_t)(end - first - 1)) : NULL;
+            int ok_names = count >= 2.0 && count <= MAX_SENSORS && second && end - second > 4 &&
+                           strncmp(first + 1, "disp_", 5) == 0 && strncmp(second + 1, "vel_", 4) == 0;
             double status = version != VERSION ? 1.0 : (ok_names ? 0.0 : 2.0);
             reply(fd, &from, HELLO, status);
             if (status == 0.0) {
