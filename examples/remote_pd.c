@@ -9,7 +9,7 @@
  * PD on the roof, u = u_max clip(KD x_roof + KV v_roof, -1, 1), so the run gives the numbers of `--controller policy:examples/roof_pd.py:make` (-ffp-contract=off: no fused multiply-add, the
  * same rounding as Python's). Every field is a little-endian float64; the client listens on 127.0.0.1:PORT (port 0:
  * any, printed), answers one testbed's HELLO, then one FORCE per SENSOR packet, until the testbed's BYE.
- * Usage: remote_pd PORT [SESSIONS (default 1)] [BIND_ADDRESS (default 127.0.0.1)]
+ * Usage: remote_pd PORT [SESSIONS (default 1; 0: forever)] [BIND_ADDRESS (default 127.0.0.1)]
  */
 #include <arpa/inet.h>
 #include <math.h>
@@ -73,7 +73,7 @@ int main(int argc, char **argv) {
     int in_session = 0, served = 0;
     long n = 0;
     double u_max = 0.0;
-    while (served < sessions) {
+    while (sessions <= 0 || served < sessions) {
         socklen_t flen = sizeof from;
         ssize_t got = recvfrom(fd, buf, sizeof buf, 0, (struct sockaddr *)&from, &flen);
         if (got < 8) continue;

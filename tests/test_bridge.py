@@ -114,13 +114,13 @@ class FakeClient(threading.Thread):
     """A client on real sockets that answers like velocity-feedback (through Session) until period `stop_at`, and
     misbehaves as asked: garbage before each good reply, and a second sender's replies before them."""
 
-    def __init__(self, stop_at=None, garbage=False, intruder=False):
+    def __init__(self, stop_at=None, garbage=False, intruder=False, force=None):
         super().__init__(daemon=True)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
         self.sock.settimeout(20)
         self.port = self.sock.getsockname()[1]
-        self.stop_at, self.garbage = stop_at, garbage
+        self.stop_at, self.garbage, self.force = stop_at, garbage, force
         self.intruder = socket.socket(socket.AF_INET, socket.SOCK_DGRAM) if intruder else None
         self.start()
 
@@ -142,7 +142,8 @@ class FakeClient(threading.Thread):
                 for bad in (b"\x00" * 10, REPLY.pack(seq + 7, 0.0), REPLY.pack(seq, math.nan),
                             REPLY.pack(seq, math.inf), REPLY.pack(seq + 0.5, 0.0), REPLY.pack(seq, 1e12)[:15]):
                     self.sock.sendto(bad, addr)
-            self.sock.sendto(session.answer(data), addr)
+            good = session.answer(data) if self.force is None else REPLY.pack(seq, self.force)
+            self.sock.sendto(good, addr)
 
 
 def test_malformed_replies_and_a_second_sender_are_refused(spec, quake):
@@ -152,6 +153,17 @@ def test_malformed_replies_and_a_second_sender_are_refused(spec, quake):
     r = res.summary["remote"]
     assert (r["replies"], r["misses"], r["malformed"], r["foreign"]) == (1000, 0, 6 * 1000, 1000)
     assert_same_run(res, run(spec, quake, "velocity-feedback", duration=1.0))  # none of them was applied
+
+
+def test_a_force_over_the_limit_is_clipped_then_shaped_by_the_device(spec, quake):
+    client = FakeClient(force=1e12)
+    res = run(spec, quake, f"remote:udp://127.0.0.1:{client.port}?{SLOW_OK}", duration=1.0)
+    client.join(10)
+    f, limit = np.abs(res.hist.force), spec.force_limit_N
+    assert res.summary["remote"]["replies"] == 1000 and res.summary["fallback"] is None
+    assert f.max() <= limit * (1 + 1e-12)  # clipped, as any controller's force
+    rate = np.diff(res.hist.force) / 1e-3  # and the actuator's rate limit applies to it
+    assert np.max(np.abs(rate)) <= spec.actuator_rate_limit_N_per_s * (1 + 1e-9)
 
 
 def test_a_client_that_stops_answering_falls_back_at_the_stated_period(spec, quake):
