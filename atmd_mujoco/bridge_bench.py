@@ -25,7 +25,7 @@ from .io import atomic_write_text
 ROOT = Path(__file__).resolve().parents[1]
 PD = f"policy:{ROOT / 'examples' / 'roof_pd.py'}:make"
 SENSORS = "roof_displacement,roof_velocity,stroke,stroke_rate"  # what roof_pd.py reads; the C law the first two
-RATES_HZ = (250, 500, 1000, 2000, 4000, 8000)  # the sweep for the onset of misses
+RATES_HZ = (50, 100, 250, 500, 1000, 2000, 4000, 8000)  # the sweep for the onset of misses
 ONSET_FRACTION = 0.01  # misses begin where more than 1 % of the periods miss their deadline
 
 
@@ -93,13 +93,13 @@ def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
     print(f"El Centro, {seconds:g} s simulated per row, UDP on 127.0.0.1, reply deadline one period; times in us; "
           f"the machine is shared: {os.cpu_count()} cores, load average {load[0]:.1f} (1 min) at the start")
     print(f"{'client':<11}{'load':<6}{'Hz':>6}{'periods':>8}{'rtt p50':>8}{'p99':>8}{'max':>8}{'jit p50':>8}"
-          f"{'p99':>8}{'max':>8}{'misses':>8}{'late rpl':>9}")
+          f"{'p99':>8}{'max':>8}{'work p50':>9}{'misses':>8}{'no rpl':>7}")
 
     def show(row):
         print(f"{row['client']:<11}{row['load']:<6}{row['rate_hz']:>6g}{row['periods']:>8}"
               f"{us(row.get('round_trip_p50_s'))}{us(row.get('round_trip_p99_s'))}{us(row.get('round_trip_max_s'))}"
-              f"{us(row['jitter_p50_s'])}{us(row['jitter_p99_s'])}{us(row['jitter_max_s'])}{row['misses']:>8}"
-              f"{row.get('reply_misses', '-'):>9}", flush=True)
+              f"{us(row['jitter_p50_s'])}{us(row['jitter_p99_s'])}{us(row['jitter_max_s'])} {us(row['work_p50_s'])}"
+              f"{row['misses']:>8}{row.get('reply_misses', '-'):>7}", flush=True)
 
     with tempfile.TemporaryDirectory() as tmp:
         for load in ("idle", "busy"):
@@ -131,6 +131,9 @@ def bench(seconds: float = 5.0, json_path: str | None = None) -> int:
                 clean[kind] = rate
     end_load = os.getloadavg()[0]
     print(f"load average {end_load:.1f} (1 min) at the end")
+    for row in rows[:len(kinds) + 1]:  # idle, 1 kHz: the rate one period's median work would allow
+        print(f"{row['client']}: median work per period {1e6 * row['work_p50_s']:.0f} us (control, round trip, "
+              f"physics): at most {1 / row['work_p50_s']:.0f} Hz on a core of its own")
     for kind, rate in onset.items():
         below = f"above {clean[kind]} Hz, at {rate} Hz" if clean[kind] else f"at {rate} Hz or below"
         print(f"{kind}: deadline misses begin (> {100 * ONSET_FRACTION:g} % of the periods) "
