@@ -3,9 +3,11 @@
 Each measurement is a paced run (`run --realtime`) of El Centro with the device as built, the roof PD law of
 examples/roof_pd.py computed (a) in-process, (b) by the Python reference client (`python -m atmd_mujoco.remote`,
 its own process), (c) by the C client (examples/remote_pd.c, compiled with the system's cc), over UDP on localhost,
-with the reply deadline one control period. It reports the round trip per period (SENSOR sent to FORCE accepted)
-and the release jitter, idle and with one busy process added (a spinning Python loop: "the other core busy"),
-then the rate at which deadline misses begin (the control period 1/rate, the physics step the same).
+with the reply deadline one control period. It reports the round trip per period (SENSOR sent to FORCE
+accepted), the release jitter, the period's median work, the deadline misses and the periods without a reply, idle
+and with one busy process added (a spinning Python loop: "the other core busy"), then sweeps the rate (the control
+period 1/rate; the physics step the building's where it divides it, else the period) to where more than 1 % of the
+periods miss their deadline.
 The machine is shared: other processes' load is part of every number.
 """
 from __future__ import annotations

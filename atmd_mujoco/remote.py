@@ -333,7 +333,9 @@ def _accept(data: bytes, k: int, stats: LinkStats) -> float | None:
         if math.isfinite(u):
             return u
         stats.malformed += 1
-    elif seq == int(seq) and 0 <= seq < k:
+    elif seq == HELLO:
+        pass  # a repeated ACK (the client answered a HELLO sent again): a valid packet, no force in it
+    elif math.isfinite(seq) and seq == int(seq) and 0 <= seq < k:
         stats.late += 1
     else:
         stats.malformed += 1
@@ -387,11 +389,15 @@ class TcpLink(_Link):
             return None
         sock, clock = self.sock, time.perf_counter
         try:
-            sock.send(packet)  # small: the socket's buffer takes it whole unless the client stopped reading
-        except (BlockingIOError, OSError) as exc:
-            if not isinstance(exc, BlockingIOError):
-                self.disconnected = exc.strerror or "the connection broke"
-                return None
+            sent = sock.send(packet)  # small: the socket's buffer takes it whole unless the client stopped reading
+        except BlockingIOError:
+            sent = 0
+        except OSError as exc:
+            self.disconnected = exc.strerror or "the connection broke"
+            return None
+        if sent < len(packet):  # a part of a packet would shift every later one: the stream is given up
+            self.disconnected = "the client stopped reading its packets"
+            return None
         deadline = clock() + timeout
         while True:
             while len(self.buffer) >= REPLY.size:

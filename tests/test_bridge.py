@@ -140,7 +140,8 @@ class FakeClient(threading.Thread):
                 self.intruder.sendto(REPLY.pack(seq, 1e12), addr)
             if self.garbage:
                 for bad in (b"\x00" * 10, REPLY.pack(seq + 7, 0.0), REPLY.pack(seq, math.nan),
-                            REPLY.pack(seq, math.inf), REPLY.pack(seq + 0.5, 0.0), REPLY.pack(seq, 1e12)[:15]):
+                            REPLY.pack(seq, math.inf), REPLY.pack(seq + 0.5, 0.0), REPLY.pack(seq, 1e12)[:15],
+                            REPLY.pack(math.nan, 0.0), REPLY.pack(-math.inf, 0.0), REPLY.pack(-5.0, 0.0)):
                     self.sock.sendto(bad, addr)
             good = session.answer(data) if self.force is None else REPLY.pack(seq, self.force)
             self.sock.sendto(good, addr)
@@ -151,7 +152,7 @@ def test_malformed_replies_and_a_second_sender_are_refused(spec, quake):
     res = run(spec, quake, f"remote:udp://127.0.0.1:{client.port}?{SLOW_OK}", duration=1.0)
     client.join(10)
     r = res.summary["remote"]
-    assert (r["replies"], r["misses"], r["malformed"], r["foreign"]) == (1000, 0, 6 * 1000, 1000)
+    assert (r["replies"], r["misses"], r["malformed"], r["foreign"]) == (1000, 0, 9 * 1000, 1000)
     assert_same_run(res, run(spec, quake, "velocity-feedback", duration=1.0))  # none of them was applied
 
 
