@@ -290,3 +290,20 @@ def test_pacer_counts_misses_on_a_given_clock(monkeypatch):
     assert rep.first_miss_at_s == 2.0
     assert list(p.lateness) == pytest.approx([0, 0, 0, 1.5, 0.7])
     assert list(p.missed) == [False, False, True, True, False]
+
+
+def test_run_realtime_from_the_command_line(tmp_path, capsys):
+    import json
+    from atmd_mujoco import run as run_cmd
+    out = tmp_path / "o"
+    code = run_cmd.main(["--quake", "elcentro", "--duration", "0.5", "--controller", "velocity-feedback",
+                         "--realtime", "--no-rerun", "--out", str(out)])
+    printed = capsys.readouterr().out
+    assert code == 0 and "velocity-feedback paced at 1000 Hz over 500 periods" in printed
+    runs = {r["controller"]: r for r in json.loads((out / "summary.json").read_text())["runs"]}
+    assert runs["velocity-feedback"]["realtime"]["periods"] == 500 and "realtime" not in runs["uncontrolled"]
+    with np.load(out / "histories.npz") as h:
+        assert h["velocity-feedback/realtime_lateness_s"].shape == (500,)
+    assert run_cmd.main(["--quake", "elcentro", "--realtime", "1024", "--control-dt", "0.001",
+                         "--out", str(tmp_path / "p")]) == 2
+    assert "give one of them" in capsys.readouterr().err
