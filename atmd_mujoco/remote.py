@@ -701,7 +701,7 @@ def _serve_tcp(sock, controller_name, spec, log, idle_timeout_s, stop) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .run import OneLineParser, guarded
+    from .run import OneLineParser, count, guarded, positive_float
     p = OneLineParser(prog="python -m atmd_mujoco.remote", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--controller", help="the registered controller to serve (as `run --controller` names it)")
@@ -710,10 +710,10 @@ def main(argv: list[str] | None = None) -> int:
                    "only; see docs/bridge.md before opening it to a network)")
     p.add_argument("--protocol", choices=["udp", "tcp"], default="udp", help="default udp")
     p.add_argument("--building", help="the building spec the testbed runs (default the shipped one)")
-    p.add_argument("--sessions", type=int, help="serve this many testbed runs, then exit (default: until Ctrl-C)")
+    p.add_argument("--sessions", type=count, help="serve this many testbed runs, then exit (default: until Ctrl-C)")
     p.add_argument("--bench", action="store_true", help="measure round trip and pacing on this machine "
                    "(atmd_mujoco/bridge_bench.py)")
-    p.add_argument("--seconds", type=float, default=5.0, help="--bench: simulated seconds per measurement")
+    p.add_argument("--seconds", type=positive_float, default=5.0, help="--bench: simulated seconds per measurement")
     p.add_argument("--json", help="--bench: also write the numbers to this JSON file")
     args = p.parse_args(argv)
     if args.bench:
