@@ -651,7 +651,10 @@ def _serve_udp(sock, controller_name, spec, log, idle_timeout_s, stop) -> int:
             return 1
         reply = session.answer(data)
         if reply is not None:
-            sock.sendto(reply, addr)
+            try:
+                sock.sendto(reply, addr)
+            except OSError:  # a full buffer: this period's reply is lost, the testbed holds its force
+                pass
 
 
 def _recv_exactly(conn, n: int) -> bytes | None:
