@@ -263,7 +263,7 @@ def test_realtime_keeps_the_plain_runs_numbers(spec, quake):
     assert paced.summary["sim_wall_s"] >= 0.999  # it was paced: a thousand 1 ms periods take a second at least
     for key in ("disp", "vel", "abs_acc", "force"):  # pacing only waits: the same numbers, missed or not
         assert np.array_equal(getattr(paced.hist, key), getattr(plain.hist, key))
-    assert plain.summary["realtime"] is None if "realtime" in plain.summary else True
+    assert "realtime" not in plain.summary  # an unpaced run has no pacing entry
 
 
 def test_1024_hz_pacing(spec, quake):
