@@ -30,6 +30,11 @@ def atomic_write_text(path: Path, text: str) -> Path:
     return _atomic(path, lambda f: f.write(text.encode("utf-8")))
 
 
+def atomic_savefig(fig, path: Path, dpi: int = 110) -> Path:
+    """A matplotlib figure as PNG, written whole or not at all."""
+    return _atomic(path, lambda f: fig.savefig(f, format="png", dpi=dpi))
+
+
 def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> Path:
     return _atomic(path, lambda f: np.savez_compressed(f, **arrays))
 

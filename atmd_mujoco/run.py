@@ -23,7 +23,7 @@ from .case import run_cases
 from .histories import history_arrays
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
-from .records import NAMED_RECORDS, RECORDS_ENV, load_record
+from .records import FEMA_SETS, NAMED_RECORDS, RECORDS_ENV, load_record
 from .sim import INTEGRATORS, ControllerError, SimSettings
 from .spec import NAMED_PLANTS, load_spec, make_plant, story_factors
 
@@ -151,7 +151,13 @@ def parser() -> argparse.ArgumentParser:
     p = OneLineParser(prog="python -m atmd_mujoco.run", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="northridge",
-                   help=f"record name ({', '.join(NAMED_RECORDS)}) or a record file (default northridge)")
+                   help=f"record name ({', '.join(NAMED_RECORDS)}), fema:<set>:<id>:<a|b>, a record file, or a whole "
+                        f"FEMA P695 set ({', '.join(FEMA_SETS)}: every record, one table of medians; default "
+                        f"northridge)")
+    p.add_argument("--scaling", default="as-recorded",
+                   help="scaling rule of the record: as-recorded (default), p695 (FEMA P695's published "
+                        "normalisation), p695:G (then one factor for the set so that its median Sa(T1, 5 %%) is G g), "
+                        "sa_t1:G (each record to Sa(T1, 5 %%) = G g); T1: the bare building's first period")
     p.add_argument("--controller", action="append",
                    help=f"controller to run (repeatable; default the comparison: {', '.join(default_comparison())}; "
                         f"uncontrolled is always run, passive too for the comparison). policy:<module:function>, "
@@ -391,8 +397,10 @@ def _import_recording() -> None:
     from . import recording  # noqa: F401, PLC0415
 
 
-def run(args: argparse.Namespace) -> dict:
+def run(args: argparse.Namespace, quiet: bool = False) -> dict:
+    """One record (or, quiet, one record of a set: suites.run_set prints the set's table)."""
     from controllers.base import default_comparison, lookup
+    from .suites import run_scaling
     out_stream = sys.stderr if args.json else sys.stdout
     spec = load_spec(args.building)
     story = story_factors(args.story_dK, spec.n_floors, "--story-dK")
@@ -405,6 +413,8 @@ def run(args: argparse.Namespace) -> dict:
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
     record = record.scaled(args.scale, args.pga).time_scaled(
         spec.record_time_scale if args.time_scale is None else args.time_scale)
+    scaled = run_scaling(args, record, spec)  # --scaling (as-recorded: the record as it is)
+    record = scaled.record
     imp = imperfections_from_args(args)
     device = device_from_args(args)
     names = list(dict.fromkeys(args.controller or default_comparison(spec)))  # a name given twice runs once
@@ -430,7 +440,7 @@ def run(args: argparse.Namespace) -> dict:
     if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
         background.submit(_import_recording)
     n_workers = 1 if settings.realtime else args.workers or os.cpu_count() or 1  # paced: one run at a time
-    done = run_cases(jobs, n_workers, f"{record.name} ({plant.name})", quiet=args.json)
+    done = run_cases(jobs, n_workers, f"{record.name} ({plant.name})", quiet=args.json or quiet)
     results = [None] * len(names)
     for i, res in zip(order, done):
         results[i] = res
@@ -438,14 +448,16 @@ def run(args: argparse.Namespace) -> dict:
     runs = []
     for res in results:
         res.summary["reduction"] = reductions(res.summary, unc)
+        res.summary["scaling"] = scaled.to_dict()  # the set, the record, its factor, Sa(T1) before and after
         runs.append(res.summary)
     passive = next(r for r in runs if r["controller"] == "passive")
-    warnings = worse_than_passive(runs, passive) + crosscheck_warnings(runs, spec, settings)
+    warnings = worse_than_passive(runs, passive) + crosscheck_warnings(runs, spec, settings) + \
+        ([scaled.warning()] if scaled.warning() else [])
     if "passive" not in asked:  # run for the comparison only: not reported as a run
         i = runs.index(passive)
         del runs[i], results[i]
     summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
-               "partial": any(r["partial"] for r in runs), "warnings": warnings}
+               "partial": any(r["partial"] for r in runs), "warnings": warnings, "scaling": scaled.to_dict()}
     arrays = {}
     for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
         arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
@@ -466,8 +478,11 @@ def run(args: argparse.Namespace) -> dict:
     summary["wall_s"] = wall
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
 
+    if quiet:
+        return summary
     p = lambda *a: print(*a, file=out_stream)  # noqa: E731
     p(record_line(record))
+    p(scaled.line())
     p(f"{plant_label(plant)}; {settings.integrator} at {settings.physics_dt * 1e3:g} ms, control every "
       f"{settings.control_dt * 1e3:g} ms")
     p(textwrap.fill(device_line(device, spec), WIDTH, subsequent_indent="  "))
@@ -539,6 +554,9 @@ def guarded(body, interrupted: str = "interrupted: nothing of this command was w
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
+    if args.quake in FEMA_SETS:
+        from .suites import run_set
+        return guarded(lambda: 4 if run_set(args, run)["partial"] else 0)
     return guarded(lambda: 4 if run(args)["partial"] else 0)  # 4: a run became unstable and was stopped
 
 

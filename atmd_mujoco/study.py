@@ -44,6 +44,7 @@ from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
+from .scaling import Scaling, parse_scaling, scale_record
 from .sim import SimSettings, check_step
 from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, plant_ranges, story_factors
 
@@ -66,6 +67,8 @@ class Study:
     device: Device = Device()
     ideal_device: str = "none"  # "nominal": the nominal plant's runs again on the ideal device
     compare_with: str | None = None  # "sabetahd2022": write paper_comparison.md (atmd_mujoco/paper.py)
+    scaling: Scaling = Scaling()  # the records' scaling rule (scaling.py)
+    record_sets: dict[str, str] = field(default_factory=dict)  # record -> the FEMA P695 set it was named by
 
 
 def load_study(name_or_path: str) -> Study:
@@ -79,7 +82,8 @@ def load_study(name_or_path: str) -> Study:
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     keys = ("name", "description", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
-            "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with")
+            "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with",
+            "scaling", "set_subset")
     unknown = set(raw) - set(keys)
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}; a study's keys are {', '.join(keys)}")
@@ -91,11 +95,19 @@ def load_study(name_or_path: str) -> Study:
         if raw.get(key, None) == []:
             raise UserError(f"study {path}: {key} is an empty list; name at least one (or leave the key out for the "
                             f"default)")
-    records = []
+    records, record_sets = [], {}
+    subset = raw.get("set_subset")  # the first n records of each set (a documented subset of a long study)
+    if subset is not None and (isinstance(subset, bool) or not isinstance(subset, int) or subset < 1):
+        raise UserError(f"study {path}: set_subset must be a whole number of records, 1 or more, got {subset!r}")
     for r in raw.get("records", ["elcentro", "northridge", "kobe", "hachinohe"]):
         if not isinstance(r, str):
             raise UserError(f"study {path}: a record must be a name or a path, got {r!r}")
-        records += fema_set(r) if r in FEMA_SETS else [r]
+        if r in FEMA_SETS:
+            names = fema_set(r)[:subset]
+            records += names
+            record_sets.update({n: r for n in names})
+        else:
+            records.append(r)
     ctl = raw.get("controllers", "all")
     b = _spec(raw.get("building"))  # its default comparison, and its own steps unless the study sets them
     controllers = default_comparison(b) if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
@@ -157,6 +169,8 @@ def load_study(name_or_path: str) -> Study:
         raise UserError(f"study {path}: compare_with must be sabetahd2022 (the reference study), got "
                         f"{raw.get('compare_with')!r}")
     study.compare_with = raw.get("compare_with")
+    study.scaling = parse_scaling(raw.get("scaling", "as-recorded"), f"study {path}: scaling")
+    study.record_sets = record_sets
     imp = raw.get("imperfections")
     if imp:
         # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
@@ -215,6 +229,8 @@ class Task:
     imperfections: Imperfections | None = None
     scenario: str = "ideal"
     device: Device = Device()
+    scale: float = 1.0   # the scaling rule's factor of this record (computed once, in the planning process)
+    scaling: str = ""    # its ScaledRecord.to_dict() as JSON: what the run's summary says of its record
 
 
 @lru_cache(maxsize=1)
@@ -254,9 +270,13 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     """Run one case in this (worker) process and store it atomically; return its summary."""
     from .case import run_case
     runs = Path(out) / "runs"
-    result = run_case(_spec(building), _record(task.record, records_dir, building), task.controller, task.plant, settings,
+    record = _record(task.record, records_dir, building)
+    record = record if task.scale == 1.0 else record.scaled(task.scale)
+    result = run_case(_spec(building), record, task.controller, task.plant, settings,
                       imperfections=task.imperfections, device=task.device)
     summary = result.summary
+    if task.scaling:
+        summary["scaling"] = json.loads(task.scaling)
     summary["key"] = task.key
     summary["variant"] = task.scenario
     if task.keep_histories:
@@ -279,8 +299,12 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
     spec_dict = spec.to_dict()
     tasks = []
     for rname in study.records:
-        rec = _record(rname, records_dir, study.building)
+        scaled = scale_record(rname, _record(rname, records_dir, study.building), study.scaling, spec,
+                              study.record_sets.get(rname))
+        rec = scaled.record  # as recorded: the record itself, so an unscaled study's keys stay as they were
         fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
+        sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.to_dict())} \
+            if study.scaling.rule != "as-recorded" or study.record_sets else {}
         for plant in study.plants + study.mc_plants:
             keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
             dev = study.device
@@ -290,16 +314,16 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
                 if plant in study.mc_plants and clairvoyant:
                     continue  # the bound is a reference per named plant, not a robustness statistic
                 tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings,
-                                                                 device=dev), device=dev))
+                                                                 device=dev), device=dev, **sc))
                 if plant.name == "nominal" and not reference:
                     for scenario, imp in study.scenarios.items():
                         tasks.append(Task(rname, c, plant, False,
                                           run_key(spec_dict, fingerprint, c, plant, study.settings, imp, dev), imp,
-                                          scenario, dev))
+                                          scenario, dev, **sc))
                     if study.ideal_device == "nominal" and c != "passive":
                         tasks.append(Task(rname, c, plant, False,
                                           run_key(spec_dict, fingerprint, c, plant, study.settings, device=IDEAL),
-                                          None, "ideal-device", IDEAL))
+                                          None, "ideal-device", IDEAL, **sc))
     return tasks
 
 
@@ -373,6 +397,10 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     from .report import write_figures, write_recordings, write_tables
     tables = write_tables(summaries, study, spec, out)
     write_figures(summaries, tasks, study, spec, out)
+    if study.record_sets:  # record sets: medians, dispersions, paired ratios, the verdict (suites.py)
+        from .suites import write_suite_report
+        scalings = list({s["scaling"]["record"]: s["scaling"] for s in summaries if "scaling" in s}.values())
+        tables += "\n\n" + write_suite_report(summaries, out, scalings)
     if recordings:
         write_recordings(summaries, tasks, spec, out)
     if reference is not None:
