@@ -8,7 +8,8 @@ All from SciPy:
   a 95 % paired bootstrap confidence interval of that median (scipy.stats.bootstrap, records resampled in pairs,
   percentile method, seeded: the same study gives the same interval), the share of records where A is better
   (r_i < 1: every response here is a peak, smaller is better) and the two-sided Wilcoxon signed-rank p-value of
-  ln r_i (scipy.stats.wilcoxon: is the median ratio 1?).
+  ln r_i (scipy.stats.wilcoxon: is the median ratio 1?), exact up to 50 records without ties, else the normal
+  approximation with SciPy's tie correction.
 """
 from __future__ import annotations
 
@@ -113,7 +114,11 @@ def paired(a, b, seed: int = BOOTSTRAP_SEED) -> Paired:
     else:
         lo = hi = med
     logs = np.log(r)
-    p = float(stats.wilcoxon(logs).pvalue) if n > 1 and np.any(logs != 0) else math.nan
+    # exact without ties or zeros (n <= 50); with them SciPy's default enumerates every sign flip (seconds), so
+    # its normal approximation with the tie correction
+    ties = len(np.unique(np.abs(logs))) < n or np.any(logs == 0)
+    p = float(stats.wilcoxon(logs, method="approx" if ties or n > 50 else "exact").pvalue) \
+        if n > 1 and np.any(logs != 0) else math.nan
     return Paired(n, med, lo, hi, int(np.count_nonzero(r < 1)), p)
 
 
