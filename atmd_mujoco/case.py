@@ -16,6 +16,7 @@ from .records import Record
 from .results import EndStops, RunSummary
 from .imperfections import Imperfections, ImperfectController
 from .sim import Histories, SimSettings, building_model, controller_context, simulate
+from . import UserError
 from .spec import BuildingSpec, Plant
 from .structure import structural_matrices
 
@@ -47,16 +48,20 @@ def channel(hist: Histories, name: str, outputs) -> np.ndarray:
 
 def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings,
              seed: int = 0, imperfections: Imperfections | None = None, device: Device = Device(),
-             controller_object=None) -> CaseResult:
+             controller_object=None, event=None) -> CaseResult:
     """One run on the device given (default: as built). A controller's force passes the device's stroke guard and
     actuator (device.py), then the imperfections; references (uncontrolled, passive, the bounds) pass neither.
-    `controller_object`: run this controller (named `controller`) instead of a registered one (the tuner's)."""
+    `controller_object`: run this controller (named `controller`) instead of a registered one (the tuner's).
+    `event`: a plant event (events.py), the building damaged during the record."""
     settings = replace(settings, seed=seed)  # the one seed, passed down through the control context
     if spec.hysteresis is not None and settings.duration is None:  # a yielding building's residual drift needs
         settings = replace(settings, duration=record.npts * record.dt + FREE_VIBRATION_TAIL_S)  # it to come to rest
     entry = lookup(controller) if controller_object is None else \
         Entry(controller, lambda: controller_object, True, "a controller object", in_default=False)
     entry.require(spec)
+    if event is not None and entry.clairvoyant:
+        raise UserError(f"{controller}: the bound's LP is of an unchanging plant; with a plant event it would bound "
+                        f"nothing (leave the bound out)")
     imp = imperfections or Imperfections()
     if imp.actuator is not None:
         device = device.with_actuator(imp.actuator.lag_s, imp.actuator.rate_limit_N_per_s)
@@ -94,13 +99,13 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         peaks = None
         if imp.sensors is not None and imp.sensors.noise_fraction > 0:  # sigma relative to the ideal run's peaks
             ideal = run_case(spec, record, controller, plant, settings, seed, device=device,
-                             controller_object=controller_object).hist
+                             controller_object=controller_object, event=event).hist
             ctl.reset(controller_context(spec, settings))
             peaks = np.array([np.max(np.abs(channel(ideal, s, spec.outputs()))) for s in ctl.sensors])
             if guarded is not None:
                 ctl = guarded = device_controller()
         ctl = ImperfectController(ctl, imp, peaks)
-    hist = simulate(bm, record, settings, ctl)
+    hist = simulate(bm, record, settings, ctl, event)
     wall = time.perf_counter() - t0
     remote = guarded.inner.report() if guarded is not None and hasattr(guarded.inner, "report") else None
     if remote is not None:  # the link's events beside the fallback, in the recording
@@ -110,7 +115,7 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         quake=record.name, controller=controller, plant=plant.name, plant_params=plant.params(),
         record=record.provenance(), response=response_metrics(hist, masses, spec, entry.with_tmd),
         stroke_limit_m=spec.stroke_limit_m, force_limit_N=spec.force_limit_N,
-        crosscheck=cross_validate(hist, spec, plant, entry.with_tmd, settings.physics_dt),
+        crosscheck=cross_validate(hist, spec, plant, entry.with_tmd, settings.physics_dt, event),
         fallback=hist.fallback,
         settings={"physics_dt": settings.physics_dt, "control_dt": settings.control_dt,
                   "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": seed},
@@ -125,7 +130,10 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec),
         solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None,
         remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None)
-    return CaseResult(run, hist)
+    result = CaseResult(run, hist)
+    if hist.plant_event is not None:
+        result.summary["plant_event"] = hist.plant_event
+    return result
 
 
 def end_stop_metrics(hist: Histories) -> EndStops | None:

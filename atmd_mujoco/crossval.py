@@ -17,9 +17,11 @@ from .statespace import simulate, state_space
 from .structure import structural_matrices
 
 
-def cross_validate(hist: Histories, spec: BuildingSpec, plant: Plant, with_tmd: bool, h: float) -> CrossCheck:
+def cross_validate(hist: Histories, spec: BuildingSpec, plant: Plant, with_tmd: bool, h: float,
+                   event=None) -> CrossCheck:
     """Largest deviation of any floor's displacement over the run, absolute (m) and relative to the analytic
-    peak roof displacement."""
+    peak roof displacement. A plant event that fired at step k_e (events.py): the plant's exact model up to t_k_e,
+    then the damaged plant's from its own state there."""
     ss = state_space(structural_matrices(spec, plant, with_tmd))
     force = hist.force
     impacts = hist.bumper_force is not None and bool(np.any(hist.bumper_force != 0.0))
@@ -27,7 +29,14 @@ def cross_validate(hist: Histories, spec: BuildingSpec, plant: Plant, with_tmd: 
         b = hist.bumper_force
         force = force + np.append(0.5 * (b[:-1] + b[1:]), b[-1])
     n = spec.n_floors
-    if spec.hysteresis is None:
+    fired = (hist.plant_event or {}).get("step") if event is not None else None
+    if spec.hysteresis is None and fired is not None and fired < len(hist.ground_acc) - 1:
+        before = simulate(ss, h, hist.ground_acc[:fired + 1], force[:fired + 1])
+        damaged = state_space(structural_matrices(spec, event.damaged_plant(plant, n), with_tmd))
+        after = simulate(damaged, h, hist.ground_acc[fired:], force[fired:],
+                         z0=np.concatenate([before.x[-1], before.v[-1]]))
+        x = np.vstack([before.x[:-1], after.x])
+    elif spec.hysteresis is None:
         x = simulate(ss, h, hist.ground_acc, force).x
     else:  # yielding stories: RK4 at half the step on the same equations (hysteresis.py)
         mats, stories = bouc_wen_system(spec, plant, with_tmd)

@@ -187,6 +187,9 @@ def parser() -> argparse.ArgumentParser:
                    help="pace every closed-loop run against the wall clock, one control period per period (default "
                         "the control rate, 1000 Hz; HZ sets the control period to 1/HZ: 1024); runs one at a time; "
                         "the summary reports jitter and deadline misses (docs/bridge.md)")
+    p.add_argument("--event", metavar="STORY:LOSS@t=T or STORY:LOSS@drift=R",
+                   help="the building damaged during the record: the story (a number, or all) loses the fraction LOSS "
+                        "of its stiffness at time T, or when its drift ratio first passes R (e.g. 1:0.3@drift=0.005)")
     add_common_options(p)
     return p
 
@@ -357,6 +360,13 @@ def plant_label(plant) -> str:
     return f"plant {plant.name}" + (f" ({', '.join(parts)})" if parts else "")
 
 
+def event_line(event, runs: list[dict]) -> str:
+    """plant event: what it does, and when it fired in each run."""
+    fired = [f"{r['controller']} {r['plant_event']['time_s_fired']:.3f} s" if r["plant_event"]["fired"] else
+             f"{r['controller']} never" for r in runs if r.get("plant_event")]
+    return f"plant event: {event.label()}; fired at: {', '.join(fired)}"
+
+
 def device_line(device, spec) -> str:
     d = device.to_dict(spec)
     unit, scale = force_unit(spec.force_limit_N)
@@ -415,9 +425,19 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
         spec.record_time_scale if args.time_scale is None else args.time_scale)
     scaled = run_scaling(args, record, spec)  # --scaling (as-recorded: the record as it is)
     record = scaled.record
+    event = None
+    if getattr(args, "event", None):
+        from .events import parse_event
+        event = parse_event(args.event)
+        event.check(spec.n_floors, settings.n_steps(record) * settings.physics_dt)
     imp = imperfections_from_args(args)
     device = device_from_args(args)
     names = list(dict.fromkeys(args.controller or default_comparison(spec)))  # a name given twice runs once
+    if event is not None:  # the bound's LP is of an unchanging plant
+        if args.controller and any(lookup(n).clairvoyant for n in names):
+            raise UserError("--event: the bound's LP is of an unchanging plant and would bound nothing; leave the "
+                            "bound out")
+        names = [n for n in names if not lookup(n).clairvoyant]
     for name in names:
         lookup(name).require(spec)
     asked = list(names)
@@ -435,7 +455,7 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
         entry = lookup(name)
         return 0 if entry.clairvoyant else 1 if name.startswith("mpc") else 3 if entry.is_reference else 2
     order = sorted(range(len(names)), key=lambda i: rank(names[i]))
-    jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device) for i in order]
+    jobs = [(spec, record, names[i], plant, settings, args.seed, imp, device, None, event) for i in order]
     background = ThreadPoolExecutor(max_workers=1)  # work of this process while its workers run or it writes
     if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
         background.submit(_import_recording)
@@ -458,6 +478,8 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
         del runs[i], results[i]
     summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
                "partial": any(r["partial"] for r in runs), "warnings": warnings, "scaling": scaled.to_dict()}
+    if event is not None:
+        summary["plant_event"] = event.to_dict()
     arrays = {}
     for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
         arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
@@ -483,6 +505,8 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
     p = lambda *a: print(*a, file=out_stream)  # noqa: E731
     p(record_line(record))
     p(scaled.line())
+    if event is not None:
+        p(textwrap.fill(event_line(event, runs), WIDTH, subsequent_indent="  "))
     p(f"{plant_label(plant)}; {settings.integrator} at {settings.physics_dt * 1e3:g} ms, control every "
       f"{settings.control_dt * 1e3:g} ms")
     p(textwrap.fill(device_line(device, spec), WIDTH, subsequent_indent="  "))

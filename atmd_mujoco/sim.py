@@ -123,6 +123,7 @@ class Histories:
     hysteretic_force: np.ndarray | None = None  # (N+1, n) yielding stories' Bouc-Wen restoring part (N)
     realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
     events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
+    plant_event: dict | None = None  # events.py: {"step", "time_s", ...} when it fired, {"fired": False} if not
 
 
 class _ControlCallback:
@@ -189,13 +190,32 @@ def open_loop_inputs(bm: BuildingPhysics, ag: np.ndarray, h: float,
     return state0, ctrl
 
 
-def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, controller=None) -> Histories:
+def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, controller=None, event=None) -> Histories:
+    """The run; with a plant event (events.py) the model's story stiffness changes in place at the event's step
+    and is restored after the run (the compiled model is shared by the runs of this process)."""
+    if event is None:
+        return _simulate(bm, record, settings, controller)
+    from .events import StoryStiffness
+    if bm.spec.hysteresis is not None:
+        raise UserError("a plant event applies to an elastic building; this one has yielding stories (their "
+                        "hysteresis is its damage model)")
+    event.check(bm.spec.n_floors, settings.n_steps(record) * settings.physics_dt)
+    stiffness = StoryStiffness(bm.mj_model, event, bm.spec.n_floors)
+    try:
+        return _simulate(bm, record, settings, controller, event, stiffness)
+    finally:
+        stiffness.restore()
+
+
+def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, controller=None, event=None,
+              stiffness=None) -> Histories:
     m, d = bm.mj_model, bm.mj_data
     N = settings.n_steps(record)
     h = settings.physics_dt
     ag = record.ground_acceleration(h, N)
     sens = np.empty((N + 1, m.nsensordata))
     stop = None  # the step after which the run was stopped, if it became unstable
+    fired = None  # the plant event's step k_e: steps k >= k_e integrate the damaged building
 
     replay = controller is not None and hasattr(controller, "open_loop_force")
     if replay:  # a force history known in advance (the bound's): no callback needed, the same numbers
@@ -208,6 +228,16 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
         with control_callback(None):  # rollout calls any callback that is set
             state, sensordata = rollout.rollout(m, d, state0, ctrl)
             sens[:N] = sensordata[0]
+            if event is not None:  # the intact run up to the event's step, then the damaged one from its state
+                fired = event.first_step(h) if event.time_s is not None else event.first_crossing(
+                    _open_loop_floors(bm, sens, state[0, -1], N), bm.spec.story_height_m)
+                if fired is not None and fired < N:
+                    stiffness.damage()
+                    state2, sensordata2 = rollout.rollout(m, d, state[0, fired - 1], ctrl[fired:])
+                    sens[fired:N] = sensordata2[0]
+                    state = np.concatenate([state[:, :fired], state2], axis=1)
+                elif fired == N:
+                    stiffness.damage()  # the last sample's accelerations are the damaged building's
             mujoco.mj_setState(m, d, state[0, -1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
             d.ctrl[:] = ctrl[-1]
             mujoco.mj_forward(m, d)
@@ -234,6 +264,10 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
         step = mujoco.mj_step
         qpos, roof_q, bound = d.qpos, m.jnt_qposadr[m.joint(f"floor_{bm.spec.n_floors}").id], settings.roof_bound_m(bm.spec)
         pacer = Pacer(settings.control_dt, -(-N // spc)) if settings.realtime else None
+        timed = event.first_step(h) if event is not None and event.time_s is not None else None
+        floor_q = bm._floor_q
+        heights = np.asarray(bm.spec.story_height_m)
+        watch = event is not None and timed is None  # a drift trigger, checked after every step
         with control_callback(cb.function(d)), closing(controller):
             for k in range(N):
                 if k % spc == 0:
@@ -245,6 +279,11 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
                 if cb.error is not None:
                     raise ControllerError(controller, k * h, cb.error) from cb.error
                 sens[k] = sensordata
+                if fired is None and event is not None:  # qpos is now the state at t_(k+1)
+                    if (k + 1 == timed) if timed is not None else (
+                            watch and event.passed(np.diff(qpos[floor_q], prepend=0.0) / heights)):
+                        fired = k + 1
+                        stiffness.damage()
                 if k % 10 == 0 and not abs(qpos[roof_q]) <= bound:  # (catches NaN too)
                     stop = k
                     break
@@ -269,6 +308,9 @@ def simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, control
         stroke_rate=sens[:, ch["stroke_rate"]] if bm.with_tmd else None)
     if stop is not None:
         hist.partial = {"time_s": (stop + 1) * h, "reason": reason}
+    if event is not None:
+        hist.plant_event = event.to_dict() | ({"fired": True, "step": fired, "time_s_fired": fired * h}
+                                              if fired is not None and fired <= N else {"fired": False})
     if bm.spec.hysteresis is not None:  # the sensor reads the force on the tendon: minus the restoring part
         hist.hysteretic_force = -sens[:, [ch[f"hysteretic_force_{i + 1}"] for i in range(bm.spec.n_floors)]]
     if bm.end_stops:  # the limit's force is >= 0; on the stroke tendon it pushes back towards the middle
@@ -292,6 +334,12 @@ def closing(controller):
         close = getattr(controller, "close", None)
         if close is not None:
             close()
+
+
+def _open_loop_floors(bm: BuildingPhysics, sens: np.ndarray, last_state: np.ndarray, N: int) -> np.ndarray:
+    """Floor displacements at t_0..t_N of an open-loop rollout: its sensors give t_0..t_(N-1), its last state t_N."""
+    qpos = last_state[1:1 + bm.mj_model.nq]  # the full physics state: time, qpos, qvel, ...
+    return np.vstack([sens[:N, bm.disp_idx[:bm.spec.n_floors]], qpos[bm._floor_q][None, :]])
 
 
 class ControllerError(Exception):

@@ -44,6 +44,7 @@ from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
+from .events import PlantEvent, event_from_dict
 from .scaling import Scaling, parse_scaling, scale_record
 from .sim import SimSettings, check_step
 from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, plant_ranges, story_factors
@@ -69,6 +70,7 @@ class Study:
     compare_with: str | None = None  # "sabetahd2022": write paper_comparison.md (atmd_mujoco/paper.py)
     scaling: Scaling = Scaling()  # the records' scaling rule (scaling.py)
     record_sets: dict[str, str] = field(default_factory=dict)  # record -> the FEMA P695 set it was named by
+    event: PlantEvent | None = None  # the building damaged during every record (events.py)
 
 
 def load_study(name_or_path: str) -> Study:
@@ -83,7 +85,7 @@ def load_study(name_or_path: str) -> Study:
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     keys = ("name", "description", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
             "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with",
-            "scaling", "set_subset")
+            "scaling", "set_subset", "event")
     unknown = set(raw) - set(keys)
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}; a study's keys are {', '.join(keys)}")
@@ -171,6 +173,11 @@ def load_study(name_or_path: str) -> Study:
     study.compare_with = raw.get("compare_with")
     study.scaling = parse_scaling(raw.get("scaling", "as-recorded"), f"study {path}: scaling")
     study.record_sets = record_sets
+    if raw.get("event") is not None:
+        study.event = event_from_dict(raw["event"], f"study {path}")
+        if study.event.story is not None and not 1 <= study.event.story <= b.n_floors:
+            raise UserError(f"study {path}: event story {study.event.story} is not a story of the building (1 to "
+                            f"{b.n_floors})")
     imp = raw.get("imperfections")
     if imp:
         # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
@@ -231,6 +238,7 @@ class Task:
     device: Device = Device()
     scale: float = 1.0   # the scaling rule's factor of this record (computed once, in the planning process)
     scaling: str = ""    # its ScaledRecord.to_dict() as JSON: what the run's summary says of its record
+    event: PlantEvent | None = None
 
 
 @lru_cache(maxsize=1)
@@ -245,8 +253,10 @@ def code_fingerprint() -> str:
 
 
 def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings,
-            imperfections: Imperfections | None = None, device: Device = Device()) -> str:
-    blob = json.dumps({"spec": spec_dict, "record": record_fingerprint, "controller": controller,
+            imperfections: Imperfections | None = None, device: Device = Device(),
+            event: PlantEvent | None = None) -> str:
+    extra = {} if event is None else {"event": event.to_dict()}  # only then: every other run keeps its key
+    blob = json.dumps({**extra, "spec": spec_dict, "record": record_fingerprint, "controller": controller,
                        "device": str(device),
                        "code": code_fingerprint(), "plant": plant.params(),
                        "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
@@ -273,7 +283,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     record = _record(task.record, records_dir, building)
     record = record if task.scale == 1.0 else record.scaled(task.scale)
     result = run_case(_spec(building), record, task.controller, task.plant, settings,
-                      imperfections=task.imperfections, device=task.device)
+                      imperfections=task.imperfections, device=task.device, event=task.event)
     summary = result.summary
     if task.scaling:
         summary["scaling"] = json.loads(task.scaling)
@@ -305,6 +315,9 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
         fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
         sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.to_dict())} \
             if study.scaling.rule != "as-recorded" or study.record_sets else {}
+        if study.event is not None:
+            study.event.check(spec.n_floors, study.settings.n_steps(rec) * study.settings.physics_dt)
+            sc["event"] = study.event
         for plant in study.plants + study.mc_plants:
             keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
             dev = study.device
@@ -313,17 +326,19 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
                 reference = clairvoyant or c == "uncontrolled"
                 if plant in study.mc_plants and clairvoyant:
                     continue  # the bound is a reference per named plant, not a robustness statistic
+                if study.event is not None and clairvoyant:
+                    continue  # its LP is of an unchanging plant: with an event it bounds nothing
                 tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings,
-                                                                 device=dev), device=dev, **sc))
+                                                                 device=dev, event=study.event), device=dev, **sc))
                 if plant.name == "nominal" and not reference:
                     for scenario, imp in study.scenarios.items():
                         tasks.append(Task(rname, c, plant, False,
-                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp, dev), imp,
-                                          scenario, dev, **sc))
+                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp, dev,
+                                                  study.event), imp, scenario, dev, **sc))
                     if study.ideal_device == "nominal" and c != "passive":
                         tasks.append(Task(rname, c, plant, False,
-                                          run_key(spec_dict, fingerprint, c, plant, study.settings, device=IDEAL),
-                                          None, "ideal-device", IDEAL, **sc))
+                                          run_key(spec_dict, fingerprint, c, plant, study.settings, device=IDEAL,
+                                                  event=study.event), None, "ideal-device", IDEAL, **sc))
     return tasks
 
 

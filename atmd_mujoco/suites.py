@@ -238,6 +238,18 @@ def suite_tables_md(runs: list[dict], scalings: list[dict] | None = None) -> str
         lines.append(f"| {p['controller']} | {p['set']} | {p['plant']} | {p['response']} | {p['n']} | "
                      f"{p['median_ratio']:.3f} [{p['ci_low']:.3f}, {p['ci_high']:.3f}] | {p['better']}/{p['n']} | "
                      f"{p['p_value']:.2g} |")
+    fired = [r for r in runs if r.get("plant_event")]
+    if fired:
+        ev = fired[0]["plant_event"]
+        where = "every story" if ev["story"] == "all" else f"story {ev['story']}"
+        when = f"at t = {ev['time_s']:g} s" if ev["time_s"] is not None else \
+            f"when its drift ratio first passed {100 * ev['drift_ratio']:g} %"
+        lines += ["", "### The plant event", "", f"{where} lost {100 * ev['loss']:g} % of its stiffness {when}.", "",
+                  "| controller | set | plant | fired on | median time fired (s) |", "|---|---|---|---|---|"]
+        for (ctl, set_name, plant, variant), group in _groups(fired).items():
+            times = [r["plant_event"]["time_s_fired"] for r in group if r["plant_event"]["fired"]]
+            lines.append(f"| {ctl} | {set_name} | {plant} | {len(times)}/{len(group)} | "
+                         f"{np.median(times) if times else math.nan:.2f} |")
     verdicts = claim_verdicts(runs)
     if verdicts:
         lines += ["", "### The reference study's claim: AT2NF better than OSAC", ""] + [f"- {v}" for v in verdicts]
