@@ -279,7 +279,7 @@ def write_suite_figures(runs: list[dict], folder: Path) -> None:
         ctls = sorted({p["controller"] for p in rows})
         plants = sorted({p["plant"] for p in rows}, key=lambda p: (p != "nominal", p))
         fig, axes = plt.subplots(1, len(sets), figsize=(4.5 * len(sets), 0.5 * len(ctls) * len(plants) + 1.5),
-                                 sharey=True, squeeze=False)
+                                 sharex=True, sharey=True, squeeze=False)
         for ax, set_name in zip(axes[0], sets):
             for j, plant in enumerate(plants):
                 for i, c in enumerate(ctls):
