@@ -580,7 +580,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     if args.quake in FEMA_SETS:
         from .suites import run_set
-        return guarded(lambda: 4 if run_set(args, run)["partial"] else 0)
+        return guarded(lambda: 4 if run_set(args, run, default_out_dir)["partial"] else 0)
     return guarded(lambda: 4 if run(args)["partial"] else 0)  # 4: a run became unstable and was stopped
 
 

@@ -46,10 +46,9 @@ def record_set_name(summary: dict) -> str:
 
 # --- run --quake <set> ----------------------------------------------------------------------------------------------
 
-def run_set(args, run) -> dict:
+def run_set(args, run, default_out_dir) -> dict:
     """Every record of the set through `run` (run.run), one after another, each in out/<record>/; then one summary
-    (out/summary.json) and the table of medians."""
-    from .run import default_out_dir
+    (out/summary.json) and the table of medians. (run.py passes its run and default_out_dir: no import cycle.)"""
     parse_scaling(args.scaling or "as-recorded")  # a bad rule: refused before the first run
     if args.scale is not None or args.pga is not None:
         raise UserError(f"--quake {args.quake} is a record set: scale it with --scaling (as-recorded, p695:G, "
