@@ -145,21 +145,16 @@ def end_stop_metrics(hist: Histories) -> EndStops | None:
     return EndStops(impacts, float(np.max(np.abs(hist.bumper_force))))
 
 
-def one_blas_thread() -> None:
-    """A worker process's BLAS on one thread: the workers already fill the cores (two workers with two BLAS
-    threads each made every run 1.5x slower on 2 cores)."""
-    from threadpoolctl import threadpool_limits
-    threadpool_limits(1)
-
-
 def run_cases(jobs: list[tuple], workers: int, desc: str, quiet: bool = False) -> list[CaseResult]:
     """run_case(*job) for every job, in worker processes (MuJoCo's control callback is process-global: never
     threads), the results in the jobs' order and identical to a serial run. A progress bar on stderr (runs done and
     to do, elapsed and remaining time, the controllers running) unless quiet or stderr is not a terminal."""
     import sys
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import as_completed
 
     from tqdm import tqdm
+
+    from .faults import worker_pool
     bar = tqdm(total=len(jobs), desc=desc, unit="run", file=sys.stderr, disable=quiet or not sys.stderr.isatty())
     try:
         if workers <= 1 or len(jobs) <= 1:
@@ -170,7 +165,7 @@ def run_cases(jobs: list[tuple], workers: int, desc: str, quiet: bool = False) -
                 bar.update()
             return out
         results: dict[int, CaseResult] = {}
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=one_blas_thread) as pool:
+        with worker_pool(min(workers, len(jobs))) as pool:  # a Ctrl-C or an error ends the workers at once
             futures = {pool.submit(run_case, *job): i for i, job in enumerate(jobs)}
             running = {i: jobs[i][2] for i in futures.values()}
             for fut in as_completed(futures):

@@ -26,6 +26,16 @@ def _atomic(path: Path, write) -> Path:
     return path
 
 
+def remove_partials(folder: Path) -> int:
+    """Remove the temporary files _atomic leaves when its process is ended mid-write (a killed worker); returns
+    how many."""
+    n = 0
+    for tmp in Path(folder).glob(".*.partial"):
+        tmp.unlink(missing_ok=True)
+        n += 1
+    return n
+
+
 def atomic_write_text(path: Path, text: str) -> Path:
     return _atomic(path, lambda f: f.write(text.encode("utf-8")))
 

@@ -128,7 +128,20 @@ def load_record(quake: str, records_dir: str | Path | None = None, *, record_dt:
     path = Path(quake)
     if not path.exists():
         raise UserError(f"unknown record {quake!r}: not a named record ({', '.join(NAMED_RECORDS)}) and no such file")
-    return read_record_file(path, dt=record_dt, units=units)
+    return long_enough(read_record_file(path, dt=record_dt, units=units))
+
+
+MIN_POINTS = 10  # a record file shorter than this, or than MIN_DURATION_S, is a mistake (a header read as data, a
+MIN_DURATION_S = 1.0  # wrong --record-dt): the shortest strong-motion records last several seconds
+
+
+def long_enough(rec: Record) -> Record:
+    """A record file the commands run: at least MIN_POINTS samples lasting MIN_DURATION_S as recorded."""
+    if rec.npts < MIN_POINTS or rec.duration < MIN_DURATION_S:
+        raise UserError(f"record file {rec.source.removeprefix('file ')}: {rec.npts} samples at dt {rec.dt:g} s "
+                        f"({rec.duration:.3g} s) are too short for a record: at least {MIN_POINTS} samples and "
+                        f"{MIN_DURATION_S:g} s; check the file, or --record-dt")
+    return rec
 
 
 PROJECT_DIR = Path(__file__).resolve().parents[1]  # the checkout (an editable install runs from it)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import textwrap
 import time
@@ -20,7 +19,9 @@ from pathlib import Path
 
 from . import UserError
 from .case import run_cases
+from .faults import RunFolder, exit_code, exit_on_second_interrupt
 from .histories import history_arrays
+from .inputs import cap_workers, duration_note
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
 from .records import FEMA_SETS, NAMED_RECORDS, RECORDS_ENV, load_record
@@ -165,7 +166,10 @@ def parser() -> argparse.ArgumentParser:
                         f"controller'). {ctl_help}")
     p.add_argument("--full-histories", action="store_true", help="keep every physics step of the histories in "
                    "float64 (default: 20 ms envelopes, min and max per bin, float32: the peaks kept)")
-    p.add_argument("--workers", type=workers, help="processes for the runs (default: all cores; 1: one after another)")
+    p.add_argument("--workers", type=workers, help="processes for the runs (default: all cores, and at most that; 1: "
+                                                   "one after another)")
+    p.add_argument("--overwrite", action="store_true", help="replace the earlier run in the --out folder (refused "
+                                                            "without it)")
     p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
                                                           "reduction of every floor)")
     p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
@@ -408,7 +412,18 @@ def _import_recording() -> None:
 
 
 def run(args: argparse.Namespace, quiet: bool = False) -> dict:
-    """One record (or, quiet, one record of a set: suites.run_set prints the set's table)."""
+    """One record (or, quiet, one record of a set: suites.run_set prints the set's table). On a failure or a Ctrl-C
+    its folder keeps no part of the run (faults.RunFolder)."""
+    folder: list = []
+    try:
+        return _run(args, quiet, folder)
+    except BaseException:
+        if folder:
+            folder[0].abandon()
+        raise
+
+
+def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     from controllers.base import default_comparison, lookup
     from .suites import run_scaling
     out_stream = sys.stderr if args.json else sys.stdout
@@ -446,7 +461,8 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
     if "passive" not in names:
         names.insert(1, "passive")  # the reference of the worse-than-passive warning
     out = Path(args.out) if args.out else default_out_dir("run", record.name)
-    out.mkdir(parents=True, exist_ok=True)
+    n_workers = cap_workers(args.workers)
+    folder.append(RunFolder(out, args.overwrite).open())  # refused if it holds an earlier run
 
     t0 = time.perf_counter()
     # the longest first keeps both workers busy to the end: the bounds (an LP not yet cached is the longest run),
@@ -459,7 +475,7 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
     background = ThreadPoolExecutor(max_workers=1)  # work of this process while its workers run or it writes
     if not args.no_rerun:  # the recording's imports (rerun) while the workers run, not after them
         background.submit(_import_recording)
-    n_workers = 1 if settings.realtime else args.workers or os.cpu_count() or 1  # paced: one run at a time
+    n_workers = 1 if settings.realtime else n_workers  # paced: one run at a time
     done = run_cases(jobs, n_workers, f"{record.name} ({plant.name})", quiet=args.json or quiet)
     results = [None] * len(names)
     for i, res in zip(order, done):
@@ -486,6 +502,7 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
                                      with_time=i == 0))
         if res.hist.realtime is not None:  # the paced run's per-period lateness, work, misses, overruns
             arrays.update({f"{res.summary['controller']}/{k}": v for k, v in res.hist.realtime.arrays().items()})
+    folder[0].begin_writing()
     # the histories' compression (zlib lets go of the GIL) beside the recording
     saving = background.submit(atomic_savez, out / "histories.npz", arrays)
     try:
@@ -508,7 +525,7 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
     if event is not None:
         p(textwrap.fill(event_line(event, runs), WIDTH, subsequent_indent="  "))
     p(f"{plant_label(plant)}; {settings.integrator} at {settings.physics_dt * 1e3:g} ms, control every "
-      f"{settings.control_dt * 1e3:g} ms")
+      f"{settings.control_dt * 1e3:g} ms{duration_note(settings, record)}")
     p(textwrap.fill(device_line(device, spec), WIDTH, subsequent_indent="  "))
     from controllers.base import registered
     absent = [e.name for e in registered().values() if e.in_default and not e.available_on(spec)]
@@ -553,7 +570,8 @@ def run(args: argparse.Namespace, quiet: bool = False) -> dict:
 
 
 def guarded(body, interrupted: str = "interrupted: nothing of this command was written as complete") -> int:
-    """Run a command's body: its errors become one line on stderr and an exit code, never a traceback."""
+    """Run a command's body: its errors become one line on stderr and an exit code, never a traceback.
+    `interrupted`: the line for a Ctrl-C (or a function that makes it)."""
     try:
         return body()
     except UserError as exc:
@@ -563,7 +581,8 @@ def guarded(body, interrupted: str = "interrupted: nothing of this command was w
         print(f"error: {exc}", file=sys.stderr)
         return 3
     except KeyboardInterrupt:
-        print(interrupted, file=sys.stderr)
+        exit_on_second_interrupt()
+        print(interrupted() if callable(interrupted) else interrupted, file=sys.stderr)
         return 130
     except OSError as exc:  # a folder that cannot be made or written, a full disk: the user's to fix, not a bug
         where = f" ({exc.filename})" if exc.filename else ""
@@ -581,8 +600,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.quake in FEMA_SETS:
         from .suites import run_set
         return guarded(lambda: 4 if run_set(args, run, default_out_dir)["partial"] else 0)
-    return guarded(lambda: 4 if run(args)["partial"] else 0)  # 4: a run became unstable and was stopped
+    return guarded(lambda: 4 if run(args)["partial"] else 0,  # 4: a run became unstable and was stopped
+                   "interrupted: nothing of this run was kept (a folder it made is removed)")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_code(main())

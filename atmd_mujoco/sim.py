@@ -277,6 +277,8 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
                 ctrl[drive] = slope[k]
                 step(m, d)
                 if cb.error is not None:
+                    if isinstance(cb.error, KeyboardInterrupt):  # a Ctrl-C that arrived in the callback: the user's
+                        raise cb.error
                     raise ControllerError(controller, k * h, cb.error) from cb.error
                 sens[k] = sensordata
                 if fired is None and event is not None:  # qpos is now the state at t_(k+1)

@@ -270,6 +270,9 @@ def _hysteresis(raw, where: str, m_b, k_b, heights, g: float) -> HysteresisSpec 
                           c_y)
 
 
+MAX_MASS_RATIO = 0.2  # a damper's mass over the building's: 0.5-10 % in practice; beyond 0.2 it is a typo (3.0)
+
+
 DAMPER_KEYS = {"name", "floor", "active", "mass_ratio", "mass_kg", "mode", "rule", "frequency_ratio", "damping_ratio",
                "stiffness_N_per_m", "damping_Ns_per_m"}
 
@@ -312,6 +315,12 @@ def _dampers(raw: dict, where: str, m_b: np.ndarray, k_b: np.ndarray, w: np.ndar
             raise UserError(f"{at}: give mass_kg or mass_ratio, not both")
         m_d = positive(d["mass_kg"], "mass_kg", at) if "mass_kg" in d else \
             positive(d.get("mass_ratio", 0.03), "mass_ratio", at) * float(m_b.sum())
+        if not m_d / m_b.sum() <= MAX_MASS_RATIO:
+            given = f"mass_kg {d['mass_kg']} is a mass ratio of {m_d / m_b.sum():.3g}" if "mass_kg" in d else \
+                f"mass_ratio {d['mass_ratio']}"
+            raise UserError(f"{at}: {given}, outside (0, {MAX_MASS_RATIO:g}] of the building's mass: tuned mass "
+                            f"dampers weigh 0.5-10 % of their building in practice (a ratio is a fraction: 3 % is "
+                            f"0.03)")
         rule = d.get("rule", "given" if "stiffness_N_per_m" in d else "ratios")
         if rule not in TUNING_RULES:
             raise UserError(f"{at}: rule must be one of {', '.join(TUNING_RULES)}, got {rule!r}")

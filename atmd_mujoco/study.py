@@ -30,9 +30,9 @@ import math
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -243,21 +243,58 @@ class Task:
 
 @lru_cache(maxsize=1)
 def code_fingerprint() -> str:
-    """A hash of the testbed's and the controllers' code and parameter files: a run stored by other code is stale."""
+    """A hash of the testbed's and the controllers' code: a run stored by other code is stale. (Their parameter
+    files are each in the keys of the runs that read them: params_fingerprint.)"""
     import controllers
     h = hashlib.sha256()
     for root in (Path(__file__).parent, Path(controllers.__file__).parent):
-        for path in sorted(list(root.rglob("*.py")) + list(root.rglob("*.yaml"))):
+        for path in sorted(root.rglob("*.py")):
             h.update(path.read_bytes())
     return h.hexdigest()
+
+
+def params_root() -> Path:
+    """controllers/params, where the shipped controllers' parameter files are."""
+    from controllers.params import params_path
+    return params_path("x").parent
+
+
+def params_fingerprint(controller: str) -> str:
+    """A hash of the parameter files a controller reads: <params>/<name>.yaml and <params>/<building>/<name>.yaml
+    (and $ATMD_PARAMS_DIR/<building>/<name>.yaml) for each word of its name (mpc-preview:0.5 reads mpc.yaml), and
+    for policy:<file> the file. Editing one controller's parameters changes only its own runs' keys; the
+    references (uncontrolled, passive, the bounds) read none."""
+    words = set(controller.replace(":", "-").split("-"))
+    user_dir = os.environ.get("ATMD_PARAMS_DIR")
+    files = []  # (name in the hash: where the file is relative to its folder, so that a moved checkout agrees)
+    for r in [params_root()] + ([Path(user_dir)] if user_dir else []):
+        if r.is_dir():
+            files += [(p.relative_to(r).as_posix(), p) for p in sorted(list(r.glob("*.yaml")) + list(r.glob("*/*.yaml")))
+                      if p.stem in words]
+    if controller.startswith("policy:"):  # policy:<file.npz>, policy:<file.py>:<function>
+        target = Path(controller.split(":")[1])
+        files += [(target.name, target)] if target.is_file() else []
+    h = hashlib.sha256()
+    for name, path in files:
+        st = path.stat()
+        h.update(name.encode() + b"\0" + _file_digest(path, st.st_mtime_ns, st.st_size))
+    return h.hexdigest()
+
+
+@lru_cache(maxsize=256)
+def _file_digest(path: Path, mtime_ns: int, size: int) -> bytes:
+    """A file's hash, read once per version of it (a study keys thousands of runs)."""
+    return hashlib.sha256(path.read_bytes()).digest()
 
 
 def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Plant, settings: SimSettings,
             imperfections: Imperfections | None = None, device: Device = Device(),
             event: PlantEvent | None = None) -> str:
+    """A hash of everything that determines one run: building, record data, controller and the parameter files it
+    reads, plant, stepping, imperfections, device, event, the code."""
     extra = {} if event is None else {"event": event.to_dict()}  # only then: every other run keeps its key
     blob = json.dumps({**extra, "spec": spec_dict, "record": record_fingerprint, "controller": controller,
-                       "device": str(device),
+                       "device": str(device), "params": params_fingerprint(controller),
                        "code": code_fingerprint(), "plant": plant.params(),
                        "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
                        "imperfections": imperfections.to_dict() if imperfections else None,
@@ -303,21 +340,25 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
 
 # --- the grid ---------------------------------------------------------------------------------------------------
 
-def plan(study: Study, records_dir: str | None) -> list[Task]:
+def plan(study: Study, records_dir: str | None, keyed: bool = True) -> list[Task]:
+    """The study's runs. keyed=False: without their keys (empty), so without reading the records (to count them)."""
     from controllers.base import lookup
     spec = _spec(study.building)
     spec_dict = spec.to_dict()
     tasks = []
     for rname in study.records:
-        scaled = scale_record(rname, _record(rname, records_dir, study.building), study.scaling, spec,
-                              study.record_sets.get(rname))
-        rec = scaled.record  # as recorded: the record itself, so an unscaled study's keys stay as they were
-        fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
-        sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.to_dict())} \
-            if study.scaling.rule != "as-recorded" or study.record_sets else {}
-        if study.event is not None:
-            study.event.check(spec.n_floors, study.settings.n_steps(rec) * study.settings.physics_dt)
-            sc["event"] = study.event
+        sc, key = {}, lambda *a, **k: ""  # noqa: E731  (keyed=False: counting only)
+        if keyed:
+            scaled = scale_record(rname, _record(rname, records_dir, study.building), study.scaling, spec,
+                                  study.record_sets.get(rname))
+            rec = scaled.record  # as recorded: the record itself, so an unscaled study's keys stay as they were
+            fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
+            sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.to_dict())} \
+                if study.scaling.rule != "as-recorded" or study.record_sets else {}
+            if study.event is not None:
+                study.event.check(spec.n_floors, study.settings.n_steps(rec) * study.settings.physics_dt)
+                sc["event"] = study.event
+            key = partial(run_key, spec_dict, fingerprint)
         for plant in study.plants + study.mc_plants:
             keep = study.histories == "all" or (study.histories == "nominal" and plant.name == "nominal")
             dev = study.device
@@ -328,17 +369,16 @@ def plan(study: Study, records_dir: str | None) -> list[Task]:
                     continue  # the bound is a reference per named plant, not a robustness statistic
                 if study.event is not None and clairvoyant:
                     continue  # its LP is of an unchanging plant: with an event it bounds nothing
-                tasks.append(Task(rname, c, plant, keep, run_key(spec_dict, fingerprint, c, plant, study.settings,
-                                                                 device=dev, event=study.event), device=dev, **sc))
+                tasks.append(Task(rname, c, plant, keep, key(c, plant, study.settings, device=dev, event=study.event),
+                                  device=dev, **sc))
                 if plant.name == "nominal" and not reference:
                     for scenario, imp in study.scenarios.items():
-                        tasks.append(Task(rname, c, plant, False,
-                                          run_key(spec_dict, fingerprint, c, plant, study.settings, imp, dev,
-                                                  study.event), imp, scenario, dev, **sc))
+                        tasks.append(Task(rname, c, plant, False, key(c, plant, study.settings, imp, dev, study.event),
+                                          imp, scenario, dev, **sc))
                     if study.ideal_device == "nominal" and c != "passive":
                         tasks.append(Task(rname, c, plant, False,
-                                          run_key(spec_dict, fingerprint, c, plant, study.settings, device=IDEAL,
-                                                  event=study.event), None, "ideal-device", IDEAL, **sc))
+                                          key(c, plant, study.settings, device=IDEAL, event=study.event),
+                                          None, "ideal-device", IDEAL, **sc))
     return tasks
 
 
@@ -347,7 +387,10 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
     """Run the tasks not yet stored; returns (computed, reused)."""
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
-    todo = [t for t in tasks if not (runs / f"{t.key}.json").is_file()]
+    todo = pending(tasks, runs)
+    if todo and len(todo) < len(tasks):
+        print(f"resuming study {study.name} in {out}: {len(tasks) - len(todo)} of {len(tasks)} runs stored, "
+              f"computing the other {len(todo)}", file=sys.stderr)
     # bounds first and alone per (record, plant): their LP is cached on disk, so a second run reuses it
     todo.sort(key=lambda t: not t.controller.startswith("bound"))
     from tqdm import tqdm
@@ -373,8 +416,8 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
                 run_task(t, *args)
                 bar.update()
         else:
-            from .case import one_blas_thread
-            with ProcessPoolExecutor(max_workers=workers, initializer=one_blas_thread) as pool:
+            from .faults import worker_pool
+            with worker_pool(workers) as pool:  # a Ctrl-C or an error ends the workers at once
                 futures = [pool.submit(run_task, t, *args) for t in todo]
                 for fut in as_completed(futures):
                     fut.result()
@@ -382,6 +425,25 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
     finally:
         bar.close()
     return len(todo), len(tasks) - len(todo)
+
+
+def pending(tasks: list[Task], runs: Path) -> list[Task]:
+    """The tasks to compute: those not stored, and those whose stored files are damaged (named in one warning line
+    each, removed, computed again); a killed worker's temporary files go too."""
+    from .faults import discard_stored_run, stored_run_damage
+    from .io import remove_partials
+    remove_partials(runs)
+    todo = []
+    for t in tasks:
+        if (runs / f"{t.key}.json").is_file():
+            damage = stored_run_damage(runs, t.key, t.keep_histories)
+            if damage is None:
+                continue
+            print(f"warning: stored run {runs / t.key}.* ({t.controller} on {t.record}, plant {t.plant.name}, "
+                  f"{t.scenario}): {damage}; computing it again", file=sys.stderr)
+            discard_stored_run(runs, t.key)
+        todo.append(t)
+    return todo
 
 
 # --- results ----------------------------------------------------------------------------------------------------
@@ -433,24 +495,42 @@ def main(argv=None) -> int:
     from .run import OneLineParser, workers
     p = OneLineParser(prog="python -m atmd_mujoco.study", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("study", nargs="?", default="paper", help="a shipped study name or a YAML path (default paper)")
+    p.add_argument("study", nargs="?", help="a shipped study name or a YAML path (none: list the shipped studies, "
+                                            "their run counts and expected times)")
     p.add_argument("--out", help="output folder (default a new folder under logs/); rerun with it to resume")
+    p.add_argument("--overwrite", action="store_true", help="write into an --out folder that is not a study's (a "
+                                                            "study's own folder is resumed)")
     p.add_argument("--records-dir", help="folder with the Kobe and Hachinohe records (as for run)")
-    p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--workers", type=workers, help="processes (default: all cores, and at most that)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
     p.add_argument("--paper-dir", help="folder of the reference study's sabetahd2022_results.json (default "
                                        "$ATMD_PAPER_DIR, ./paper or ../shared/paper)")
     args = p.parse_args(argv)
     from .run import default_out_dir, guarded
-    return guarded(lambda: _main(args, default_out_dir),
-                   "interrupted: finished runs are stored; rerun with the same --out to resume")
+    where: dict = {}  # the folder, once known: the resume line names it
+    return guarded(lambda: _main(args, default_out_dir, where), lambda: resume_line(args, where.get("out")))
 
 
-def _main(args, default_out_dir) -> int:
+def resume_line(args, out: Path | None) -> str:
+    if out is None:
+        return "interrupted before any run started"
+    return (f"interrupted: finished runs are stored in {out}/runs; resume with:  python -m atmd_mujoco.study "
+            f"{args.study} --out {out}")
+
+
+def _main(args, default_out_dir, where: dict) -> int:
+    from .inputs import cap_workers, list_studies
+    if args.study is None:
+        print(list_studies(args.records_dir, cap_workers(args.workers)))
+        return 0
     study = load_study(args.study)
     out = Path(args.out) if args.out else default_out_dir("study", study.name)
-    res = run_study(study, out, args.records_dir, max(1, args.workers), args.scheduler, not args.no_rerun,
+    if out.is_dir() and any(out.iterdir()) and not (out / "runs").is_dir() and not args.overwrite:
+        raise UserError(f"--out {out}: holds files but no study's runs/ (not a study folder to resume); give a new "
+                        f"folder, or add --overwrite to write into it")
+    where["out"] = out
+    res = run_study(study, out, args.records_dir, cap_workers(args.workers), args.scheduler, not args.no_rerun,
                     args.paper_dir)
     s = res["summary"]
     print(res["tables"])
@@ -465,4 +545,5 @@ def _main(args, default_out_dir) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from .faults import exit_code
+    exit_code(main())

@@ -1,0 +1,145 @@
+"""Inputs that are accepted but deserve a word (docs/interrupts.md): more workers than cores, a --duration that cuts
+the record; and the list of shipped studies with their sizes and expected times, for `study` without a name."""
+from __future__ import annotations
+
+import os
+import sys
+import textwrap
+
+WIDTH = 120
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity, which a container or taskset narrows), else the machine's."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def cap_workers(asked: int | None, option: str = "--workers") -> int:
+    """The worker processes to start: `asked`, at most one per usable core (more only share the cores and cost
+    memory), saying so in one line on stderr; None: one per core."""
+    cores = usable_cores()
+    if asked is None:
+        return cores
+    if asked > cores:
+        print(f"note: {option} {asked} is more than the {cores} cores this process may use; running {cores} workers",
+              file=sys.stderr)
+        return cores
+    return asked
+
+
+def duration_note(settings, record) -> str:
+    """'' or, when --duration stops the simulation before the record ends, what is cut (for the header line)."""
+    if settings.duration is None or settings.duration >= record.duration:
+        return ""
+    return (f"; --duration {settings.duration:g} s cuts the record at {settings.duration:g} of its "
+            f"{record.duration:.1f} s")
+
+
+# --- the shipped studies -------------------------------------------------------------------------------------------
+
+# Wall seconds one run costs per simulated second at a 1 ms physics step, on one core of the development machine
+# (2 cores, shared), measured with
+#   python -m atmd_mujoco.run --quake elcentro --duration 10 --workers 1 --no-rerun --out /tmp/cost
+# (summary.json's sim_wall_s of each run / 10 s; the bounds with their LP not yet cached). A controller not listed
+# costs DEFAULT_COST. The estimate is the sum over a study's runs of cost x simulated time x (1 ms / physics step),
+# divided by the workers: on another machine only the ratios hold.
+COST_S_PER_SIMULATED_S = {
+    "uncontrolled": 0.05, "passive": 0.06, "bound": 1.2, "bound-ideal": 0.6, "lqr": 0.12, "lqg": 0.15,
+    "osmc": 0.12, "flc": 0.2, "fopid": 0.2, "osac": 0.15, "at2nf": 0.2, "mpc": 2.0,
+}
+DEFAULT_COST = 0.2
+
+
+def run_cost_s(controller: str, simulated_s: float, physics_dt: float) -> float:
+    base = controller.partition(":")[0]
+    cost = COST_S_PER_SIMULATED_S.get(base, COST_S_PER_SIMULATED_S.get(base.split("-")[0], DEFAULT_COST))
+    return cost * simulated_s * (1e-3 / physics_dt)
+
+
+ASSUMED_RECORD_S = 40.0  # the length taken for a record that cannot be read here (its folder not found)
+
+
+def study_estimate(study, records_dir: str | None) -> tuple[int, float, list[str]]:
+    """(runs, expected wall seconds on one core, the records whose length was assumed) of a study: its plan, each
+    run's cost (run_cost_s) over its record's length (a yielding building's with the free-vibration tail)."""
+    from . import UserError
+    from .case import FREE_VIBRATION_TAIL_S
+    from .study import _record, _spec, plan
+    tail = FREE_VIBRATION_TAIL_S if _spec(study.building).hysteresis is not None else 0.0
+    length, assumed = {}, []
+    for name in study.records:
+        try:
+            length[name] = _record(name, records_dir, study.building).duration
+        except UserError:
+            length[name] = ASSUMED_RECORD_S
+            assumed.append(name)
+    tasks = plan(study, records_dir, keyed=False)
+    seconds = sum(run_cost_s(t.controller, length[t.record] + tail, study.settings.physics_dt) for t in tasks)
+    return len(tasks), seconds, assumed
+
+
+def hours_minutes(seconds: float) -> str:
+    if seconds < 60:
+        return "under a minute"
+    minutes = round(seconds / 60)
+    return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60:02d} min"
+
+
+def list_studies(records_dir: str | None, workers: int) -> str:
+    """The shipped studies, one line each: name, runs, expected time with `workers` workers, description."""
+    from . import UserError
+    from .io import read_yaml
+    from .spec import models_dir
+    from .study import load_study
+    lines = [f"{'study':<22} {'runs':>6} {f'expected, {workers} workers':>20}  about"]
+    unread: set[str] = set()
+    for path in sorted((models_dir() / "studies").glob("*.yaml")):
+        raw = read_yaml(path, "study") or {}
+        first = next((ln.lstrip("# ").strip() for ln in path.read_text().splitlines() if ln.startswith("#")), "")
+        about = " ".join(str(raw.get("description") or first).split()) if isinstance(raw, dict) else first
+        try:
+            n, seconds, assumed = study_estimate(load_study(str(path)), records_dir)
+            size, when = str(n), hours_minutes(seconds / workers) + ("*" if assumed else "")
+            unread.update(assumed)
+        except UserError as exc:  # a study that does not load here: said, and the others still listed
+            size, when, about = "?", "?", f"cannot plan it here: {exc}"
+        lines.append(f"{path.stem:<22} {size:>6} {when:>20}  {about}"[:WIDTH].rstrip())
+    lines.append(textwrap.fill(
+        "Expected times: the sum of each run's cost (wall seconds per simulated second of its controller, measured "
+        "on a 2-core machine: atmd_mujoco/inputs.py) over its record, divided by the workers; a rough guide."
+        + (f" *: {', '.join(sorted(unread))} not found here (--records-dir), {ASSUMED_RECORD_S:g} s assumed."
+           if unread else "") + " Run one with: python -m atmd_mujoco.study NAME", WIDTH))
+    return "\n".join(lines)
+
+
+def measure_costs(duration_s: float = 10.0, quake: str = "elcentro") -> dict[str, float]:
+    """CPU seconds per simulated second of each controller of the default comparison: one run each in this
+    process, `duration_s` of `quake` on the shipped building, the bounds' LP uncached (a fresh cache folder).
+    CPU time, not wall time, so that a loaded machine measures the same."""
+    import tempfile
+    import time
+    from controllers.base import default_comparison
+    from .case import run_case
+    from .records import load_record
+    from .sim import SimSettings
+    from .spec import NAMED_PLANTS, load_spec
+    spec, record = load_spec(), load_record(quake)
+    settings = SimSettings.for_building(spec, None, None, "RK4", duration_s)
+    costs = {}
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["ATMD_CACHE_DIR"] = cache
+        for name in ["uncontrolled", "passive"] + [c for c in default_comparison(spec) if c != "passive"]:
+            t0 = time.process_time()
+            run_case(spec, record, name, NAMED_PLANTS["nominal"], settings)
+            costs[name] = (time.process_time() - t0) / duration_s
+    return costs
+
+
+if __name__ == "__main__":  # python -m atmd_mujoco.inputs: the cost table COST_S_PER_SIMULATED_S comes from
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)  # as in a worker process
+    for name, cost in measure_costs().items():
+        print(f"{name:<14} {cost:.3f} CPU s per simulated s")
