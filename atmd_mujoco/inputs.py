@@ -40,22 +40,24 @@ def duration_note(settings, record) -> str:
 
 # --- the shipped studies -------------------------------------------------------------------------------------------
 
-# Wall seconds one run costs per simulated second at a 1 ms physics step, on one core of the development machine
-# (2 cores, shared), measured with
-#   python -m atmd_mujoco.run --quake elcentro --duration 10 --workers 1 --no-rerun --out /tmp/cost
-# (summary.json's sim_wall_s of each run / 10 s; the bounds with their LP not yet cached). A controller not listed
-# costs DEFAULT_COST. The estimate is the sum over a study's runs of cost x simulated time x (1 ms / physics step),
-# divided by the workers: on another machine only the ratios hold.
+# CPU seconds one run costs per simulated second at a 1 ms physics step (one core; the shipped 11-story building,
+# 10 s of El Centro, the bounds' LP not cached), measured on the development machine (2 cores) with
+#   python -m atmd_mujoco.inputs
+# (measure_costs below). A controller not listed costs DEFAULT_COST (variants, mpc-preview: their family's). The
+# estimate is the sum over a study's runs of cost x simulated time x (1 ms / physics step), divided by the workers:
+# a machine whose cores are busy with other work takes longer (on the loaded development machine, wall times were
+# 2.5-4x these), and a process's start and the study's figures add a minute or so.
 COST_S_PER_SIMULATED_S = {
-    "uncontrolled": 0.05, "passive": 0.06, "bound": 1.2, "bound-ideal": 0.6, "lqr": 0.12, "lqg": 0.15,
-    "osmc": 0.12, "flc": 0.2, "fopid": 0.2, "osac": 0.15, "at2nf": 0.2, "mpc": 2.0,
+    "uncontrolled": 0.031, "passive": 0.042, "bound": 0.321, "bound-ideal": 0.147, "at2nf": 0.077, "flc": 0.060,
+    "fopid": 0.066, "lqr": 0.060, "lqg": 0.085, "mpc": 0.183, "osac": 0.066, "osmc": 0.071,
 }
-DEFAULT_COST = 0.2
+DEFAULT_COST = 0.07
 
 
 def run_cost_s(controller: str, simulated_s: float, physics_dt: float) -> float:
     base = controller.partition(":")[0]
-    cost = COST_S_PER_SIMULATED_S.get(base, COST_S_PER_SIMULATED_S.get(base.split("-")[0], DEFAULT_COST))
+    cost = COST_S_PER_SIMULATED_S.get(controller, COST_S_PER_SIMULATED_S.get(
+        base, COST_S_PER_SIMULATED_S.get(base.split("-")[0], DEFAULT_COST)))
     return cost * simulated_s * (1e-3 / physics_dt)
 
 
@@ -94,7 +96,8 @@ def list_studies(records_dir: str | None, workers: int) -> str:
     from .io import read_yaml
     from .spec import models_dir
     from .study import load_study
-    lines = [f"{'study':<22} {'runs':>6} {f'expected, {workers} workers':>20}  about"]
+    expected = f"expected, {workers} worker" + ("s" if workers > 1 else "")
+    lines = [f"{'study':<22} {'runs':>6} {expected:>20}  about"]
     unread: set[str] = set()
     for path in sorted((models_dir() / "studies").glob("*.yaml")):
         raw = read_yaml(path, "study") or {}
@@ -108,11 +111,14 @@ def list_studies(records_dir: str | None, workers: int) -> str:
             size, when, about = "?", "?", f"cannot plan it here: {exc}"
         lines.append(f"{path.stem:<22} {size:>6} {when:>20}  {about}"[:WIDTH].rstrip())
     lines.append(textwrap.fill(
-        "Expected times: the sum of each run's cost (wall seconds per simulated second of its controller, measured "
+        "Expected times: the sum of each run's cost (CPU seconds per simulated second of its controller, measured "
         "on a 2-core machine: atmd_mujoco/inputs.py) over its record, divided by the workers; a rough guide."
         + (f" *: {', '.join(sorted(unread))} not found here (--records-dir), {ASSUMED_RECORD_S:g} s assumed."
            if unread else "") + " Run one with: python -m atmd_mujoco.study NAME", WIDTH))
     return "\n".join(lines)
+
+
+MEASURED_VARIANTS = ("mpc-id", "mpc-preview:1", "mpc-preview:whole")  # costlier than their family
 
 
 def measure_costs(duration_s: float = 10.0, quake: str = "elcentro") -> dict[str, float]:
@@ -131,7 +137,8 @@ def measure_costs(duration_s: float = 10.0, quake: str = "elcentro") -> dict[str
     costs = {}
     with tempfile.TemporaryDirectory() as cache:
         os.environ["ATMD_CACHE_DIR"] = cache
-        for name in ["uncontrolled", "passive"] + [c for c in default_comparison(spec) if c != "passive"]:
+        for name in ["uncontrolled", "passive"] + [c for c in default_comparison(spec) if c != "passive"] \
+                + list(MEASURED_VARIANTS):
             t0 = time.process_time()
             run_case(spec, record, name, NAMED_PLANTS["nominal"], settings)
             costs[name] = (time.process_time() - t0) / duration_s

@@ -1,15 +1,18 @@
 """Interrupts and faults (docs/interrupts.md): Ctrl-C through a terminal, a second Ctrl-C, kill -9 of the parent,
 damaged stored runs, the per-run cache keys."""
+import fcntl
 import json
 import os
-import pty
 import select
 import signal
+import struct
 import subprocess
 import sys
+import termios
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from atmd_mujoco import study as study_mod
@@ -30,6 +33,7 @@ histories: none
 def spawn(args, cwd=ROOT):
     """The command on a pseudo-terminal (a user's terminal: tqdm draws its bar, Ctrl-C goes to the group)."""
     master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))  # 120 columns: tqdm draws its bar
     p = subprocess.Popen([sys.executable, *args], cwd=cwd, stdin=slave, stdout=slave, stderr=slave,
                          start_new_session=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
     os.close(slave)
@@ -190,16 +194,17 @@ def test_workers_end_when_their_parent_is_killed(slow_study):
 
 # --- damaged stored runs -----------------------------------------------------------------------------------------
 
-TINY = """name: tiny
-records: [elcentro]
-controllers: [passive]
-plants: [nominal]
-settings: {physics_dt: 0.002, control_dt: 0.002}
-"""
+def short_record(folder: Path) -> Path:
+    """3 s of a 1 Hz sine at 0.2 g, dt 0.01 s: a record file that makes a run cheap."""
+    t = np.arange(301) * 0.01
+    path = folder / "sine3s.txt"
+    np.savetxt(path, np.column_stack([t, 0.2 * np.sin(2 * np.pi * t)]), header="time, acceleration (g)")
+    return path
 
 
 def test_a_damaged_stored_run_is_named_and_computed_again(tmp_path, capsys, monkeypatch):
-    (tmp_path / "tiny.yaml").write_text(TINY)
+    rec = short_record(tmp_path)
+    (tmp_path / "tiny.yaml").write_text(f"records: [{rec}]\ncontrollers: [passive]\nplants: [nominal]\n")
     study = load_study(str(tmp_path / "tiny.yaml"))
     out = tmp_path / "out"
     first = run_study(study, out, None, workers=1, scheduler=None, recordings=False)["summary"]
@@ -218,8 +223,8 @@ def test_a_damaged_stored_run_is_named_and_computed_again(tmp_path, capsys, monk
     assert again["computed"] == 2 and again["reused"] == 0
     lines = [ln for ln in err.splitlines() if ln.startswith("warning: stored run")]
     assert len(lines) == 2, err
-    assert any(unc in ln and "uncontrolled on elcentro" in ln and "not whole JSON" in ln for ln in lines)
-    assert any(passive in ln and "passive on elcentro" in ln and ".npz (its histories) is empty" in ln
+    assert any(unc in ln and f"uncontrolled on {rec}" in ln and "not whole JSON" in ln for ln in lines)
+    assert any(passive in ln and f"passive on {rec}" in ln and ".npz (its histories) is empty" in ln
                for ln in lines)
     assert stored_run_damage(runs, unc, True) is None and stored_run_damage(runs, passive, True) is None
     # the recomputed runs are the same numbers
