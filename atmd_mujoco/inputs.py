@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import sys
-import textwrap
 
 WIDTH = 120
 
@@ -64,58 +63,11 @@ def run_cost_s(controller: str, simulated_s: float, physics_dt: float) -> float:
 ASSUMED_RECORD_S = 40.0  # the length taken for a record that cannot be read here (its folder not found)
 
 
-def study_estimate(study, records_dir: str | None) -> tuple[int, float, list[str]]:
-    """(runs, expected wall seconds on one core, the records whose length was assumed) of a study: its plan, each
-    run's cost (run_cost_s) over its record's length (a yielding building's with the free-vibration tail)."""
-    from . import UserError
-    from .case import FREE_VIBRATION_TAIL_S
-    from .study import _record, _spec, plan
-    tail = FREE_VIBRATION_TAIL_S if _spec(study.building).hysteresis is not None else 0.0
-    length, assumed = {}, []
-    for name in study.records:
-        try:
-            length[name] = _record(name, records_dir, study.building).duration
-        except UserError:
-            length[name] = ASSUMED_RECORD_S
-            assumed.append(name)
-    tasks = plan(study, records_dir, keyed=False)
-    seconds = sum(run_cost_s(t.controller, length[t.record] + tail, study.settings.physics_dt) for t in tasks)
-    return len(tasks), seconds, assumed
-
-
 def hours_minutes(seconds: float) -> str:
     if seconds < 60:
         return "under a minute"
     minutes = round(seconds / 60)
     return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60:02d} min"
-
-
-def list_studies(records_dir: str | None, workers: int) -> str:
-    """The shipped studies, one line each: name, runs, expected time with `workers` workers, description."""
-    from . import UserError
-    from .io import read_yaml
-    from .spec import models_dir
-    from .study import load_study
-    expected = f"expected, {workers} worker" + ("s" if workers > 1 else "")
-    lines = [f"{'study':<22} {'runs':>6} {expected:>20}  about"]
-    unread: set[str] = set()
-    for path in sorted((models_dir() / "studies").glob("*.yaml")):
-        raw = read_yaml(path, "study") or {}
-        first = next((ln.lstrip("# ").strip() for ln in path.read_text().splitlines() if ln.startswith("#")), "")
-        about = " ".join(str(raw.get("description") or first).split()) if isinstance(raw, dict) else first
-        try:
-            n, seconds, assumed = study_estimate(load_study(str(path)), records_dir)
-            size, when = str(n), hours_minutes(seconds / workers) + ("*" if assumed else "")
-            unread.update(assumed)
-        except UserError as exc:  # a study that does not load here: said, and the others still listed
-            size, when, about = "?", "?", f"cannot plan it here: {exc}"
-        lines.append(f"{path.stem:<22} {size:>6} {when:>20}  {about}"[:WIDTH].rstrip())
-    lines.append(textwrap.fill(
-        "Expected times: the sum of each run's cost (CPU seconds per simulated second of its controller, measured "
-        "on a 2-core machine: atmd_mujoco/inputs.py) over its record, divided by the workers; a rough guide."
-        + (f" *: {', '.join(sorted(unread))} not found here (--records-dir), {ASSUMED_RECORD_S:g} s assumed."
-           if unread else "") + " Run one with: python -m atmd_mujoco.study NAME", WIDTH))
-    return "\n".join(lines)
 
 
 MEASURED_VARIANTS = ("mpc-id", "mpc-preview:1", "mpc-preview:whole")  # costlier than their family

@@ -29,6 +29,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import time
 from concurrent.futures import as_completed
 from dataclasses import dataclass, field
@@ -446,6 +447,51 @@ def pending(tasks: list[Task], runs: Path) -> list[Task]:
     return todo
 
 
+# --- the shipped studies' sizes ----------------------------------------------------------------------------------
+
+def study_estimate(study, records_dir: str | None) -> tuple[int, float, list[str]]:
+    """(runs, expected wall seconds on one core, the records whose length was assumed) of a study: its plan, each
+    run's cost (inputs.run_cost_s) over its record's length (a yielding building's with the free-vibration tail)."""
+    from .case import FREE_VIBRATION_TAIL_S
+    from .inputs import ASSUMED_RECORD_S, run_cost_s
+    tail = FREE_VIBRATION_TAIL_S if _spec(study.building).hysteresis is not None else 0.0
+    length, assumed = {}, []
+    for name in study.records:
+        try:
+            length[name] = _record(name, records_dir, study.building).duration
+        except UserError:
+            length[name] = ASSUMED_RECORD_S
+            assumed.append(name)
+    tasks = plan(study, records_dir, keyed=False)
+    seconds = sum(run_cost_s(t.controller, length[t.record] + tail, study.settings.physics_dt) for t in tasks)
+    return len(tasks), seconds, assumed
+
+
+def list_studies(records_dir: str | None, workers: int) -> str:
+    """The shipped studies, one line each: name, runs, expected time with `workers` workers, description."""
+    from .inputs import ASSUMED_RECORD_S, WIDTH, hours_minutes
+    expected = f"expected, {workers} worker" + ("s" if workers > 1 else "")
+    lines = [f"{'study':<22} {'runs':>6} {expected:>20}  about"]
+    unread: set[str] = set()
+    for path in sorted((models_dir() / "studies").glob("*.yaml")):
+        raw = read_yaml(path, "study") or {}
+        first = next((ln.lstrip("# ").strip() for ln in path.read_text().splitlines() if ln.startswith("#")), "")
+        about = " ".join(str(raw.get("description") or first).split()) if isinstance(raw, dict) else first
+        try:
+            n, seconds, assumed = study_estimate(load_study(str(path)), records_dir)
+            size, when = str(n), hours_minutes(seconds / workers) + ("*" if assumed else "")
+            unread.update(assumed)
+        except UserError as exc:  # a study that does not load here: said, and the others still listed
+            size, when, about = "?", "?", f"cannot plan it here: {exc}"
+        lines.append(f"{path.stem:<22} {size:>6} {when:>20}  {about}"[:WIDTH].rstrip())
+    lines.append(textwrap.fill(
+        "Expected times: the sum of each run's cost (CPU seconds per simulated second of its controller, measured "
+        "on a 2-core machine: atmd_mujoco/inputs.py) over its record, divided by the workers; a rough guide."
+        + (f" *: {', '.join(sorted(unread))} not found here (--records-dir), {ASSUMED_RECORD_S:g} s assumed."
+           if unread else "") + " Run one with: python -m atmd_mujoco.study NAME", WIDTH))
+    return "\n".join(lines)
+
+
 # --- results ----------------------------------------------------------------------------------------------------
 
 def collect(tasks: list[Task], out: Path, spec) -> list[dict]:
@@ -520,7 +566,7 @@ def resume_line(args, out: Path | None) -> str:
 
 
 def _main(args, default_out_dir, where: dict) -> int:
-    from .inputs import cap_workers, list_studies
+    from .inputs import cap_workers
     if args.study is None:
         print(list_studies(args.records_dir, cap_workers(args.workers)))
         return 0
