@@ -105,6 +105,36 @@ def worker_pool(workers: int):
     pool.shutdown(wait=True)
 
 
+INTERRUPT_DEADLINE_S = 6.0  # a Ctrl-C that has not ended the command by then ends it from the watchdog
+
+
+def watch_interrupts(deadline_s: float = INTERRUPT_DEADLINE_S) -> None:
+    """A guarantee behind the orderly stop: Python runs its SIGINT handler only when the main thread returns from C
+    code (an LP solve in a serial run can take a minute), so a thread is told of every SIGINT at once (the
+    interpreter's wakeup fd, written by its C-level handler) and, if the process still runs `deadline_s` later,
+    ends it with code 130."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    read_end, write_end = os.pipe()
+    os.set_blocking(write_end, False)
+    signal.set_wakeup_fd(write_end, warn_on_full_buffer=False)
+
+    def watch():
+        while True:
+            got = os.read(read_end, 64)
+            if signal.SIGINT in got:
+                time.sleep(deadline_s)
+                os.write(2, b"interrupted: the command did not stop in time; exiting now\n")
+                os._exit(130)
+    threading.Thread(target=watch, name="interrupt-watch", daemon=True).start()
+
+
+def program(main) -> None:
+    """`python -m atmd_mujoco.<command>`: main() under the interrupt watchdog, its code the exit status."""
+    watch_interrupts()
+    exit_code(main())
+
+
 def exit_code(code: int) -> None:
     """The end of a command run as a program: exit with `code`; an interrupted one (130) without the interpreter's
     exit handlers, which can wait on a worker that is already gone."""

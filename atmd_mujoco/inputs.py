@@ -49,6 +49,8 @@ def duration_note(settings, record) -> str:
 COST_S_PER_SIMULATED_S = {
     "uncontrolled": 0.031, "passive": 0.042, "bound": 0.321, "bound-ideal": 0.147, "at2nf": 0.077, "flc": 0.060,
     "fopid": 0.066, "lqr": 0.060, "lqg": 0.085, "mpc": 0.183, "osac": 0.066, "osmc": 0.071,
+    "mpc-id": 0.913, "mpc-preview": 0.364,  # (measured as mpc-preview:1)
+    "mpc-preview:whole": 2.247,  # its LP re-solves grow with the record: 10 s understates a whole record's cost
 }
 DEFAULT_COST = 0.07
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from . import UserError
 from .case import run_cases
-from .faults import RunFolder, exit_code, exit_on_second_interrupt
+from .faults import RunFolder, exit_on_second_interrupt, program
 from .histories import history_arrays
 from .inputs import cap_workers, duration_note
 from .io import atomic_write_text, atomic_savez
@@ -569,7 +569,7 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     return summary
 
 
-def guarded(body, interrupted: str = "interrupted: nothing of this command was written as complete") -> int:
+def guarded(body, interrupted="interrupted: nothing of this command was written as complete") -> int:
     """Run a command's body: its errors become one line on stderr and an exit code, never a traceback.
     `interrupted`: the line for a Ctrl-C (or a function that makes it)."""
     try:
@@ -605,4 +605,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    exit_code(main())
+    program(main)

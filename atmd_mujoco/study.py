@@ -42,7 +42,7 @@ from . import UserError, __version__
 from .device import IDEAL, Device
 from .histories import history_arrays
 from .imperfections import Imperfections
-from .io import atomic_savez, atomic_write_text, read_yaml
+from .io import atomic_savez, atomic_write_text, read_yaml, remove_partials
 from .metrics import benchmark_criteria, reductions
 from .records import FEMA_SETS, fema_set, load_record
 from .events import PlantEvent, event_from_dict
@@ -405,13 +405,15 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
             from dask.distributed import Client, LocalCluster, as_completed as dask_completed
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None) if scheduler == "local" else None
-            with Client(cluster if cluster is not None else scheduler) as client:
-                futures = client.map(run_task, todo, *[[a] * len(todo) for a in args], pure=False)
-                for fut in dask_completed(futures):
-                    fut.result()
-                    bar.update()
-            if cluster is not None:
-                cluster.close()
+            try:
+                with Client(cluster if cluster is not None else scheduler) as client:
+                    futures = client.map(run_task, todo, *[[a] * len(todo) for a in args], pure=False)
+                    for fut in dask_completed(futures):
+                        fut.result()
+                        bar.update()
+            finally:  # a Ctrl-C too: the local cluster's workers go with it
+                if cluster is not None:
+                    cluster.close()
         elif workers <= 1:
             for t in todo:
                 run_task(t, *args)
@@ -425,6 +427,7 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
                     bar.update()
     finally:
         bar.close()
+        remove_partials(runs)  # an ended worker's temporary file (its run is not stored)
     return len(todo), len(tasks) - len(todo)
 
 
@@ -432,7 +435,6 @@ def pending(tasks: list[Task], runs: Path) -> list[Task]:
     """The tasks to compute: those not stored, and those whose stored files are damaged (named in one warning line
     each, removed, computed again); a killed worker's temporary files go too."""
     from .faults import discard_stored_run, stored_run_damage
-    from .io import remove_partials
     remove_partials(runs)
     todo = []
     for t in tasks:
@@ -591,5 +593,5 @@ def _main(args, default_out_dir, where: dict) -> int:
 
 
 if __name__ == "__main__":
-    from .faults import exit_code
-    exit_code(main())
+    from .faults import program
+    program(main)

@@ -254,3 +254,28 @@ def test_editing_one_controllers_parameters_changes_only_its_runs_keys(tmp_path,
     (params / "mpc.yaml").write_text((params / "mpc.yaml").read_text() + "\n# retuned\n")
     last = {t.controller: t.key for t in plan(study, None)}
     assert last["mpc"] != after["mpc"] and all(last[c] == after[c] for c in after if c != "mpc")
+
+
+WATCHED = """
+import hashlib, sys
+from atmd_mujoco import faults
+faults.INTERRUPT_DEADLINE_S = 2.0
+def main():
+    print("ready", flush=True)
+    hashlib.pbkdf2_hmac("sha256", b"x", b"y", 10**9)  # minutes in C: Python's SIGINT handler cannot run
+    return 0
+faults.watch_interrupts(faults.INTERRUPT_DEADLINE_S)
+faults.exit_code(main())
+"""
+
+
+def test_a_ctrl_c_the_main_thread_cannot_see_still_ends_the_command():
+    p, master = spawn(["-c", WATCHED])
+    text: list[str] = []
+    assert read_until(master, p, "ready", 60, text), "".join(text)
+    time.sleep(0.3)
+    os.killpg(p.pid, signal.SIGINT)
+    took = wait_exit(p, 10)
+    output = drain(master, text)
+    assert p.returncode == 130 and 1.9 < took < 4, (took, output)
+    assert "did not stop in time; exiting now" in output and "Traceback" not in output
