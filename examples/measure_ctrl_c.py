@@ -44,7 +44,8 @@ def descendants(pid: int) -> list[int]:
                 pass
     out, todo = [], [pid]
     while todo:
-        kids = [c for c, p in parents.items() if p == todo.pop()]
+        q = todo.pop()
+        kids = [c for c, p in parents.items() if p == q]
         out += kids
         todo += kids
     return out
@@ -90,18 +91,26 @@ def one_try(kind: str) -> float:
             if kind == "Ctrl-C twice":
                 time.sleep(0.1)
                 os.killpg(p.pid, signal.SIGINT)
-            p.wait(60)
-            assert p.returncode == 130, p.returncode
+            try:
+                p.wait(60)
+            except subprocess.TimeoutExpired:  # a hang: counted as 60 s
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+            print(f"  {kind}: exit {p.returncode} after {time.monotonic() - t0:.2f} s", flush=True)
         took = time.monotonic() - t0
         os.close(master)
         return took
 
 
 def main() -> None:
+    global ROOT
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--busy", type=int, default=1, help="busy-loop processes for the loaded case (default 1)")
+    ap.add_argument("--root", type=Path, default=None, help="the checkout to measure (default this one; another "
+                                                            "to compare, e.g. an export of an earlier commit)")
     args = ap.parse_args()
+    ROOT = (args.root or ROOT).resolve()
     for label, busy in (("as is", 0), (f"{args.busy} busy loop(s)", args.busy)):
         loops = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(busy)]
         try:
