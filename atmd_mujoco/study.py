@@ -270,8 +270,8 @@ def params_fingerprint(controller: str) -> str:
     files = []  # (name in the hash: where the file is relative to its folder, so that a moved checkout agrees)
     for r in [params_root()] + ([Path(user_dir)] if user_dir else []):
         if r.is_dir():
-            files += [(p.relative_to(r).as_posix(), p) for p in sorted(list(r.glob("*.yaml")) + list(r.glob("*/*.yaml")))
-                      if p.stem in words]
+            found = sorted(list(r.glob("*.yaml")) + list(r.glob("*/*.yaml")))
+            files += [(p.relative_to(r).as_posix(), p) for p in found if p.stem in words]
     if controller.startswith("policy:"):  # policy:<file.npz>, policy:<file.py>:<function>
         target = Path(controller.split(":")[1])
         files += [(target.name, target)] if target.is_file() else []
