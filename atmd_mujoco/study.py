@@ -490,7 +490,8 @@ def list_studies(records_dir: str | None, workers: int) -> str:
         "Expected times: the sum of each run's cost (CPU seconds per simulated second of its controller, measured "
         "on a 2-core machine: atmd_mujoco/inputs.py) over its record, divided by the workers; a rough guide."
         + (f" *: {', '.join(sorted(unread))} not found here (--records-dir), {ASSUMED_RECORD_S:g} s assumed."
-           if unread else "") + " Run one with: python -m atmd_mujoco.study NAME", WIDTH))
+           if unread else ""), WIDTH))
+    lines.append("Run one with:  python -m atmd_mujoco.study NAME")
     return "\n".join(lines)
 
 

@@ -119,7 +119,7 @@ def test_study_without_a_name_lists_the_studies(capsys):
     assert rows["quick"][1] == str(len(plan(quick, None, keyed=False)))  # its run count
     assert rows["paper"][1] == str(len(plan(load_study("paper"), None, keyed=False)))
     assert len([r for r in rows.values() if r[1].isdigit()]) >= 10
-    assert "Expected times" in out and "python -m atmd_mujoco.study NAME" in out
+    assert "Expected times" in out and "Run one with:  python -m atmd_mujoco.study NAME" in out
 
 
 def test_a_studys_expected_time_is_its_runs_costs(tmp_path):
