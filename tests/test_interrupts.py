@@ -204,7 +204,7 @@ def short_record(folder: Path) -> Path:
 
 def test_a_damaged_stored_run_is_named_and_computed_again(tmp_path, capsys, monkeypatch):
     rec = short_record(tmp_path)
-    (tmp_path / "tiny.yaml").write_text(f"records: [{rec}]\ncontrollers: [passive]\nplants: [nominal]\n")
+    (tmp_path / "tiny.yaml").write_text(f"name: tiny\nrecords: [{rec}]\ncontrollers: [passive]\nplants: [nominal]\n")
     study = load_study(str(tmp_path / "tiny.yaml"))
     out = tmp_path / "out"
     first = run_study(study, out, None, workers=1, scheduler=None, recordings=False)["summary"]
@@ -231,6 +231,14 @@ def test_a_damaged_stored_run_is_named_and_computed_again(tmp_path, capsys, monk
     by = {r["controller"]: r for r in again["runs"]}
     for r in first["runs"]:
         assert by[r["controller"]]["peak_displacement_m"] == r["peak_displacement_m"]
+    (runs / f"{passive}.json").write_text("")  # one damaged of two: the resume says so
+    (runs / f".{passive}.json.x.partial").write_text("{")  # and a killed worker's temporary file goes
+    third = run_study(study, out, None, workers=1, scheduler=None, recordings=False)["summary"]
+    err = capsys.readouterr().err
+    assert (third["computed"], third["reused"]) == (1, 1)
+    assert f"{passive}.json is empty; computing it again" in err
+    assert f"resuming study tiny in {out}: 1 of 2 runs stored, computing the other 1" in err
+    assert not list(runs.glob(".*.partial"))
 
 
 # --- the per-run cache keys --------------------------------------------------------------------------------------
