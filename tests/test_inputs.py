@@ -47,7 +47,7 @@ def test_a_duration_that_cuts_the_record_is_said_and_workers_are_capped(tmp_path
                          "--workers", str(cores + 1000), "--out", str(tmp_path / "o")])
     cap = capsys.readouterr()
     assert code == 0, cap.err
-    header = cap.out.splitlines()[1]  # the plant and stepping line
+    header = next(ln for ln in cap.out.splitlines() if ln.startswith("plant "))  # the plant and stepping line
     assert header.endswith("; --duration 1 s cuts the record at 1 of its 3.0 s"), header
     assert f"note: --workers {cores + 1000} is more than the {cores} cores this process may use; running {cores} " \
            f"workers" in cap.err
