@@ -202,6 +202,7 @@ def short_record(folder: Path) -> Path:
     return path
 
 
+@pytest.mark.slow  # three tiny studies with their figures: 17-40 s on the loaded 2-core machine
 def test_a_damaged_stored_run_is_named_and_computed_again(tmp_path, capsys, monkeypatch):
     rec = short_record(tmp_path)
     (tmp_path / "tiny.yaml").write_text(f"name: tiny\nrecords: [{rec}]\ncontrollers: [passive]\nplants: [nominal]\n")
