@@ -184,7 +184,7 @@ def load_study(name_or_path: str) -> Study:
         # one scenario (the keys of atmd_mujoco/imperfections.py), or named scenarios {name: {...}, ...}
         single = not isinstance(imp, dict) or set(imp) <= {"sensors", "actuator", "end_stops", "seed"}
         named = {"imperfect": imp} if single else imp
-        study.scenarios = {str(n): Imperfections.from_dict(v, where=f"study {path}: imperfections {n}")
+        study.scenarios = {str(n): Imperfections.from_dict(v, where=f"study {path}: imperfections {str(n)!r}")
                            for n, v in named.items()}
     return study
 
