@@ -116,8 +116,8 @@ def add_common_options(p: argparse.ArgumentParser) -> None:
                    help="relative stiffness change of each story, the first story first, comma-separated (one per "
                         "story: a building that departs from its model story by story), or only some stories as "
                         "STORY:K pairs (1:-0.3: the first story 30%% softer)")
-    p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt "
-                                         f"(default ${RECORDS_ENV}, ./records or ../shared/records)")
+    p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt to read "
+                                         f"instead of the shipped ones (default ${RECORDS_ENV}, else the package's)")
     p.add_argument("--duration", type=_float, help="simulated time in s (default: the record; longer = free vibration)")
     p.add_argument("--physics-dt", type=_float, help="physics step in s (default: the building's, 0.001 s for the "
                    "full-scale buildings)")

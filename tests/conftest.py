@@ -1,16 +1,15 @@
-"""Shared fixtures: the shipped building, default settings, the shared records folder and the four records."""
+"""Shared fixtures: the shipped building, default settings, the shipped records folder and the four records."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
 
-from atmd_mujoco.records import load_record
+from atmd_mujoco.records import load_record, packaged_records_dir
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED_RECORDS = ROOT.parent / "shared" / "records"
 QUAKES = ("elcentro", "northridge", "kobe", "hachinohe")
 
 
@@ -26,8 +25,9 @@ def settings():
 
 @pytest.fixture(scope="session")
 def records_dir():
-    assert SHARED_RECORDS.is_dir(), f"tests read the shared records from {SHARED_RECORDS}"
-    return SHARED_RECORDS
+    folder = packaged_records_dir()  # the package data: a clone needs nothing beside it
+    assert folder.is_dir(), f"the package's records folder {folder} is missing"
+    return folder
 
 
 @pytest.fixture(scope="session")

@@ -1,10 +1,11 @@
 import hashlib
+import re
 
 import numpy as np
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.records import G, load_record, read_record_file
+from atmd_mujoco.records import G, load_record, packaged_records_dir, read_record_file
 
 EXPECTED = {  # npts, dt, PGA (g), from the records README
     "elcentro": (1560, 0.02, 0.3188),
@@ -30,6 +31,29 @@ def test_shared_files_sha256(records, records_dir):
     assert records["kobe"].sha256 == "cd2644ea786c6522c04bf54f391a10fcbc81c8d0ab6f9779289666f99a80e8bb"
     assert records["hachinohe"].sha256 == "17796f82c148334f5bdc4597bdf7ddb320dbc849d1c9af8c52f48fec0b9d081f"
     assert records["kobe"].sha256 == hashlib.sha256((records_dir / "kobe_1995_jma.txt").read_bytes()).hexdigest()
+
+
+def test_shipped_records_need_no_folder(monkeypatch, tmp_path):
+    """A clone or a wheel with nothing beside it: no --records-dir, no $ATMD_RECORDS_DIR, an empty working
+    directory, and kobe and hachinohe still load from the package data, byte for byte the published files (the
+    sha256 listed in the shipped README beside them)."""
+    monkeypatch.delenv("ATMD_RECORDS_DIR", raising=False)
+    monkeypatch.chdir(tmp_path)
+    readme = (packaged_records_dir() / "README.md").read_text()
+    for quake, fname in (("kobe", "kobe_1995_jma.txt"), ("hachinohe", "hachinohe_1968_ns.txt")):
+        listed = re.search(rf"`{fname}` ([0-9a-f]{{64}})", readme).group(1)
+        rec = load_record(quake)
+        assert rec.sha256 == listed
+        assert rec.npts == EXPECTED[quake][0]
+
+
+def test_a_given_folder_is_read_instead_of_the_shipped_one(monkeypatch, tmp_path):
+    (tmp_path / "hachinohe_1968_ns.txt").write_text("1.0\n-2.0\n3.0\n")
+    monkeypatch.setenv("ATMD_RECORDS_DIR", str(tmp_path))
+    assert load_record("hachinohe").npts == 3
+    monkeypatch.delenv("ATMD_RECORDS_DIR")
+    assert load_record("hachinohe", tmp_path).npts == 3
+    assert load_record("hachinohe").npts == 3601
 
 
 def test_units_converted_once(records, records_dir):

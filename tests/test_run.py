@@ -150,7 +150,7 @@ def test_wrong_sign_is_warned(tmp_path):
 
 
 def test_named_records_found_from_any_directory(tmp_path, monkeypatch):
-    """kobe from outside the checkout: the shared folder beside the checkout is among the places looked in."""
+    """kobe from outside the checkout with no records folder configured: the package ships it."""
     env = {k: v for k, v in __import__("os").environ.items() if k != "ATMD_RECORDS_DIR"}
     p = subprocess.run([sys.executable, "-m", "atmd_mujoco.run", "--quake", "kobe", "--duration", "1",
                         "--controller", "passive", "--out", str(tmp_path / "o"), "--no-rerun"],
