@@ -17,6 +17,7 @@ Prints a table and writes bench.json to --out (default logs/bench/).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -40,6 +41,7 @@ from .statespace import simulate as exact_simulate, state_space
 from .structure import structural_matrices
 
 TARGET_ERROR = 1e-4
+QUICK_SECONDS = 1.0  # --quick: the record's head, enough for every section to run once
 
 
 def median_time(fn, repeat: int) -> float:
@@ -69,9 +71,11 @@ def engine_limit(bm, record, settings: SimSettings):
     state = np.empty((1, N, state0.size))
     sens = np.empty((1, N, m.nsensordata))
 
-    def run():
+    def run() -> np.ndarray:
+        """One rollout; its sensor readings at steps 0..N-1 (row k after step k, as in `sim.simulate`)."""
         with control_callback(None):
             rollout.rollout(m, d, state0, ctrl, state=state, sensordata=sens)
+        return sens[0]
     return run, N
 
 
@@ -192,13 +196,15 @@ def opensees_run(spec, record, h: float, n_steps: int) -> tuple[np.ndarray, floa
     return roof[:n_steps + 1], wall
 
 
-def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opensees: bool) -> dict:
+def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opensees: bool, quick: bool = False) -> dict:
     """The yielding building (models/pourzeynali_11story_inelastic.yaml), passive TMD, the record only (no tail):
     its cost against the elastic passive run (target <= 3x), the Python-callback fallback's cost, the cross-check,
     MuJoCo's h-convergence (RK4's order drops at the |v| kink), and OpenSeesPy's Bouc-Wen on the same building."""
     from . import hysteresis
     elastic, yielding = load_spec(), load_spec("pourzeynali_11story_inelastic")
     record = load_record(quake, records_dir)
+    if quick:
+        record = head(record, QUICK_SECONDS)
     st = SimSettings(duration=record.npts * record.dt)
     out: dict = {"quake": record.name, "native_callback": hysteresis.native_library() is not None}
     walls = {}
@@ -208,7 +214,7 @@ def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opens
         walls[name] = median_time(lambda: simulate(bm, record, st), repeat)
     out["passive_wall_s"] = walls
     out["cost_ratio"] = walls["inelastic"] / walls["elastic"]
-    short = SimSettings(duration=5.0)
+    short = SimSettings(duration=min(5.0, st.duration))
     bm = building_model(yielding, Plant(), True, short, end_stops=True)
     t0 = time.perf_counter()
     simulate(bm, record, short)
@@ -227,9 +233,9 @@ def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opens
     out["crossval_max_rel_error"] = s["crossval_max_rel_error"]
     out["peak_ductility"] = max(s["peak_ductility"])
     # h-convergence of MuJoCo's RK4 on the passive run (no end stops, so the step alone changes), against h / 16
-    steps = [2e-3, 1e-3, 5e-4, 2.5e-4]
-    ref_h = 6.25e-5
-    duration = 20.0
+    steps = [2e-3, 1e-3] if quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
+    ref_h = 2.5e-4 if quick else 6.25e-5
+    duration = QUICK_SECONDS if quick else 20.0
 
     def roof(h):
         s2 = SimSettings(physics_dt=h, control_dt=h, duration=duration)
@@ -244,6 +250,7 @@ def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opens
     for a, b in zip(conv, conv[1:]):
         b["observed_order"] = math.log(a["max_rel_error"] / b["max_rel_error"]) / math.log(a["h"] / b["h"])
     out["h_convergence"] = conv
+    out["h_convergence_reference_h"] = ref_h
     if not skip_opensees:
         try:
             import openseespy.opensees  # noqa: F401
@@ -266,7 +273,7 @@ def inelastic_table(r: dict) -> str:
              f"(x {r['cost_ratio']:.2f}; target <= 3); {'compiled' if r['native_callback'] else 'Python'} act_dyn "
              f"callback; the Python callback costs x {r['python_callback_over_native']:.1f} the compiled one",
              f"  cross-check {r['crossval_max_rel_error']:.1e}, peak ductility {r['peak_ductility']:.2f}",
-             "  h-convergence (roof, max error / peak, against h = 0.0625 ms): " + ", ".join(
+             f"  h-convergence (roof, max error / peak, against h = {r['h_convergence_reference_h'] * 1e3:g} ms): " + ", ".join(
                  f"h={c['h'] * 1e3:g}ms {c['max_rel_error']:.1e}" + (f" (order {c['observed_order']:.1f})"
                                                                      if "observed_order" in c else "")
                  for c in r["h_convergence"])]
@@ -292,7 +299,33 @@ def _wall_at_error(points: list[tuple[float, float]], target: float) -> float | 
     return min(meeting) if meeting else None
 
 
-def opensees_comparison(spec, record, repeat: int) -> dict:
+def sweep_steps(record_dt: float, quick: bool = False) -> list[float]:
+    """The matched-accuracy sweep's time steps: the record's step divided by k, and two and four times it (so that
+    the testbed's RK4, already accurate at the record's step, brackets the target error); --quick keeps four."""
+    fine = (1, 2, 5) if quick else (1, 2, 4, 5, 10, 20, 50)
+    coarse = (2,) if quick else (2, 4)
+    return sorted({record_dt / k for k in fine} | {c * record_dt for c in coarse})
+
+
+def sampled_at(record, h: float):
+    """The record at a coarser step h: its samples at t = k h, read off its linear interpolation (the excitation
+    the physics would see at step h). A record is never sampled coarser than its own step inside a run (records.py
+    refuses it, as samples would be skipped); the sweep does it on purpose, and gives the same resampled record to
+    both engines and to the exact reference, so each engine's error is its integrator's alone."""
+    if h <= record.dt * (1.0 + 1e-9):
+        return record
+    t = np.arange(int(math.floor(record.duration / h + 1e-9)) + 1) * h
+    accel = np.interp(t, np.arange(record.npts) * record.dt, record.accel)
+    return dataclasses.replace(record, accel=accel, dt=h)
+
+
+def head(record, seconds: float):
+    """The record's first `seconds` (the benchmark's --quick mode)."""
+    n = min(record.npts, int(round(seconds / record.dt)) + 1)
+    return dataclasses.replace(record, accel=record.accel[:n], name=f"{record.name} (first {seconds:g} s)")
+
+
+def opensees_comparison(spec, record, repeat: int, quick: bool = False) -> dict:
     try:
         import openseespy.opensees  # noqa: F401
     except Exception as exc:  # noqa: BLE001  (an ImportError or a missing BLAS library)
@@ -301,20 +334,20 @@ def opensees_comparison(spec, record, repeat: int) -> dict:
     n = spec.n_floors
     duration = record.npts * record.dt
     rows = {"testbed": [], "opensees": []}
-    # steps that divide the record's step or are a few of them (both engines then see the record sampled at h,
-    # linear in between, and so does the reference); RK4 is stable up to w_max h = 2.8, here h < 30 ms
-    for h in sorted({record.dt / k for k in (1, 2, 4, 5, 10, 20, 50)} | {2 * record.dt, 4 * record.dt}):
+    # steps that divide the record's step or are a few of them; RK4 is stable up to w_max h = 2.8, here h < 30 ms
+    for h in sweep_steps(record.dt, quick):
+        rec_h = sampled_at(record, h)  # both engines and the reference see the same excitation
         N = int(round(duration / h))
-        ref = exact_simulate(ss, h, record.ground_acceleration(h, N)).x[:, n - 1]
+        ref = exact_simulate(ss, h, rec_h.ground_acceleration(h, N)).x[:, n - 1]
         if h <= 0.0205:
             st = SimSettings(physics_dt=h, control_dt=h)
             bm = building_model(spec, Plant(), True, st)
-            hist = simulate(bm, record, st)
-            wall = median_time(lambda: simulate(bm, record, st), repeat)
+            hist = simulate(bm, rec_h, st)
+            wall = median_time(lambda: simulate(bm, rec_h, st), repeat)
             rows["testbed"].append({"h": h, "wall_s": wall, "peak_roof_rel_error": peak_rel_error(hist.disp[:, n - 1], ref)})
         if h >= 0.0002:
-            roof, _ = opensees_run(spec, record, h, N)
-            walls = [opensees_run(spec, record, h, N)[1] for _ in range(repeat)]
+            roof, _ = opensees_run(spec, rec_h, h, N)
+            walls = [opensees_run(spec, rec_h, h, N)[1] for _ in range(repeat)]
             rows["opensees"].append({"h": h, "wall_s": statistics.median(walls),
                                      "peak_roof_rel_error": peak_rel_error(roof, ref)})
     at = {k: _wall_at_error([(r["peak_roof_rel_error"], r["wall_s"]) for r in v], TARGET_ERROR) for k, v in rows.items()}
@@ -330,10 +363,12 @@ def opensees_comparison(spec, record, repeat: int) -> dict:
 # --- the benchmark ----------------------------------------------------------------------------------------------
 
 def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool,
-          save=lambda res: None) -> dict:
+          save=lambda res: None, quick: bool = False) -> dict:
     from controllers.base import registered
     spec = load_spec()
     record = load_record(quake, records_dir)
+    if quick:
+        record = head(record, QUICK_SECONDS)
     st = SimSettings()
     N = st.n_steps(record)
     out: dict = {"quake": record.name, "steps": N, "physics_dt": st.physics_dt, "integrator": st.integrator,
@@ -396,7 +431,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     out["cases"] = cases
     save(out)
     if not skip_opensees:
-        out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2))
+        out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2), quick)
         save(out)
     if not skip_study:
         try:
@@ -486,7 +521,12 @@ def main(argv=None) -> int:
     p.add_argument("--skip-opensees", action="store_true")
     p.add_argument("--inelastic", action="store_true", help="only the yielding building's section (cost, "
                    "cross-check, h-convergence, OpenSeesPy's Bouc-Wen)")
+    p.add_argument("--quick", action="store_true", help=f"every section once, cheaply (CI): the record's first "
+                   f"{QUICK_SECONDS:g} s, one repetition, a four-step sweep, no study; its times are not the "
+                   f"benchmark's figures")
     args = p.parse_args(argv)
+    if args.quick:
+        args.repeat, args.skip_study = 1, True
     from .run import guarded
     return guarded(lambda: _main(args))
 
@@ -496,13 +536,16 @@ def _main(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     save = lambda res: atomic_write_text(out / "bench.json", json.dumps(res, indent=1))  # noqa: E731
     if args.inelastic:
-        res = {"inelastic": inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees)}
+        res = {"inelastic": inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
+                                            args.quick)}
         save(res)
         print(inelastic_table(res["inelastic"]))
         print(f"wrote {out}/bench.json")
         return 0
-    res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees, save)
-    res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees)
+    res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees, save,
+                args.quick)
+    res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
+                                            args.quick)
     save(res)
     print(table(res))
     print(inelastic_table(res["inelastic"]))

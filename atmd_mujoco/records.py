@@ -46,6 +46,7 @@ class Record:
     sha256: str
     scale: float = 1.0
     time_scale: float = 1.0  # similitude: the record runs at dt x time_scale (a laboratory model's, e.g. 0.2)
+    note: str = ""  # how the file was read where it had to be guessed (one line, said by the commands)
 
     @property
     def npts(self) -> int:
@@ -62,7 +63,7 @@ class Record:
     def provenance(self) -> dict:
         return {"name": self.name, "source": self.source, "station": self.station, "component": self.component,
                 "dt": self.dt, "npts": self.npts, "pga_g": self.pga_g, "sha256": self.sha256, "scale": self.scale,
-                "time_scale": self.time_scale}
+                "time_scale": self.time_scale, **({"note": self.note} if self.note else {})}
 
     def scaled(self, scale: float | None = None, pga_g: float | None = None) -> "Record":
         """The record times `scale`, or scaled to a target PGA in g."""
@@ -331,11 +332,12 @@ def read_record_file(path: Path, dt: float | None = None, units: str | None = No
         raise UserError(f"--record-dt {dt}: must be a positive time step in s")
     unit = _unit(units, f"--units {units}") if units else None
     lines = text.splitlines()
-    if path.suffix.lower() == ".at2" or (len(lines) > 3 and re.search(r"NPTS", lines[3], re.I)):
+    is_at2 = path.suffix.lower() == ".at2" or (len(lines) > 3 and bool(re.search(r"NPTS", lines[3], re.I)))
+    if is_at2:
         accel, dt = _parse_at2(lines, path)
         unit = unit or "g"
     else:
-        accel, dt_file, unit_file = _parse_columns(lines, path, dt, column)
+        accel, dt_file, unit_file, note = _parse_columns(lines, path, dt, column)
         dt = dt or dt_file
         unit = unit or unit_file
         if dt is None:
@@ -348,7 +350,8 @@ def read_record_file(path: Path, dt: float | None = None, units: str | None = No
     if pga > MAX_FILE_PGA_G:  # the strongest records reach about 4 g: this is a units mistake
         raise UserError(f"record file {path}: its PGA reads {pga:.3g} g in {unit}, beyond any recorded earthquake "
                         f"(at most about 4 g); check its units (--units g, m/s2 or cm/s2), or scale it with --scale")
-    return Record(path.stem, accel, float(dt), f"file {path.resolve()}", "unknown", "unknown", hashlib.sha256(raw).hexdigest())
+    return Record(path.stem, accel, float(dt), f"file {path.resolve()}", "unknown", "unknown",
+                  hashlib.sha256(raw).hexdigest(), note=note if not is_at2 else "")
 
 
 def _parse_at2(lines: list[str], path: Path) -> tuple[np.ndarray, float]:
@@ -386,7 +389,7 @@ def _parse_columns(lines: list[str], path: Path, dt: float | None, column: int |
         toks = [t for t in re.split(r"[,;\s]+", s) if t]
         if not rows and names is None and any(re.search(r"[a-df-zA-DF-Z]", t) for t in toks) \
                 and not all(_is_number(t) for t in toks):
-            names = [t.strip() for t in re.split(r"[,;\t]", s) if t.strip()]
+            names = _column_names(s)
             header.append(s)
             continue
         vals = [_number(t, path, no) for t in toks]
@@ -408,13 +411,17 @@ def _parse_columns(lines: list[str], path: Path, dt: float | None, column: int |
         if not math.isfinite(dt_head) or dt_head <= 0:
             raise UserError(f"record file {path}: the header's dt={m.group(1)} must be positive")
     ncol = data.shape[1]
-    time_col = None
+    if names is not None and len(names) != ncol:
+        names = None  # a header whose names do not line up with the columns: read as text (units, dt) only
+    time_col, note = None, ""
     if names:
-        time_col = next((i for i, n in enumerate(names) if re.match(r"^t(ime)?\b", n, re.I)), None)
-    elif ncol == 2 and column is None and len(data) > 1 and np.all(np.diff(data[:, 0]) > 0):
-        time_col = 0
+        time_col = next((i for i, n in enumerate(names) if TIME_NAME.match(n)), None)
+    if time_col is None and ncol >= 2 and column is None and len(data) > 1 and np.all(np.diff(data[:, 0]) > 0):
+        time_col = 0  # no name says time, but the first column increases: it is the time
+        note = (f"record file {path.name}: no column is named time; its first column increases, so it is read as "
+                f"the time in s")
     if ncol == 1:
-        return data[:, 0], dt_head, unit
+        return data[:, 0], dt_head, unit, ""
     if time_col is not None:
         acc_cols = [i for i in range(ncol) if i != time_col]
         acc_col = acc_cols[0] if column is None else column
@@ -427,13 +434,27 @@ def _parse_columns(lines: list[str], path: Path, dt: float | None, column: int |
         step = _uniform_dt(data[:, time_col], path, first_line=row_lines[0], lines=row_lines)
         if dt is not None and abs(dt - step) > 1e-6 * step:
             raise UserError(f"record file {path}: --record-dt {dt} disagrees with the file's time column ({step})")
-        return data[:, acc_col], step, unit
+        return data[:, acc_col], step, unit, note
     if column is None:
         raise UserError(f"record file {path}: {ncol} columns and none is time; this reader takes one column, or "
                         f"time and acceleration (the first column must increase)")
     if not 0 <= column < ncol:
         raise UserError(f"record file {path}: no column {column} (it has {ncol})")
-    return data[:, column], dt_head, unit
+    return data[:, column], dt_head, unit, ""
+
+
+# a time column's usual names: t, time, time_s, Time (s), t [s], time(sec), seconds, sec
+TIME_NAME = re.compile(r"^(?:t|time|secs?|seconds?)(?:$|[\s_(\[-])", re.I)
+
+
+def _column_names(line: str) -> list[str]:
+    """A header line's column names: split at commas, semicolons or tabs, else at runs of two or more spaces, else
+    at single spaces (`t acc`); a name may hold a unit in brackets (`Time (s)`, `t [s]`)."""
+    for sep in (r"[,;\t]", r"\s{2,}"):
+        names = [t.strip() for t in re.split(sep, line) if t.strip()]
+        if len(names) > 1:
+            return names
+    return line.split()
 
 
 def _uniform_dt(t: np.ndarray, path: Path, first_line: int, lines: list[int] | None = None) -> float:
@@ -486,7 +507,7 @@ def _unit_from_text(text: str) -> str | None:
         return "cm/s2"
     if re.search(r"\bm\s*/\s*s(ec)?\s*\^?\s*2", t):
         return "m/s2"
-    if re.search(r"\(\s*g\s*\)|\bin\s+g\b|units\s*[=:]\s*g\b|\bg\b\s*$", t):
+    if re.search(r"\(\s*g\s*\)|\[\s*g\s*\]|\bin\s+g\b|units\s*[=:]\s*g\b|(?:\b|_)g\b\s*$", t):
         return "g"
     return None
 

@@ -436,6 +436,8 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         from .realtime import paced_settings
         settings = paced_settings(settings, spec, args.realtime, args.control_dt, args.physics_dt)
     record = load_record(args.quake, args.records_dir, record_dt=args.record_dt, units=args.units)
+    if record.note:
+        print(f"note: {record.note}", file=sys.stderr)
     record = record.scaled(args.scale, args.pga).time_scaled(
         spec.record_time_scale if args.time_scale is None else args.time_scale)
     scaled = run_scaling(args, record, spec)  # --scaling (as-recorded: the record as it is)

@@ -113,6 +113,59 @@ def test_csv_with_header(tmp_path):
     np.testing.assert_allclose(rec.accel, [0, 0.5 * G, -0.25 * G])
 
 
+@pytest.mark.parametrize("header", ["t,acc", "time,acc", "time_s,acc_g", "Time (s),Acceleration (g)",
+                                    "t [s]\tacc [g]", "seconds;acc", "Time (s)  Acc (g)", "TIME ACC"])
+def test_the_time_columns_usual_names(tmp_path, header):
+    """The time column found by its name; the acceleration read whether it follows or precedes it."""
+    p = write(tmp_path, "h.csv", header + "\n" + "".join(f"{0.01 * k:.2f}{',' if ',' in header else ' '}{a}\n"
+                                                         for k, a in enumerate((0.0, 0.5, -0.25))))
+    rec = read_record_file(p, units="g")
+    assert rec.dt == 0.01 and rec.note == ""
+    np.testing.assert_allclose(rec.accel, [0, 0.5 * G, -0.25 * G])
+
+
+def test_the_time_column_found_by_name_after_the_acceleration(tmp_path):
+    p = write(tmp_path, "r.csv", "acc (g),time_s\n0.1,0\n-0.1,0.02\n0.2,0.04\n")
+    rec = read_record_file(p)
+    assert rec.dt == 0.02
+    np.testing.assert_allclose(rec.accel, [0.1 * G, -0.1 * G, 0.2 * G])
+
+
+def test_the_units_in_the_acceleration_columns_name(tmp_path):
+    p = write(tmp_path, "u.csv", "time_s,acc_g\n0,0.1\n0.02,-0.2\n")
+    np.testing.assert_allclose(read_record_file(p).accel, [0.1 * G, -0.2 * G])
+
+
+@pytest.mark.parametrize("header", ["", "x,y\n", "ch1 ch2 ch3\n"])
+def test_no_name_says_time_but_the_first_column_increases(tmp_path, header):
+    """No header, or one whose names do not say time: an increasing first column is the time, and the record's
+    note says so in one line (the commands print it)."""
+    ncol = 3 if "ch3" in header else 2
+    rows = "".join(" ".join([f"{0.02 * k:.2f}", f"{a}"] + ["9"] * (ncol - 2)) + "\n"
+                   for k, a in enumerate((0.0, 0.5, -0.25)))
+    p = write(tmp_path, "n.txt", header.replace(",", " ") + rows)
+    rec = read_record_file(p, units="g")
+    assert rec.dt == 0.02
+    np.testing.assert_allclose(rec.accel, [0, 0.5 * G, -0.25 * G])
+    assert "no column is named time" in rec.note and "\n" not in rec.note
+    assert rec.provenance()["note"] == rec.note
+
+
+def test_no_time_column_at_all_is_refused(tmp_path):
+    p = write(tmp_path, "x.csv", "a,b\n1,2\n0.5,3\n")
+    with pytest.raises(UserError, match="2 columns and none is time"):
+        read_record_file(p, units="g")
+
+
+def test_the_note_is_said_on_stderr(tmp_path, capsys):
+    from atmd_mujoco.run import main
+    p = write(tmp_path, "n.txt", "".join(f"{0.02 * k:.2f} {0.01 * (-1) ** k}\n" for k in range(150)))
+    assert main(["--quake", str(p), "--units", "g", "--controller", "passive", "--duration", "1",
+                 "--out", str(tmp_path / "o"), "--no-rerun"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("note: record file n.txt: no column is named time") == 1
+
+
 @pytest.mark.parametrize("text, message", [
     ("", "no numeric data"),
     ("# only a comment\n", "no numeric data"),
