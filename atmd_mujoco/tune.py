@@ -13,8 +13,9 @@ callback is process-global: never threads); convergence is never declared early 
 spent. By default the search is warm-started from the installed parameters: the population is the installed vector
 and copies of it perturbed by WARM_SPREAD of each bound's width, a few hundred simulations
 (`--from-scratch`: a Latin hypercube over the bounds and the full budget of >= 2000). Writes `<name>.yaml` (the parameters and how they were found) and
-`<name>_convergence.csv` (one row a generation) to --out, and with --install also to controllers/params/, where the
-controller reads them.
+`<name>_convergence.csv` (one row a generation) to --out; --install also copies the YAML to controllers/params/, where
+the controller reads it (the convergence log is research, not package data: the shipped ones are in the checkout's
+docs/research/tuning/).
 """
 from __future__ import annotations
 
@@ -172,7 +173,6 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
         from controllers.params import params_path
         dest = params_path(name).parent
         shutil.copy(out / f"{name}.yaml", dest / f"{name}.yaml")
-        shutil.copy(out / f"{name}_convergence.csv", dest / f"{name}_convergence.csv")
     return result
 
 

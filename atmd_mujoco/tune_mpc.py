@@ -19,7 +19,7 @@ configuration, the others as there):
 
 (+ 0.05 for an end-stop impact, + 0.01 per second of stroke-guard action beyond 1.5 s): the worst record decides,
 so the weights do not buy one record with another. Writes every evaluation to mpc_search.csv in --out (the shipped
-one is in controllers/params/) and prints the best; the YAML is edited by hand from it (the rounding is stated
+logs are in docs/research/tuning/) and prints the best; the YAML is edited by hand from it (the rounding is stated
 there).
 """
 from __future__ import annotations

@@ -63,3 +63,20 @@ def test_osac_sensors_refs_and_blend_must_match(tmp_path, monkeypatch):
     monkeypatch.setattr(osac, "params_path", lambda name: bad)
     with pytest.raises(UserError, match="sensors, refs and blend must have the same length, got 2, 2, 1"):
         osac.OSAC()
+
+
+def test_tuning_logs_are_research_not_package_data():
+    """The search and convergence logs live in docs/research/tuning/ (every one the docs and mpc.yaml name), and
+    the package's parameter folder holds parameter files only."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    assert not list(Path(params.__file__).parent.glob("*.csv"))
+    logs = root / "docs" / "research" / "tuning"
+    named = set()
+    for doc in ("docs/mpc.md", "docs/mpc_tuning.md", "controllers/params/mpc.yaml"):
+        named |= set(re.findall(r"\b(mpc_(?:search|grid)[a-z_]*\.csv)", (root / doc).read_text()))
+    assert len(named) >= 10
+    missing = sorted(n for n in named if not (logs / n).is_file())
+    assert not missing, missing
+    assert (logs / "flc_convergence.csv").is_file() and (logs / "fopid_convergence.csv").is_file()

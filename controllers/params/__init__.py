@@ -1,5 +1,6 @@
 """Controller parameter files (YAML): hand-set configurations (osac.yaml, at2nf.yaml) and the results of
-`python -m atmd_mujoco.tune NAME --install` (flc.yaml, fopid.yaml, with their convergence logs).
+`python -m atmd_mujoco.tune NAME --install` (flc.yaml, fopid.yaml; their convergence logs, like mpc's search logs,
+are research records kept in docs/research/tuning/, not package data).
 
 A controller states what its file must hold as a schema, {key: checker}; `load_params` then refuses a missing,
 unknown or malformed parameter in one line (a user edits these files) and returns the values converted."""

@@ -2,7 +2,7 @@
 # built. How it was chosen (docs/mpc_tuning.md has every search, its command and log, and what was measured and not
 # kept): differential-evolution searches (python -m atmd_mujoco.tune_mpc) whose objective is the worst record's
 # peak roof over the best other causal controller's; the autoregressive forecast's parameters and the weights from
-# the second of them (--near, mpc_search_ar_near.csv), to four significant digits; the stroke guard's rows and the
+# the second of them (--near, docs/research/tuning/mpc_search_ar_near.csv), to four significant digits; the stroke guard's rows and the
 # soft stroke limit (1.40 m) by hand, measured; then the stroke's weight, the force weight and the terminal cost's
 # factor from a grid over them (python -m atmd_mujoco.tune_mpc --grid stroke_weight=3,5,7,10
 # terminal_weight=0.7,1.0,1.4 force_weight=0.10388,0.1484,0.20776 solve_every=10,5; mpc_grid_stroke.csv): worst
