@@ -5,7 +5,8 @@ import sys
 
 import pytest
 
-from tests.conftest import ROOT, SHARED_RECORDS
+from atmd_mujoco.records import packaged_records_dir
+from tests.conftest import ROOT
 
 
 def run_cli(*args, cwd=ROOT):
@@ -36,7 +37,7 @@ def test_run_writes_summary_histories_and_recording(tmp_path):
 
 
 def test_run_options(tmp_path):
-    p = run_cli("--quake", "hachinohe", "--records-dir", str(SHARED_RECORDS), "--duration", "2", "--plant", "model1",
+    p = run_cli("--quake", "hachinohe", "--records-dir", str(packaged_records_dir()), "--duration", "2", "--plant", "model1",
                 "--dC", "0.1", "--controller", "passive", "--pga", "0.3", "--out", str(tmp_path / "o"),
                 "--no-rerun", "--json")
     assert p.returncode == 0, p.stderr

@@ -12,7 +12,8 @@ import pytest
 from atmd_mujoco import UserError
 from atmd_mujoco.metrics import benchmark_criteria
 from atmd_mujoco.study import load_study, run_study
-from tests.conftest import ROOT, SHARED_RECORDS
+from atmd_mujoco.records import packaged_records_dir
+from tests.conftest import ROOT
 
 STUDY = """name: tiny
 records: [elcentro, hachinohe]
@@ -27,7 +28,7 @@ def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
     (d / "tiny.yaml").write_text(STUDY)
     out = d / "out"
-    res = run_study(load_study(str(d / "tiny.yaml")), out, str(SHARED_RECORDS), workers=2, scheduler=None)
+    res = run_study(load_study(str(d / "tiny.yaml")), out, str(packaged_records_dir()), workers=2, scheduler=None)
     return d, out, res
 
 
@@ -109,7 +110,7 @@ def test_killed_study_resumes_without_recomputing(tmp_path):
     (tmp_path / "tiny.yaml").write_text(STUDY.replace("monte_carlo: {n: 2, seed: 3}\n", ""))
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "tiny.yaml"), "--out", str(out),
-           "--records-dir", str(SHARED_RECORDS), "--workers", "1", "--no-rerun"]
+           "--records-dir", str(packaged_records_dir()), "--workers", "1", "--no-rerun"]
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 240
     while time.time() < deadline and len(list((out / "runs").glob("*.json"))) < 3:
@@ -129,7 +130,7 @@ def test_killed_study_resumes_without_recomputing(tmp_path):
 @pytest.mark.slow
 def test_dask_local_cluster(tmp_path):
     (tmp_path / "d.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\nplants: [nominal]\n")
-    res = run_study(load_study(str(tmp_path / "d.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=2,
+    res = run_study(load_study(str(tmp_path / "d.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=2,
                     scheduler="local", recordings=False)
     assert res["summary"]["computed"] == 2
     runs = {r["controller"]: r for r in res["summary"]["runs"]}
@@ -150,6 +151,9 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nsettings: {control_dt: .inf}\n", "settings control_dt inf: must be a positive"),
     ("records: [elcentro]\nmonte_carlo: {n: 100000000}\n", "monte_carlo n 100000000 is more than 10000"),
     ("records: [elcentro]\nduration: 5\n", "unknown key(s) ['duration']; a study's keys are name, description"),
+    ("records: [elcentro]\nsettings: {physics_dt: 0.001, control_step: 0.005}\n",
+     "unknown settings key 'control_step'; the settings are physics_dt, control_dt, integrator"),
+    ("records: [elcentro]\nsettings: {duration: 5}\n", "unknown settings key 'duration'"),
     ("records: [elcentro]\nplants: [model1, {name: model1, dM: 0.1}]\n", "plants must have distinct names"),
     ("records: [elcentro]\nplants: [{name: s, story_dK: 0.1}]\n", "plant 's': story_dK must be a list"),
     ("records: [elcentro]\nplants: [{name: s, story_dK: [0.1, x]}]\n", "story_dK value 'x' must be a finite"),
@@ -180,7 +184,7 @@ def test_named_imperfection_scenarios(tmp_path):
     (tmp_path / "r.yaml").write_text(
         "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nimperfections:\n"
         "  lag: {actuator: {lag_s: 0.01}}\n  stops: {end_stops: true}\n")
-    res = run_study(load_study(str(tmp_path / "r.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=2,
+    res = run_study(load_study(str(tmp_path / "r.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=2,
                     scheduler=None, recordings=False)
     variants = sorted(r["variant"] for r in res["summary"]["runs"] if r["controller"] == "lqr")
     assert variants == ["ideal", "lag", "stops"]
@@ -197,7 +201,7 @@ def test_plant_wrong_story_by_story(tmp_path):
     story = "[-0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.2]"
     (tmp_path / "s.yaml").write_text(f"records: [elcentro]\ncontrollers: [passive]\nhistories: none\n"
                                      f"plants: [{{name: soft-first-story, story_dK: {story}}}]\n")
-    res = run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "out", str(SHARED_RECORDS), workers=1,
+    res = run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=1,
                     scheduler=None, recordings=False)
     runs = {(r["plant"], r["controller"]): r for r in res["summary"]["runs"]}
     soft = runs[("soft-first-story", "passive")]
