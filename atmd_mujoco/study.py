@@ -74,6 +74,9 @@ class Study:
     event: PlantEvent | None = None  # the building damaged during every record (events.py)
 
 
+SETTINGS_KEYS = ("physics_dt", "control_dt", "integrator")  # a study's `settings`: the steps and the integrator
+
+
 def load_study(name_or_path: str) -> Study:
     path = Path(name_or_path)
     if not path.suffix and not path.exists():
@@ -141,6 +144,10 @@ def load_study(name_or_path: str) -> Study:
     st = raw.get("settings") or {}
     if not isinstance(st, dict):
         raise UserError(f"study {path}: settings must be a mapping")
+    unknown = sorted(set(st) - set(SETTINGS_KEYS), key=str)
+    if unknown:  # a misspelt key would be silently ignored and the study run at the defaults
+        raise UserError(f"study {path}: unknown settings key {unknown[0]!r}; the settings are "
+                        f"{', '.join(SETTINGS_KEYS)}")
     try:
         steps = [float(st.get(k, getattr(b, f"{k}_s"))) for k in ("physics_dt", "control_dt")]
     except (TypeError, ValueError):

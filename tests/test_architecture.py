@@ -104,3 +104,31 @@ def test_a_controller_and_a_building_from_a_users_folder(tmp_path, records_dir):
     assert runs["user-damping"]["peak_displacement_m"] != runs["passive"]["peak_displacement_m"]
     assert runs["user-damping"]["crossval_max_rel_error"] < 1e-6
     assert np.isfinite(runs["lqr"]["peak_control_force_N"])
+
+
+def test_atmd_lists_every_command_and_dispatches_to_it(capsys):
+    """`atmd --help` names every `python -m atmd_mujoco.X` command (each module with a main and a __main__ block),
+    and `atmd X ARGS` is that command's main(ARGS)."""
+    from atmd_mujoco import cli
+    commands = {f.stem for f in (ROOT / "atmd_mujoco").glob("*.py")
+                if "\ndef main(" in (text := f.read_text()) and '__name__ == "__main__"' in text} - {"cli"}
+    assert {module.rpartition(".")[2] for module, _ in cli.COMMANDS.values()} == commands
+    assert cli.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"  {name} " in out for name in cli.COMMANDS)
+    assert cli.main(["nope"]) == 2 and "unknown command 'nope'" in capsys.readouterr().err
+    assert cli.main([]) == 2
+    try:
+        cli.main(["run", "--help"])
+    except SystemExit as exc:  # argparse's --help
+        assert exc.code == 0
+    assert "--quake" in capsys.readouterr().out
+    assert cli.main(["run", "--quake", "lomaprieta"]) == 2
+    assert "unknown record 'lomaprieta'" in capsys.readouterr().err
+
+
+def test_the_atmd_console_script_is_declared():
+    import pytest
+    tomllib = pytest.importorskip("tomllib")  # Python 3.11+
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts["atmd"] == "atmd_mujoco.cli:main"
