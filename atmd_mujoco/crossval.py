@@ -11,7 +11,7 @@ import numpy as np
 
 from .hysteresis import bouc_wen_system, reference_response
 from .results import CrossCheck
-from .sim import Histories
+from .histories import Histories
 from .spec import BuildingSpec, Plant
 from .statespace import simulate, state_space
 from .structure import structural_matrices

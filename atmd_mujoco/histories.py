@@ -1,4 +1,5 @@
-"""What a run keeps of its time histories on disk, and how it is read back: one layout for `run` and the study.
+"""A run's time histories (`Histories`, what `sim.simulate` returns), what a run keeps of them on disk, and how
+it is read back: one layout for `run` and the study.
 
 By default each series is kept as its envelope: the minimum and the maximum over bins of BIN_S (20 ms: about 50 bins
 per period of the first mode, 0.95 s), in float32 (7 significant digits), compressed. A peak of the stored series is the run's peak
@@ -12,11 +13,38 @@ folder, none in a study's runs/<key>.npz): `<prefix><key>_min` and `<prefix><key
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 BIN_S = 0.02
 GROUND_KEYS = ("ground_acc", "table_pos", "table_acc")  # the same in every run on a record
 KEYS = GROUND_KEYS + ("disp", "vel", "abs_acc", "force", "stroke")
+
+
+@dataclass
+class Histories:
+    """Time histories at t_k, k = 0..N; DOFs are floor 1..n (and the TMD last when present)."""
+    t: np.ndarray
+    ground_acc: np.ndarray   # the record as the table is driven (m/s^2)
+    table_pos: np.ndarray
+    table_vel: np.ndarray | None  # None when read back from the stored layout (not kept)
+    table_acc: np.ndarray    # the table's accelerometer
+    disp: np.ndarray         # (N+1, ndof) relative to the ground
+    vel: np.ndarray
+    abs_acc: np.ndarray      # accelerometers, world x
+    force: np.ndarray        # damper actuator force, held over [t_k, t_k+1)
+    stroke: np.ndarray | None
+    stroke_rate: np.ndarray | None
+    signals: dict[str, np.ndarray] = field(default_factory=dict)  # controller internals, at control updates
+    signal_t: np.ndarray | None = None
+    fallback: dict | None = None
+    partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
+    bumper_force: np.ndarray | None = None  # end stops' force on the stroke (the actuator's sign), when modelled
+    hysteretic_force: np.ndarray | None = None  # (N+1, n) yielding stories' Bouc-Wen restoring part (N)
+    realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
+    events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
+    plant_event: dict | None = None  # events.py: {"step", "time_s", ...} when it fired, {"fired": False} if not
 
 
 def envelope(x: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -73,9 +101,8 @@ def read_series(arrays, prefix: str = "") -> dict[str, np.ndarray]:
 
 
 def stored_histories(arrays, prefix: str = ""):
-    """The stored layout read back as a typed `Histories` (sim.py): the series of read_series, the controller's
+    """The stored layout read back as a typed `Histories`: the series of read_series, the controller's
     signals, and None for what a run does not keep (table velocity, stroke rate)."""
-    from .sim import Histories
     files = list(arrays.keys()) if hasattr(arrays, "keys") else list(arrays.files)
     h = read_series(arrays, prefix)
     signals = {k.split("/", 1)[1]: np.asarray(arrays[k]) for k in files if k.startswith(f"{prefix}signal/")}

@@ -211,12 +211,3 @@ def bouc_wen_system(spec, plant=None, with_tmd: bool = True):
     prm = np.column_stack([x_y, np.full(n, hyst.beta), np.full(n, hyst.gamma), np.full(n, hyst.n), np.full(n, A_BW)])
     return replace(mats, K=K_alpha), (S, g, prm)
 
-
-def yield_drifts_base_shear(masses, stiffness, heights, weight_N: float, c_y: float) -> np.ndarray:
-    """x_y,i = V_y,i / k_i,  V_y,i = C_y W sum_{j >= i} m_j h_j / sum_j m_j h_j: the story shears of a lateral
-    force C_y W distributed over the height in proportion to m_j h_j (the equivalent lateral force method's
-    inverted triangle)."""
-    mh = np.asarray(masses) * np.asarray(heights)
-    share = np.cumsum(mh[::-1])[::-1] / mh.sum()
-    return c_y * weight_N * share / np.asarray(stiffness)
-

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .results import Damage, ResponseMetrics
-from .sim import Histories
+from .histories import Histories
 
 
 def drifts(disp_floors: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import mujoco
@@ -23,6 +23,7 @@ import numpy as np
 from mujoco import rollout
 
 from . import UserError
+from .histories import Histories  # noqa: F401 (a run's result: sim.Histories, defined with its stored layout)
 from .physics import BuildingPhysics, control_callback, table_drive_controls  # noqa: F401 (sim's API)
 from .realtime import Pacer
 from .records import Record
@@ -99,31 +100,6 @@ def building_model(spec: BuildingSpec, plant: Plant, with_tmd: bool, settings: S
 def _compiled(spec: BuildingSpec, plant: Plant, with_tmd: bool, physics_dt: float, integrator: str,
               end_stops: bool) -> BuildingPhysics:
     return BuildingPhysics.build(spec, plant, with_tmd, physics_dt, integrator, end_stops)
-
-
-@dataclass
-class Histories:
-    """Time histories at t_k, k = 0..N; DOFs are floor 1..n (and the TMD last when present)."""
-    t: np.ndarray
-    ground_acc: np.ndarray   # the record as the table is driven (m/s^2)
-    table_pos: np.ndarray
-    table_vel: np.ndarray | None  # None when read back from the stored layout (not kept)
-    table_acc: np.ndarray    # the table's accelerometer
-    disp: np.ndarray         # (N+1, ndof) relative to the ground
-    vel: np.ndarray
-    abs_acc: np.ndarray      # accelerometers, world x
-    force: np.ndarray        # damper actuator force, held over [t_k, t_k+1)
-    stroke: np.ndarray | None
-    stroke_rate: np.ndarray | None
-    signals: dict[str, np.ndarray] = field(default_factory=dict)  # controller internals, at control updates
-    signal_t: np.ndarray | None = None
-    fallback: dict | None = None
-    partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
-    bumper_force: np.ndarray | None = None  # end stops' force on the stroke (the actuator's sign), when modelled
-    hysteretic_force: np.ndarray | None = None  # (N+1, n) yielding stories' Bouc-Wen restoring part (N)
-    realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
-    events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
-    plant_event: dict | None = None  # events.py: {"step", "time_s", ...} when it fired, {"fired": False} if not
 
 
 class _ControlCallback:

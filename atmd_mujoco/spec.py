@@ -25,7 +25,8 @@ import numpy as np
 
 from . import UserError
 from .outputs import OutputMap
-from .structure import mode_shapes, natural_frequencies, rayleigh_coefficients, story_stiffness_matrix as shear_matrix
+from .structure import (mode_shapes, natural_frequencies, rayleigh_coefficients, story_stiffness_matrix as shear_matrix,
+                        yield_drifts_base_shear)
 from .validate import known, mapping, number, positive, positive_list
 
 DEFAULT_BUILDING = "pourzeynali_11story"
@@ -253,7 +254,6 @@ def _hysteresis(raw, where: str, m_b, k_b, heights, g: float) -> HysteresisSpec 
             raise UserError(f"{at}: yield_drift_m needs {len(m_b)} values (one per story), got {len(x_y)}")
         c_y = None
     elif rule == "base_shear":
-        from .hysteresis import yield_drifts_base_shear
         c_y = positive(r.get("base_shear_coefficient"), "base_shear_coefficient", at)
         x_y = yield_drifts_base_shear(m_b, k_b, heights, float(m_b.sum()) * g, c_y).tolist()
     else:

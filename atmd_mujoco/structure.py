@@ -133,3 +133,12 @@ def modal_analysis(mats: StructuralMatrices) -> ModalResult:
     with np.errstate(divide="ignore", invalid="ignore"):
         zeta = np.einsum("ij,jk,ki->i", phi.T, mats.C, phi) / (2 * w)
         return ModalResult(w, 2 * np.pi / w, zeta, phi)
+
+
+def yield_drifts_base_shear(masses, stiffness, heights, weight_N: float, c_y: float) -> np.ndarray:
+    """x_y,i = V_y,i / k_i,  V_y,i = C_y W sum_{j >= i} m_j h_j / sum_j m_j h_j: the story shears of a lateral
+    force C_y W distributed over the height in proportion to m_j h_j (the equivalent lateral force method's
+    inverted triangle)."""
+    mh = np.asarray(masses) * np.asarray(heights)
+    share = np.cumsum(mh[::-1])[::-1] / mh.sum()
+    return c_y * weight_N * share / np.asarray(stiffness)

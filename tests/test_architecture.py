@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("atmd_mujoco", "controllers")
@@ -52,6 +53,66 @@ def test_no_import_cycle():
         if m not in state:
             visit(m, [m])
     assert "atmd_mujoco.spec" in graph["atmd_mujoco.sim"] and len(graph) > 30  # the walk saw the project
+
+
+def external(path: Path) -> set[str]:
+    """The top-level packages outside the project that a module imports, at the top or inside a function."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            out |= {a.name.partition(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.add(node.module.partition(".")[0])
+    return out - set(PACKAGES)
+
+
+def reach(mods: dict, start: str) -> set[str]:
+    """Every project module `start` imports, directly or through others."""
+    graph = {m: imported(m, p, mods) for m, p in mods.items()}
+    seen, todo = set(), [start]
+    while todo:
+        for n in graph[todo.pop()] - seen:
+            seen.add(n)
+            todo.append(n)
+    return seen
+
+
+ENGINE = {"mujoco", "dm_control", "rerun"}  # the simulator and its viewers
+COMMANDS = {f"atmd_mujoco.{c}" for c in ("run", "study", "bench", "tune", "tune_mpc", "train", "paper", "cli")}
+# who may not import what, directly or through other modules: (modules, project modules, outside packages)
+LAYERS = [
+    # a controller sees only what a real controller would see: the nominal model and its sensors, never the engine
+    ("controllers", {"atmd_mujoco.sim", "atmd_mujoco.physics", "atmd_mujoco.case"} | COMMANDS, ENGINE),
+    # the physics and its metrics are pure numpy/scipy: checked against MuJoCo, never built on it
+    ("atmd_mujoco.metrics", {"atmd_mujoco.sim", "atmd_mujoco.physics"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.structure", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.statespace", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.spec", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.records", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.histories", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.results", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    ("atmd_mujoco.device", {"atmd_mujoco.sim"} | COMMANDS, ENGINE),
+    # the library never imports a command (the commands import the library); cli imports none at the top
+    ("atmd_mujoco.sim", COMMANDS, set()),
+    ("atmd_mujoco.case", COMMANDS, set()),
+]
+
+
+def test_layers():
+    """Which package may import which: a rule above broken by any import, at the top or inside a function, direct or
+    through other modules, fails here with the path that breaks it."""
+    mods = project_modules()
+    for prefix, banned, outside in LAYERS:
+        group = [m for m in mods if m == prefix or m.startswith(prefix + ".")]
+        assert group, prefix
+        for m in group:
+            closure = reach(mods, m) | {m}
+            assert not closure & banned, f"{m} imports {sorted(closure & banned)}"
+            engine = sorted(f"{n} imports {sorted(external(mods[n]) & outside)}" for n in closure
+                            if external(mods[n]) & outside)
+            assert not engine, f"{m} reaches the engine: {engine}"
+    # the rules see real imports: the simulator does import MuJoCo, and through it the specs
+    assert "mujoco" in external(mods["atmd_mujoco.sim"]) and "atmd_mujoco.spec" in reach(mods, "atmd_mujoco.sim")
 
 
 USER_CONTROLLER = '''
@@ -118,17 +179,15 @@ def test_atmd_lists_every_command_and_dispatches_to_it(capsys):
     assert all(f"  {name} " in out for name in cli.COMMANDS)
     assert cli.main(["nope"]) == 2 and "unknown command 'nope'" in capsys.readouterr().err
     assert cli.main([]) == 2
-    try:
+    with pytest.raises(SystemExit) as exc:  # argparse's --help
         cli.main(["run", "--help"])
-    except SystemExit as exc:  # argparse's --help
-        assert exc.code == 0
+    assert exc.value.code == 0
     assert "--quake" in capsys.readouterr().out
     assert cli.main(["run", "--quake", "lomaprieta"]) == 2
     assert "unknown record 'lomaprieta'" in capsys.readouterr().err
 
 
 def test_the_atmd_console_script_is_declared():
-    import pytest
     tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert scripts["atmd"] == "atmd_mujoco.cli:main"

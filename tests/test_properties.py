@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -122,10 +123,13 @@ def test_spec_yaml_text(tmp_path, text):
 @FAST
 @given(yaml_values)
 def test_imperfection_mappings(raw):
+    """Any mapping: refused in one line, or accepted as imperfections that read back as themselves."""
     try:
-        Imperfections.from_dict(raw)
-    except UserError:
-        pass
+        imp = Imperfections.from_dict(raw)
+    except UserError as exc:
+        assert "\n" not in str(exc)
+        return
+    assert Imperfections.from_dict(imp.to_dict()) == imp
 
 
 @FAST
@@ -153,7 +157,5 @@ def test_study_with_a_null_controller(tmp_path):
     from atmd_mujoco.study import load_study
     p = tmp_path / "s.yaml"
     p.write_text("controllers: [null]\n")
-    try:
+    with pytest.raises(UserError, match="controllers must be 'all' or a list of names"):
         load_study(str(p))
-    except UserError as exc:
-        assert "list of names" in str(exc)
