@@ -191,3 +191,17 @@ def test_the_atmd_console_script_is_declared():
     tomllib = pytest.importorskip("tomllib")  # Python 3.11+
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
     assert scripts["atmd"] == "atmd_mujoco.cli:main"
+
+
+def test_the_docs_site_builds_strictly(tmp_path):
+    """`mkdocs build --strict` (the `docs` extra): every page in the nav exists, every link between pages resolves,
+    and the API reference renders from the docstrings."""
+    pytest.importorskip("mkdocs", reason="the docs extra: pip install -e '.[docs]'")
+    pytest.importorskip("material", reason="the docs extra: pip install -e '.[docs]'")
+    pytest.importorskip("mkdocstrings_handlers.python", reason="the docs extra: pip install -e '.[docs]'")
+    res = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600, env={**__import__("os").environ,
+                                                                                     "NO_MKDOCS_2_WARNING": "1"})
+    assert res.returncode == 0, res.stderr[-3000:]
+    api = (tmp_path / "site" / "api" / "model" / "index.html").read_text()
+    assert "packaged_records_dir" in api  # a docstring rendered, not only the page's title
