@@ -206,6 +206,7 @@ def test_at2nf_fuzzy_part_contributes(ideal_device_runs):
     assert max(ratios.values()) < 1.05, ratios
 
 
+@pytest.mark.slow
 def test_at2nf_degrades_gracefully_with_noisy_sensors_and_a_slow_actuator(spec, records):
     """The robustness study's "realistic" hardware (1 % sensor noise, 10 ms actuator lag, 5 ms delay, end stops).
     The noise can fool the identifier about the Jacobian's sign; the EKF must then hold still rather than learn
@@ -239,6 +240,7 @@ def test_at2nf_detects_non_finite_weights_and_falls_back(spec, records):
     assert np.all(np.isfinite(hist.disp))
 
 
+@pytest.mark.slow
 def test_at2nf_stays_stable_when_it_learns_for_long(spec, records):
     """Three Hachinohe records in a row (108 s of learning), then 20 s of free vibration: the network's weights stay
     in their box, the peaks do not grow from one repetition to the next, and the building comes to rest (no limit

@@ -143,6 +143,7 @@ dampers:
 """
 
 
+@pytest.mark.slow
 def test_a_controller_and_a_building_from_a_users_folder(tmp_path, records_dir):
     (tmp_path / "ctl").mkdir()
     (tmp_path / "ctl" / "user_damping.py").write_text(USER_CONTROLLER)

@@ -54,6 +54,7 @@ def test_lp_optimum_verified_by_mujoco_replay(small_spec, records, tmp_path):
     assert again.cached and again.peak_roof_m == b.peak_roof_m
 
 
+@pytest.mark.slow
 def test_certificate_below_the_optimum_below_the_replay(spec, records, tmp_path):
     """certified <= LP optimum <= the replay's peak, on both devices; the device's bound is the larger; the replay of
     the device's LP force keeps its stroke within s_max (1 + STROKE_OVERSHOOT) and is a force the actuator can
@@ -76,6 +77,7 @@ def test_certificate_below_the_optimum_below_the_replay(spec, records, tmp_path)
     assert dF.max() <= spec.actuator_rate_limit_N_per_s * 1e-3 * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_certificate_is_the_lagrangian_of_every_force_history(spec, records):
     """The certificate's pieces, checked by an independent route: its affine part g (one backward pass at the
     control period) against the forced response simulated forwards (statespace.simulate, the eigenbasis filters)
@@ -216,6 +218,7 @@ def _guard_cut_periods(spec, rec, seconds: float, with_cuts: bool):
     return p.lp.peak_m, cut, np.abs(s).max()
 
 
+@pytest.mark.slow
 def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
     """The follower's LP is limited by iteration counts (LPIterations), not wall time, so that it fails or solves
     the same way on any machine: too few and every HiGHS attempt stops (ArithmeticError: the follower keeps its
@@ -231,6 +234,7 @@ def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
         _plan(spec, records["kobe"], 6.0, iterations=LPIterations(2, 2))
 
 
+@pytest.mark.slow
 def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, tmp_path):
     """When both interior-point attempts with crossover fail (as on Hachinohe's first plan from rest, whose
     crossover clean-up runs past its limit, and its model 1 bound), the LP falls back to the presolved IPM without
@@ -279,6 +283,7 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
     assert np.allclose(got.ineqlin.marginals, ref.ineqlin.marginals, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_guard_cuts_make_a_plan_the_stroke_guard_passes(spec, records):
     """The LP with GuardCuts plans a force the stroke guard never changes, at every control period (not only at
     the grid points where the cuts stand), where the plain LP's plan would be cut; it costs peak roof (Kobe's

@@ -83,6 +83,7 @@ def test_huge_yield_drift_reproduces_the_elastic_building(spec, records):
         assert ie.summary["stories_yielded"] == 0 and max(ie.summary["peak_ductility"]) < 1e-4
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(native_library() is None, reason="no C compiler for the compiled callback")
 def test_yielding_runs_cross_check_and_report_damage(records):
     spec = load_spec("pourzeynali_11story_inelastic")

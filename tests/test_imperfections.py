@@ -82,6 +82,7 @@ def test_noise_is_seeded_and_scaled_by_the_ideal_peak(spec):
     assert np.all(sa[:, 1] == 0.0)
 
 
+@pytest.mark.slow
 def test_end_stops_impact(spec, settings, records):
     """Without the stroke guard a strong drive hits the stops: the stroke stays near s_max, impacts are counted, the
     bumper pushes back; `end_stops: true` adds the stops to a device without them."""
@@ -98,6 +99,7 @@ def test_end_stops_impact(spec, settings, records):
     assert p["stroke_impacts"] == 0 and p["crossval_max_rel_error"] < 1e-6
 
 
+@pytest.mark.slow
 def test_every_controller_survives_imperfections(spec, records):
     from controllers.base import default_comparison
     imp = Imperfections.from_dict({"sensors": {"noise_fraction": 0.01, "dropout": {"t1": 1.0, "t2": 2.0}},

@@ -1,5 +1,7 @@
-"""The reference study side by side: its figures read from ../shared/paper, the verdicts on hand-made cases (each
-verdict, boundaries included), and the Northridge cells that no controller can reach."""
+"""The reference study side by side: its figures read from $ATMD_PAPER_DIR or ../shared/paper (the tests that need
+them skip without them: the study's figures are not shipped), the verdicts on hand-made cases (each verdict,
+boundaries included), and the Northridge cells that no controller can reach."""
+import os
 from pathlib import Path
 
 import pytest
@@ -7,16 +9,18 @@ import pytest
 from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
 from atmd_mujoco.metrics import reductions
-from atmd_mujoco.paper import (COLUMNS, RECORDS, bound_verdict, compare, decimals, deviation_verdict,
+from atmd_mujoco.paper import (COLUMNS, PAPER_FILE, RECORDS, bound_verdict, compare, decimals, deviation_verdict,
                                displacement_verdict,
                                inputs_differ, load_reference, reduction_verdict, suspect_cells)
 from atmd_mujoco.spec import Plant
 
-PAPER_DIR = Path(__file__).resolve().parents[2] / "shared" / "paper"
+PAPER_DIR = Path(os.environ.get("ATMD_PAPER_DIR") or Path(__file__).resolve().parents[2] / "shared" / "paper")
 
 
 @pytest.fixture(scope="module")
 def ref():
+    if not (PAPER_DIR / PAPER_FILE).is_file():  # the study's figures are not the project's to ship
+        pytest.skip(f"the reference study's figures are not in {PAPER_DIR}; set $ATMD_PAPER_DIR to their folder")
     return load_reference(PAPER_DIR)
 
 
