@@ -42,6 +42,7 @@ nav:
       - MPC in detail: mpc.md
       - Tuning: mpc_tuning.md
   - The device as built: device.md
+  - The lab's bridge: bridge.md
   - Benchmark: benchmark.md
   - Learning a controller: learning.md
   - The model: model.md

@@ -19,6 +19,7 @@ COMMANDS = {
     "train": ("atmd_mujoco.train", "learn a linear policy on the dm_control environment (cross-entropy method)"),
     "paper": ("atmd_mujoco.paper", "a study side by side with the reference paper's tables, with verdicts"),
     "mjcf": ("atmd_mujoco.mjcf", "regenerate the shipped MJCF files from the building specs"),
+    "remote": ("atmd_mujoco.remote", "the bridge's reference client: a registered controller served over UDP/TCP"),
 }
 
 

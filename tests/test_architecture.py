@@ -21,11 +21,11 @@ def project_modules() -> dict[str, Path]:
     return mods
 
 
-def imported(name: str, path: Path, mods: dict) -> set[str]:
-    """Every project module `name` imports, at the top or inside a function."""
+def imported(name: str, path: Path, mods: dict, tree: ast.AST | None = None) -> set[str]:
+    """Every project module `name` imports, at the top or inside a function (of `tree`, when given: a part of it)."""
     pkg = name if path.name == "__init__.py" else name.rpartition(".")[0]
     out = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(tree or ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
@@ -66,9 +66,26 @@ def external(path: Path) -> set[str]:
     return out - set(PACKAGES)
 
 
+def top_level_imported(name: str, path: Path, mods: dict) -> set[str]:
+    """The project modules `name` imports in its body (not inside a function)."""
+    body = ast.Module(body=[n for n in ast.parse(path.read_text(encoding="utf-8")).body
+                            if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))],
+                      type_ignores=[])
+    return imported(name, path, mods, body)
+
+
+# modules that are a library and a command at once: only their top-level imports count for the layers (named here,
+# so that splitting them is the way to take them off the list)
+COMMAND_INSIDE = {
+    "atmd_mujoco.remote": "the transport of controllers.remote, and the reference client's command (its main() "
+                          "imports run's helpers and the bridge benchmark inside functions)",
+}
+
+
 def reach(mods: dict, start: str) -> set[str]:
     """Every project module `start` imports, directly or through others."""
-    graph = {m: imported(m, p, mods) for m, p in mods.items()}
+    graph = {m: (top_level_imported(m, p, mods) if m in COMMAND_INSIDE and m != start else imported(m, p, mods))
+             for m, p in mods.items()}
     seen, todo = set(), [start]
     while todo:
         for n in graph[todo.pop()] - seen:
