@@ -37,6 +37,7 @@ nav:
   - Controllers: controllers.md
   - Buildings: buildings.md
   - Studies: studies.md
+  - Record sets and suites: suites.md
   - MPC:
       - Knowing the future: mpc_preview.md
       - MPC in detail: mpc.md
