@@ -44,6 +44,7 @@ nav:
       - Tuning: mpc_tuning.md
   - The device as built: device.md
   - The lab's bridge: bridge.md
+  - Interrupts, faults, input rules: interrupts.md
   - Benchmark: benchmark.md
   - Learning a controller: learning.md
   - The model: model.md
