@@ -70,9 +70,11 @@ class BoundResult:
     solve_s: float
     cached: bool
     device: str = "ideal device"
+    stroke_limited: bool = False  # the LP held |stroke| <= s_max at its grid points
 
     def summary(self) -> dict:
-        return {"grid_s": self.grid_s, "device": self.device, "lp_peak_roof_displacement_m": self.peak_roof_m,
+        return {"grid_s": self.grid_s, "device": self.device, "stroke_limited": self.stroke_limited,
+                "lp_peak_roof_displacement_m": self.peak_roof_m,
                 "certified_peak_roof_displacement_m": self.certified_m,
                 "gap": (self.peak_roof_m - self.certified_m) / self.peak_roof_m if self.peak_roof_m > 0 else 0.0,
                 "solve_s": self.solve_s, "cached": self.cached}
@@ -117,7 +119,7 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     if path.is_file():
         with np.load(path) as f:
             return BoundResult(f["force"], grid_s, float(f["peak"]), float(f["certified"]), float(f["solve_s"]),
-                               True, device.label)
+                               True, device.label, stroke_limit)
 
     t0 = time.perf_counter()
     sol = solve_bound(spec, plant, record, h, n_steps, dt, m_c, stroke_limit, r_step, alpha, shaped)
@@ -125,7 +127,7 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_savez(path, {"force": sol.force, "peak": np.array(sol.peak_m), "certified": np.array(sol.certified_m),
                         "solve_s": np.array(solve_s)})
-    return BoundResult(sol.force, grid_s, sol.peak_m, sol.certified_m, solve_s, False, device.label)
+    return BoundResult(sol.force, grid_s, sol.peak_m, sol.certified_m, solve_s, False, device.label, stroke_limit)
 
 
 class Certificate(NamedTuple):

@@ -22,6 +22,13 @@ from .structure import structural_matrices
 
 
 FREE_VIBRATION_TAIL_S = 20.0  # a yielding building runs this long after its record by default
+# The bound's replay runs at the building's physics step / REPLAY_SUBSTEPS. Its LP force is bang-bang, switching
+# between +-u_max at the LP's grid (Northridge on the lab model: 1173 sign changes in 8 s, 78 % of its energy above
+# 40 Hz), unlike any controller's: it rings the high modes, where RK4's error grows as h^4 (the lab model's third
+# mode, 28.5 Hz: 7.1e-7 of the peak roof at 0.2 ms, 4.4e-8 at 0.1 ms, 2.7e-9 at 0.05 ms), and multiplies the
+# yielding stories' velocity reversals, where the Bouc-Wen law's |v| costs RK4 its order (about h^2: 3.4e-6 at 1 ms,
+# 8.7e-7 at 0.5 ms, 2.6e-7 at 0.25 ms). The histories are kept at the building's step, like every other run's.
+REPLAY_SUBSTEPS = 4
 
 
 @dataclass
@@ -105,7 +112,16 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
             if guarded is not None:
                 ctl = guarded = device_controller()
         ctl = ImperfectController(ctl, imp, peaks)
-    hist = simulate(bm, record, settings, ctl, event)
+    if entry.clairvoyant:  # its replay at a finer step (REPLAY_SUBSTEPS), cross-checked there (never an event)
+        replay_settings = replace(settings, physics_dt=settings.physics_dt / REPLAY_SUBSTEPS,
+                                  duration=settings.n_steps(record) * settings.physics_dt)
+        fine = simulate(building_model(spec, plant, entry.with_tmd, replay_settings, end_stops=end_stops), record,
+                        replay_settings, ctl)
+        crosscheck = cross_validate(fine, spec, plant, entry.with_tmd, replay_settings.physics_dt)
+        hist = every(fine, REPLAY_SUBSTEPS)
+    else:
+        hist = simulate(bm, record, settings, ctl, event)
+        crosscheck = cross_validate(hist, spec, plant, entry.with_tmd, settings.physics_dt, event)
     wall = time.perf_counter() - t0
     remote = guarded.inner.report() if guarded is not None and hasattr(guarded.inner, "report") else None
     if remote is not None:  # the link's events beside the fallback, in the recording
@@ -115,9 +131,10 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         quake=record.name, controller=controller, plant=plant.name, plant_params=plant.params(),
         record=record.provenance(), response=response_metrics(hist, masses, spec, entry.with_tmd),
         stroke_limit_m=spec.stroke_limit_m, force_limit_N=spec.force_limit_N,
-        crosscheck=cross_validate(hist, spec, plant, entry.with_tmd, settings.physics_dt, event),
+        crosscheck=crosscheck,
         fallback=hist.fallback,
-        settings={"physics_dt": settings.physics_dt, "control_dt": settings.control_dt,
+        settings={"physics_dt": settings.physics_dt / (REPLAY_SUBSTEPS if entry.clairvoyant else 1),
+                  "control_dt": settings.control_dt,
                   "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": seed},
         sim_wall_s=wall,
         device=device.to_dict(spec) | {"end_stops": end_stops} if entry.with_tmd else None,
@@ -134,6 +151,13 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
     if hist.plant_event is not None:
         result.summary["plant_event"] = hist.plant_event
     return result
+
+
+def every(hist: Histories, m: int) -> Histories:
+    """The histories at every m-th step (the force, held over each fine step, is held over the coarse one too:
+    m divides the control period's steps)."""
+    arrays = {k: (v[::m] if isinstance(v, np.ndarray) else v) for k, v in vars(hist).items() if k != "signals"}
+    return Histories(**arrays, signals=hist.signals)
 
 
 def end_stop_metrics(hist: Histories) -> EndStops | None:

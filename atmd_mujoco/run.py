@@ -19,7 +19,9 @@ from pathlib import Path
 
 from . import UserError
 from .case import run_cases
+from .checks import crosscheck_warnings, negated_roof_m, worse_than_passive  # noqa: F401 (study's)
 from .faults import RunFolder, exit_on_second_interrupt, program
+from .header import building_lines
 from .histories import history_arrays
 from .inputs import cap_workers, duration_note
 from .io import atomic_write_text, atomic_savez
@@ -27,6 +29,7 @@ from .metrics import reductions
 from .records import FEMA_SETS, NAMED_RECORDS, RECORDS_ENV, load_record
 from .sim import INTEGRATORS, ControllerError, SimSettings
 from .spec import NAMED_PLANTS, load_spec, make_plant, story_factors
+from .table import WIDTH, comparison_table, floors_table, force_unit, wrapped_at_commas
 
 
 def _float(text: str) -> float:
@@ -207,146 +210,6 @@ def default_out_dir(kind: str, label: str) -> Path:
     return out
 
 
-WIDTH = 120  # what the printed report fits
-
-
-def num(value: float, digits: int) -> str:
-    """A number to `digits` decimals, never '-0.0'."""
-    text = f"{value:.{digits}f}"
-    return text[1:] if text.startswith("-") and float(text) == 0 else text
-
-
-def force_unit(newtons: float) -> tuple[str, float]:
-    """The unit a force of this size reads best in: MN, kN or N (a laboratory model's forces are newtons)."""
-    return ("MN", 1e6) if newtons >= 1e7 else (("kN", 1e3) if newtons >= 1e4 else ("N", 1.0))
-
-
-def summary_columns(spec) -> list:
-    """The table's columns, force units from the building's size (kN and MN full scale, N for a lab model)."""
-    (fu, fs), (vu, vs) = force_unit(spec.force_limit_N), force_unit(10 * spec.weight_N)  # V_b: up to ~W
-    cols = [(h, u, w, fn) for h, u, w, fn in SUMMARY_COLUMNS]
-    at = {h: i for i, (h, *_) in enumerate(cols)}
-    cols[at["V_b"]] = ("V_b", vu, 6, lambda r: num(r["peak_base_shear_N"] / vs, 2))
-    cols[at["force"]] = ("force", fu, 6, lambda r: num(r["peak_control_force_N"] / fs, 0))
-    if spec.hysteresis is not None:  # a yielding building: its damage after the drift
-        i = at["drift"] + 1
-        cols[i:i] = [("mu", "max", 6, lambda r: num(max(r["peak_ductility"]), 2)),
-                     ("yield", "stories", 8, lambda r: str(r["stories_yielded"])),
-                     ("resid.", "cm", 7, lambda r: num(100 * max(map(abs, r["residual_drift_m"])), 3))]
-    return cols
-
-
-SUMMARY_COLUMNS = [  # (header, unit, width, value of a run's summary): the full-scale buildings' units
-    ("roof", "cm", 7, lambda r: num(100 * r["peak_displacement_m"][-1], 2)),
-    ("red.", "%", 6, lambda r: num(r["reduction"]["displacement"][-1], 1)),
-    ("floors", "mean %", 7, lambda r: num(r["reduction"]["displacement_mean"], 1)),
-    ("drift", "cm", 6, lambda r: num(100 * max(r["peak_drift_m"]), 2)),
-    ("V_b", "MN", 6, lambda r: num(r["peak_base_shear_N"] / 1e6, 2)),
-    ("acc", "m/s2", 6, lambda r: num(max(r["peak_abs_acceleration_mps2"][:len(r["peak_drift_m"])]), 1)),
-    ("force", "kN", 6, lambda r: num(r["peak_control_force_N"] / 1e3, 0)),
-    ("stroke", "m", 7, lambda r: "-" if r["peak_tmd_stroke_m"] is None else
-     num(r["peak_tmd_stroke_m"], 3) + ("!" if r["stroke_exceeded"] else "")),
-    ("guard", "s", 6, lambda r: num(r.get("stroke_guard_active_s") or 0.0, 2)),
-    ("xval", "rel.", 8, lambda r: f"{r['crossval_max_rel_error']:.1e}"),
-]
-
-
-def comparison_table(runs: list[dict], spec=None) -> str:
-    """One row per controller: peak roof displacement and its reduction against the uncontrolled building, the
-    mean reduction over the floors, peak drift, base shear, absolute acceleration, force, stroke, the stroke guard's
-    intervention time and the cross-check (fits 120 columns)."""
-    width = max(14, *(len(r["controller"]) + 1 for r in runs))
-    columns = SUMMARY_COLUMNS if spec is None else summary_columns(spec)
-    cell = lambda text, w: f" {text:>{w - 1}}"  # noqa: E731  (a space before each: an overlong value stays apart)
-    head = f"{'controller':<{width}}" + "".join(cell(h, w) for h, _, w, _ in columns)
-    units = f"{'':<{width}}" + "".join(cell(u, w) for _, u, w, _ in columns)
-    lines = [head, units, "-" * len(head)]
-    for r in runs:
-        lines.append(f"{r['controller']:<{width}}" + "".join(cell(fn(r), w) for _, _, w, fn in columns))
-    lines.append("red.: peak roof displacement reduction; floors: mean over the floors of each floor's reduction; "
-                 "! beyond s_max;\nguard: time the stroke guard changed the force; xval: MuJoCo against the analytic "
-                 "model (max rel. error)")
-    if spec is not None and spec.hysteresis is not None:
-        lines.append("mu: peak ductility demand (drift / yield drift) of the worst story; yield: stories with mu > 1; "
-                     "resid.: the largest residual story drift")
-    for r in runs:
-        if "bound" in r and r["bound"].get("elastic_reference"):
-            b = r["bound"]
-            lines.append(textwrap.fill(
-                f"{r['controller']} ({b['device']}): elastic reference, not a bound: the elastic building's certified "
-                f"peak roof is {100 * b['certified_peak_roof_displacement_m']:.2f} cm; its row replays that LP's force "
-                f"on the yielding building, which no bound covers", WIDTH, subsequent_indent="  "))
-        elif "bound" in r:
-            b = r["bound"]
-            lines.append(textwrap.fill(
-                f"{r['controller']} ({b['device']}): certified peak roof "
-                f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm, no force history on this device does better "
-                f"(LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap {100 * b['gap']:.1f}%); its row "
-                f"is the LP force's replay", WIDTH, subsequent_indent="  "))
-    return "\n".join(lines)
-
-
-def floors_table(runs: list[dict], per_block: int = 7) -> str:
-    """Per-floor peak displacement (cm) and reduction (%), controllers in blocks that fit 120 columns."""
-    blocks = []
-    n = len(runs[0]["peak_displacement_m"])
-    for start in range(0, len(runs), per_block):
-        chunk = runs[start:start + per_block]
-        width = max(9, *(len(r["controller"]) + 1 for r in chunk))
-        head = f"{'floor':>5}" + "".join(f"{r['controller']:>{width}}{'red.%':>6}" for r in chunk)
-        lines = [head, "-" * len(head)]
-        for i in range(n):
-            lines.append(f"{i + 1:>5}" + "".join(f"{num(100 * r['peak_displacement_m'][i], 2):>{width}}"
-                                                  f"{num(r['reduction']['displacement'][i], 1):>6}" for r in chunk))
-        lines.append(f"{'mean':>5}" + "".join(f"{'':>{width}}{num(r['reduction']['displacement_mean'], 1):>6}"
-                                               for r in chunk))
-        blocks.append("\n".join(lines))
-    return "\n\n".join(blocks)
-
-
-WORSE_THAN_PASSIVE = 0.05  # a controller 5 % worse than the passive TMD on the peak roof is flagged
-
-
-def worse_than_passive(runs: list[dict], passive: dict) -> list[str]:
-    """One line per active controller whose peak roof displacement exceeds the passive TMD's by more than 5 %
-    (a wrong sign convention is the usual cause: a positive force pushes the roof towards -x)."""
-    ref = passive["peak_displacement_m"][-1]
-    out = []
-    for r in runs:
-        if r["controller"] in ("uncontrolled", "passive") or r.get("bound") or r["partial"] or passive["partial"]:
-            continue  # (an unstable run has its own warning)
-        roof = r["peak_displacement_m"][-1]
-        if roof > (1 + WORSE_THAN_PASSIVE) * ref:
-            out.append(f"{r['controller']} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "
-                       f"the passive TMD ({100 * roof:.2f} cm against {100 * ref:.2f}); check its sign: a positive "
-                       f"force pushes the damper towards +x and the roof towards -x")
-    return out
-
-
-CROSSCHECK_FLOOR_M = 1e-10  # a deviation below 0.1 nm is rounding on a near-still run (a 1 ms run: 5e-14 m of 5e-10)
-
-
-def crosscheck_warnings(runs: list[dict], spec, settings, label=lambda r: r["controller"]) -> list[str]:
-    """One line naming the runs whose cross-check exceeds the testbed's tolerance (1e-6 of the peak roof, 1e-5 for
-    yielding stories, and more than CROSSCHECK_FLOOR_M; runs with end-stop impacts have their own note): at RK4
-    and the building's step that means the run is wrong; with another integrator or a coarser step, it is that
-    integration's error."""
-    tol = 1e-5 if spec.hysteresis is not None else 1e-6
-    over = [f"{label(r)} ({r['crossval_max_rel_error']:.1e})" for r in runs
-            if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol
-            and not r.get("crossval_max_abs_error_m", 1.0) <= CROSSCHECK_FLOOR_M]
-    if not over:
-        return []
-    defaults = settings.integrator == "RK4" and settings.physics_dt == spec.physics_dt_s
-    if defaults:
-        why = "at the default stepping this means the run is wrong (please report it, with the command that made it)"
-    else:
-        why = (f"expected of {settings.integrator} at {settings.physics_dt * 1e3:g} ms (the check holds at RK4 and "
-               f"the building's {spec.physics_dt_s * 1e3:g} ms)")
-    return [f"MuJoCo and the analytic model differ by more than {tol:g} of the peak roof for {', '.join(over)}: "
-            f"{why}"]
-
-
 def record_line(record) -> str:
     rp = record.provenance()
     known = [x for x in (rp["station"], rp["component"]) if x and x != "unknown"]
@@ -489,7 +352,9 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         res.summary["scaling"] = scaled.to_dict()  # the set, the record, its factor, Sa(T1) before and after
         runs.append(res.summary)
     passive = next(r for r in runs if r["controller"] == "passive")
-    warnings = worse_than_passive(runs, passive) + crosscheck_warnings(runs, spec, settings) + \
+    job_of = {job[2]: job for job in jobs}
+    negated = lambda r: negated_roof_m(job_of[r["controller"]])  # noqa: E731  (the sign check's second run)
+    warnings = worse_than_passive(runs, passive, negated) + crosscheck_warnings(runs, spec, settings) + \
         ([scaled.warning()] if scaled.warning() else [])
     if "passive" not in asked:  # run for the comparison only: not reported as a run
         i = runs.index(passive)
@@ -528,7 +393,9 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         p(textwrap.fill(event_line(event, runs), WIDTH, subsequent_indent="  "))
     p(f"{plant_label(plant)}; {settings.integrator} at {settings.physics_dt * 1e3:g} ms, control every "
       f"{settings.control_dt * 1e3:g} ms{duration_note(settings, record)}")
-    p(textwrap.fill(device_line(device, spec), WIDTH, subsequent_indent="  "))
+    for line in building_lines(spec, plant):
+        p(wrapped_at_commas(line))
+    p(wrapped_at_commas(device_line(device, spec)))
     from controllers.base import registered
     absent = [e.name for e in registered().values() if e.in_default and not e.available_on(spec)]
     if absent and not args.controller:
