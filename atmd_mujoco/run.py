@@ -1,7 +1,11 @@
 """`python -m atmd_mujoco.run`: run controllers on one earthquake record, compare them, record everything.
 
 Writes a run folder (default logs/run-<time>-<quake>/) with summary.json, histories.npz and recording.rrd, and
-prints a comparison table: per-story peak displacement and its reduction against the uncontrolled building.
+prints a header (the record, the plant, the building's first three periods and its damper's tuning, the device)
+and one comparison table: the references first (uncontrolled, passive, the bounds' certified peak roof), then the
+controllers sorted by peak roof displacement, the best marked *; per row the peak roof and its reduction against
+the uncontrolled building, drift, base shear, acceleration, force, stroke, the stroke guard's time and the
+cross-check against the analytic model (docs/output.md says how to read it). --floors adds every floor's peak.
 """
 from __future__ import annotations
 

@@ -122,7 +122,7 @@ def shortened(name: str, width: int) -> str:
     """`name` in at most `width` characters, the middle elided (the end of a policy's path:function is kept)."""
     if len(name) <= width:
         return name
-    head = (width - 3) // 3
+    head = len("policy:") if name.startswith("policy:") else (width - 3) // 3
     return name[:head] + "..." + name[len(name) - (width - 3 - head):]
 
 
@@ -209,7 +209,7 @@ def floors_table(runs: list[dict]) -> str:
     that fit WIDTH."""
     rows, _ = ordered(runs)
     n = len(rows[0]["peak_displacement_m"])
-    col = 9  # a name of up to 8 characters; a longer one shortened, its full name under the block
+    col = 13  # a name of up to 12 characters (uncontrolled); a longer one shortened, its full name under the block
     per_block = (WIDTH - 5) // (col + 6)
     blocks = []
     for start in range(0, len(rows), per_block):

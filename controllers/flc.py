@@ -9,7 +9,7 @@ index is clip(i + j - 4, -3, 3) for input indices i, j in -2..2 (a larger displa
 force of the same sign; with the sign and size of S_u the optimiser decides the direction). Defuzzification: the
 firing-weighted average of the output sets' centroids (l + c + r) / 3, times S_u (in units of u_max). Sensors: the roof displacement and velocity.
 Parameters come from controllers/params/flc.yaml, the result of `python -m atmd_mujoco.tune flc` (differential
-evolution on El Centro, nominal plant).
+evolution on El Centro, device as built and ideal, and Kobe's first 15 s, as built; nominal plant).
 """
 from __future__ import annotations
 
@@ -106,4 +106,4 @@ class FLC:
         return self.u_scale * infer(d, v, self.b_d, self.b_v, self.centroids)
 
 
-register("flc", FLC, "fuzzy logic on roof displacement and velocity (5x5 trapezoids, 7 triangles), tuned on El Centro", params="flc")
+register("flc", FLC, "fuzzy logic on roof displacement and velocity (5x5 trapezoids, 7 triangles), tuned on El Centro and Kobe's first 15 s (controllers/params/flc.yaml)", params="flc")

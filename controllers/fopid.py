@@ -5,7 +5,8 @@ principle):  D^a f(t_k) ~= h^-a sum_{j=0}^{L} w_j f(t_{k-j}),  w_0 = 1,  w_j = w
 with h the control period; a = -lambda gives the fractional integral. Gains are given normalised, as they are
 tuned: Kp = kp u_max / E_REF, Ki = ki u_max / E_REF, Kd = kd u_max / E_REF (E_REF = 0.1 m, time in s).
 Sensors: the roof displacement only. Gains and orders come from controllers/params/fopid.yaml, the result of
-`python -m atmd_mujoco.tune fopid` (differential evolution on El Centro, nominal plant; see atmd_mujoco/tune.py).
+`python -m atmd_mujoco.tune fopid` (differential evolution on El Centro,
+device as built and ideal, and Kobe's first 15 s, as built; nominal plant; see atmd_mujoco/tune.py).
 """
 from __future__ import annotations
 
@@ -78,4 +79,4 @@ class FOPID:
         return {"P": self.parts[0], "I": self.parts[1], "D": self.parts[2]}
 
 
-register("fopid", FOPID, "fractional-order PID on the roof displacement (Grunwald-Letnikov), tuned on El Centro", params="fopid")
+register("fopid", FOPID, "fractional-order PID on the roof displacement (Grunwald-Letnikov), tuned on El Centro and Kobe's first 15 s (controllers/params/fopid.yaml)", params="fopid")
