@@ -101,8 +101,8 @@ def test_table_fits_120_columns_and_names_units(tmp_path):
     lines = p.stdout.splitlines()
     assert max(len(line) for line in lines) <= 120, max(lines, key=len)
     head = next(i for i, line in enumerate(lines) if line.startswith("controller"))
-    assert lines[head + 1].split() == ["cm", "%", "mean", "%", "cm", "MN", "m/s2", "kN", "m", "s", "rel."]
-    end = next(i for i in range(head, len(lines)) if lines[i].startswith("red.:"))
+    assert lines[head + 1].split() == ["cm", "cm", "%", "mean", "%", "cm", "MN", "m/s2", "kN", "m", "s", "rel."]
+    end = next(i for i in range(head, len(lines)) if lines[i].startswith("roof:"))
     rows = {line.split()[0] for line in lines[head + 3:end]}
     assert {"uncontrolled", "passive", "mpc", "lqr", "bound"} <= rows
     assert "-0.0" not in p.stdout and "{'dM'" not in p.stdout and "plant nominal" in p.stdout
