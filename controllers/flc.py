@@ -106,4 +106,5 @@ class FLC:
         return self.u_scale * infer(d, v, self.b_d, self.b_v, self.centroids)
 
 
-register("flc", FLC, "fuzzy logic on roof displacement and velocity (5x5 trapezoids, 7 triangles), tuned on El Centro and Kobe's first 15 s (controllers/params/flc.yaml)", params="flc")
+register("flc", FLC, "fuzzy logic on roof displacement and velocity (5x5 trapezoids, 7 triangles), tuned on El "
+         "Centro and Kobe's first 15 s (controllers/params/flc.yaml)", params="flc")

@@ -79,4 +79,5 @@ class FOPID:
         return {"P": self.parts[0], "I": self.parts[1], "D": self.parts[2]}
 
 
-register("fopid", FOPID, "fractional-order PID on the roof displacement (Grunwald-Letnikov), tuned on El Centro and Kobe's first 15 s (controllers/params/fopid.yaml)", params="fopid")
+register("fopid", FOPID, "fractional-order PID on the roof displacement (Grunwald-Letnikov), tuned on El Centro "
+         "and Kobe's first 15 s (controllers/params/fopid.yaml)", params="fopid")

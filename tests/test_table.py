@@ -89,7 +89,8 @@ def test_long_names_and_negative_values_keep_every_column_in_place():
 
 def test_fit():
     assert fit(-214.1, 1, 6) == "-214.1" and fit(-214.1, 1, 5) == "-214" and fit(-12345.6, 1, 5) == "-1e4"
-    assert fit(123456.0, 2, 6) == "123456" and fit(1.23e7, 2, 6) == "1.23e7" and fit(1.23e7, 2, 5) == "1.2e7" and fit(-0.01, 1, 5) == "0.0"
+    assert fit(123456.0, 2, 6) == "123456" and fit(1.23e7, 2, 6) == "1.23e7" and fit(1.23e7, 2, 5) == "1.2e7"
+    assert fit(-0.01, 1, 5) == "0.0"
 
 
 def test_yielding_building_names_its_elastic_references_and_fits_120_columns():
