@@ -47,18 +47,34 @@ def negated_roof_m(job: tuple) -> float:
     return math.inf if res.summary["partial"] else float(res.summary["peak_displacement_m"][-1])
 
 
+def examined(runs: list[dict], passive: dict) -> list[dict]:
+    """The active controllers more than 5 % worse than the passive TMD on the peak roof, those the sign check runs
+    again negated (a bound, an unstable run, or a partial passive run: none)."""
+    ref = passive["peak_displacement_m"][-1]
+    return [r for r in runs if r["controller"] not in ("uncontrolled", "passive") and not r.get("bound")
+            and not r["partial"] and not passive["partial"]
+            and r["peak_displacement_m"][-1] > (1 + WORSE_THAN_PASSIVE) * ref]
+
+
+def negated_roofs(jobs: list[tuple], workers: int) -> list[float]:
+    """negated_roof_m of each job, in worker processes when there are several (each builds its controller by
+    name, so nothing but the job is sent)."""
+    if workers <= 1 or len(jobs) <= 1:
+        return [negated_roof_m(job) for job in jobs]
+    from concurrent.futures import ProcessPoolExecutor
+    from .case import one_blas_thread
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=one_blas_thread) as pool:
+        return list(pool.map(negated_roof_m, jobs))
+
+
 def worse_than_passive(runs: list[dict], passive: dict, negated_roof: Callable[[dict], float]) -> list[str]:
     """One line per active controller more than 5 % worse than the passive TMD on the peak roof that does more
     than 5 % better negated (module docstring). `negated_roof(run)`: the negated
     controller's peak roof (negated_roof_m), asked only of the runs examined."""
     ref = passive["peak_displacement_m"][-1]
     out = []
-    for r in runs:
-        if r["controller"] in ("uncontrolled", "passive") or r.get("bound") or r["partial"] or passive["partial"]:
-            continue  # (an unstable run has its own warning)
+    for r in examined(runs, passive):  # (an unstable run has its own warning)
         roof = r["peak_displacement_m"][-1]
-        if roof <= (1 + WORSE_THAN_PASSIVE) * ref:
-            continue
         flipped = negated_roof(r)
         if flipped < roof / (1 + WORSE_THAN_PASSIVE):
             out.append(f"{r['controller']} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "

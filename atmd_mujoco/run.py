@@ -23,7 +23,7 @@ from pathlib import Path
 
 from . import UserError
 from .case import run_cases
-from .checks import crosscheck_warnings, negated_roof_m, worse_than_passive  # noqa: F401 (study's)
+from .checks import crosscheck_warnings, examined, negated_roofs, worse_than_passive  # noqa: F401 (study's)
 from .faults import RunFolder, exit_on_second_interrupt, program
 from .header import building_lines
 from .histories import history_arrays
@@ -356,10 +356,11 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         res.summary["scaling"] = scaled.to_dict()  # the set, the record, its factor, Sa(T1) before and after
         runs.append(res.summary)
     passive = next(r for r in runs if r["controller"] == "passive")
-    job_of = {job[2]: job for job in jobs}
-    negated = lambda r: negated_roof_m(job_of[r["controller"]])  # noqa: E731  (the sign check's second run)
-    warnings = worse_than_passive(runs, passive, negated) + crosscheck_warnings(runs, spec, settings) + \
-        ([scaled.warning()] if scaled.warning() else [])
+    job_of = {job[2]: job for job in jobs}  # the sign check's second runs, negated, side by side
+    again = [r["controller"] for r in examined(runs, passive)]
+    negated = dict(zip(again, negated_roofs([job_of[c] for c in again], n_workers)))
+    warnings = worse_than_passive(runs, passive, lambda r: negated[r["controller"]]) + \
+        crosscheck_warnings(runs, spec, settings) + ([scaled.warning()] if scaled.warning() else [])
     if "passive" not in asked:  # run for the comparison only: not reported as a run
         i = runs.index(passive)
         del runs[i], results[i]
