@@ -193,3 +193,22 @@ def test_bound_replay_cross_check_on_the_lab_model(monkeypatch):
         err[substeps] = r["crossval_max_rel_error"]
         assert r["settings"]["physics_dt"] == pytest.approx(spec.physics_dt_s / substeps)
     assert err[4] < 1e-8 and err[1] / err[4] > 100, err
+
+
+@pytest.mark.slow
+def test_bound_replay_cross_check_on_the_yielding_building(monkeypatch):
+    """On the yielding building the bang-bang force multiplies the stories' velocity reversals, where the Bouc-Wen
+    law's |v| costs RK4 its order (about h^2): a quarter of the step brings the replay several times closer to the
+    reference (the default command's Northridge: 3.4e-6 at 1 ms, 2.6e-7 at 0.25 ms; tolerance 1e-5)."""
+    import atmd_mujoco.case as case
+    from atmd_mujoco.records import load_record
+    from atmd_mujoco.sim import SimSettings
+    from atmd_mujoco.spec import load_spec, make_plant
+    spec, plant = load_spec("pourzeynali_11story_inelastic"), make_plant("nominal")
+    settings = SimSettings.for_building(spec, duration=10.0)
+    err = {}
+    for substeps in (1, case.REPLAY_SUBSTEPS):
+        monkeypatch.setattr(case, "REPLAY_SUBSTEPS", substeps)
+        err[substeps] = case.run_case(spec, load_record("elcentro"), "bound-ideal", plant, settings).summary[
+            "crossval_max_rel_error"]
+    assert err[4] < 1e-6 and err[1] / err[4] > 4, err
