@@ -178,7 +178,7 @@ def test_a_wrong_signed_controller_warns_and_osac_on_a_2hz_sine_does_not():
 def test_bound_replay_cross_check_on_the_lab_model(monkeypatch):
     """The ideal bound's bang-bang force rings the lab model's third mode: RK4's error falls as h^4, so the replay
     at a quarter of the step is 256 times closer to the exact model (the default command's Northridge: 7.1e-7 of
-    the peak roof at the building's 0.2 ms, 2.7e-9 at 0.05 ms)."""
+    the peak roof at the building's 0.2 ms, 2.7e-9 at 0.05 ms; these 2 s: 7.7e-7 and 3.0e-9)."""
     import atmd_mujoco.case as case
     from atmd_mujoco.records import load_record
     from atmd_mujoco.sim import SimSettings
@@ -199,7 +199,8 @@ def test_bound_replay_cross_check_on_the_lab_model(monkeypatch):
 def test_bound_replay_cross_check_on_the_yielding_building(monkeypatch):
     """On the yielding building the bang-bang force multiplies the stories' velocity reversals, where the Bouc-Wen
     law's |v| costs RK4 its order (about h^2): a quarter of the step brings the replay several times closer to the
-    reference (the default command's Northridge: 3.4e-6 at 1 ms, 2.6e-7 at 0.25 ms; tolerance 1e-5)."""
+    reference (these 10 s of El Centro: 2.1e-5 at the building's 1 ms, past the tolerance of 1e-5, and 9.0e-7 at
+    0.25 ms)."""
     import atmd_mujoco.case as case
     from atmd_mujoco.records import load_record
     from atmd_mujoco.sim import SimSettings
