@@ -26,10 +26,10 @@ def periods_line(spec, plant) -> str:
     bare, damped = first_periods_s(spec, plant, False), first_periods_s(spec, plant, True)
     elastic = " (initial stiffness)" if spec.hysteresis is not None else ""
     names = "dampers" if len(spec.dampers) > 1 else ("AMD" if spec.active.stiffness_N_per_m == 0 else "TMD")
-    fmt = lambda ts: ", ".join(f"{t:.3f}" for t in ts)  # noqa: E731
-    free = "; its free mode (no spring) left out" if any(d.stiffness_N_per_m == 0 for d in spec.dampers) else ""
+    fmt = lambda ts: " ".join(f"{t:.3f}" for t in ts)  # noqa: E731  (no comma: the line breaks only at commas)
+    free = " (its free mode left out)" if any(d.stiffness_N_per_m == 0 for d in spec.dampers) else ""
     pronoun = "them" if names == "dampers" else "it"
-    return (f"periods of the first three modes{elastic}: {fmt(bare)} s without the {names}, {fmt(damped)} s with "
+    return (f"periods of modes 1-3{elastic}: {fmt(bare)} s without the {names}, {fmt(damped)} s with "
             f"{pronoun}{free}")
 
 

@@ -126,11 +126,10 @@ def test_header_prints_the_first_three_periods_and_the_tuning():
     from atmd_mujoco.header import building_lines
     from atmd_mujoco.spec import load_spec, make_plant
     periods, tuning = building_lines(load_spec(), make_plant("nominal"))
-    assert periods == ("periods of the first three modes: 0.956, 0.325, 0.200 s without the TMD, 1.083, 0.850, "
-                       "0.323 s with it")
+    assert periods == "periods of modes 1-3: 0.956 0.325 0.200 s without the TMD, 1.083 0.850 0.323 s with it"
     assert "mass ratio 3.00 %, frequency ratio 1.000 to mode 1 (1.046 Hz), damping ratio 7.00 %" in tuning
     lab = building_lines(load_spec("spencer_amd_3story"), make_plant("nominal"))
-    assert lab[0].startswith("periods of the first three modes: 0.172, 0.057, 0.035 s without the AMD")
+    assert lab[0].startswith("periods of modes 1-3: 0.172 0.057 0.035 s without the AMD") and len(lab[0]) <= 120
     assert "mass ratio 2.29 %, no spring" in lab[1]
     tower = building_lines(load_spec("tower_20story_2dampers"), make_plant("nominal"))
     assert "frequency ratio 0.991 to mode 2" in tower[2] and "(rule den_hartog)" in tower[2]
