@@ -38,12 +38,13 @@ class Negated:
 
 
 def negated_roof_m(job: tuple) -> float:
-    """Peak roof of run_case(*job) with the job's controller negated (inf when that run became unstable)."""
+    """Peak roof of run_case(*job) with the job's controller (job[2]) negated: run_case's arguments in its order,
+    the controller object (the 9th) replaced (inf when that run became unstable)."""
     from controllers.base import lookup
     from .case import run_case
-    spec, record, name, plant, settings, seed, imperfections, device = job
-    res = run_case(spec, record, name, plant, settings, seed, imperfections, device,
-                   controller_object=Negated(lookup(name).factory()))
+    args = list(job) + [None] * max(0, 9 - len(job))
+    args[8] = Negated(lookup(job[2]).factory())
+    res = run_case(*args)
     return math.inf if res.summary["partial"] else float(res.summary["peak_displacement_m"][-1])
 
 
