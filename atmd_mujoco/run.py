@@ -5,7 +5,7 @@ prints a header (the record, the plant, the building's first three periods and i
 and one comparison table: the references first (uncontrolled, passive, the bounds' certified peak roof), then the
 controllers sorted by peak roof displacement, the best marked *; per row the peak roof and its reduction against
 the uncontrolled building, drift, base shear, acceleration, force, stroke, the stroke guard's time and the
-cross-check against the analytic model (docs/output.md says how to read it). --floors adds every floor's peak.
+cross-check against the analytic model (docs/results.md says how to read it). --floors adds every floor's peak.
 """
 from __future__ import annotations
 
