@@ -36,6 +36,21 @@ def remove_partials(folder: Path) -> int:
     return n
 
 
+def atomic_write_path(path: Path, write) -> Path:
+    """As _atomic, for a writer that takes a path (h5py opens its own file): write(temporary path), then rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
 def atomic_write_text(path: Path, text: str) -> Path:
     return _atomic(path, lambda f: f.write(text.encode("utf-8")))
 

@@ -1,6 +1,7 @@
 """`python -m atmd_mujoco.run`: run controllers on one earthquake record, compare them, record everything.
 
-Writes a run folder (default logs/run-<time>-<quake>/) with summary.json, histories.npz and recording.rrd, and
+Writes a run folder (default logs/run-<time>-<quake>/) with summary.json, summary.png (roof history, peak
+profile), histories.npz and recording.rrd (and --export's files), and
 prints a header (the record, the plant, the building's first three periods and its damper's tuning, the device)
 and one comparison table: the references first (uncontrolled, passive, the bounds' certified peak roof), then the
 controllers sorted by peak roof displacement, the best marked *; per row the peak roof and its reduction against
@@ -24,6 +25,7 @@ from pathlib import Path
 from . import UserError
 from .case import run_cases
 from .checks import crosscheck_warnings, examined, negated_roofs, worse_than_passive  # noqa: F401 (study's)
+from .exports import export_histories, formats as export_formats
 from .faults import RunFolder, exit_on_second_interrupt, program
 from .header import building_lines
 from .histories import history_arrays
@@ -201,6 +203,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--event", metavar="STORY:LOSS@t=T or STORY:LOSS@drift=R",
                    help="the building damaged during the record: the story (a number, or all) loses the fraction LOSS "
                         "of its stiffness at time T, or when its drift ratio first passes R (e.g. 1:0.3@drift=0.005)")
+    p.add_argument("--export", type=export_formats, default=(), metavar="csv,mat,h5",
+                   help="also write every run's full histories (every physics step, SI units in the names) as CSV "
+                        "(one file per run), MATLAB .mat and/or HDF5 (docs/exports.md)")
     add_common_options(p)
     return p
 
@@ -385,6 +390,10 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     finally:
         saving.result()  # its error, if any, raised here
         background.shutdown()
+    from .run_figure import write_run_figure
+    write_run_figure(out / "summary.png", [(r.summary, r.hist) for r in results], f"{record.name}, {plant.name} "
+                     f"plant, {spec.name}", spec.n_floors)
+    exported = export_histories(out, spec, [(r.summary["controller"], r.hist) for r in results], args.export)
     wall = time.perf_counter() - t0
     summary["wall_s"] = wall
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
@@ -434,10 +443,12 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     if args.no_rerun and stale.exists():  # an earlier run's, in this folder: it would pass for this run's
         stale.unlink()
         p(f"note: removed {stale}, an earlier run's recording (this run wrote none: --no-rerun)")
-    p(f"\nwrote {out}/summary.json, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
-      f" in {wall:.1f} s")
+    p(f"\nwrote {out}/summary.json, summary.png, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
+      "".join(f", {e.name}" for e in exported[:3]) + (f" (and {len(exported) - 3} more)" if len(exported) > 3 else "")
+      + f" in {wall:.1f} s")
     if not args.no_rerun:
-        p(f"open the recording with:  rerun {out}/recording.rrd")
+        p(f"open the recording with:  rerun {out}/recording.rrd   (no display: rerun --web-viewer "
+          f"{out}/recording.rrd, docs/recording.md)")
     if args.json:
         print(json.dumps(summary, indent=2))
     return summary
