@@ -139,49 +139,13 @@ def peak_rel_error(x_roof: np.ndarray, ref_roof: np.ndarray) -> float:
 # --- OpenSeesPy -------------------------------------------------------------------------------------------------
 
 def opensees_run(spec, record, h: float, n_steps: int) -> tuple[np.ndarray, float]:
-    """The building in OpenSees: roof displacement relative to the ground at t_k, and the analysis' wall time.
-
-    Elastic stories are Elastic materials; a yielding building's are BoucWen materials, whose z is a displacement
-    (F = alpha k u + (1 - alpha) k z; ours is z / x_y), so their beta and gamma are ours over x_y^n (A = 1, no
-    degradation), with Rayleigh damping on the initial stiffness and Newton iterations."""
+    """The building in OpenSees (opensees.py: the model the exported script holds): roof displacement relative to
+    the ground at t_k, and the analysis' wall time."""
     import openseespy.opensees as ops
-    n, hyst = spec.n_floors, spec.hysteresis
-    ops.wipe()
-    ops.model("basic", "-ndm", 1, "-ndf", 1)
-    ops.node(0, 0.0)
-    ops.fix(0, 1)
-    for i in range(1, n + 2):  # floors 1..n, TMD n+1
-        ops.node(i, 0.0)
-    for i, m in enumerate(spec.floor_mass_kg, start=1):
-        ops.mass(i, m)
-    ops.mass(n + 1, spec.tmd.mass_kg)
-    for i, k in enumerate(spec.story_stiffness_N_per_m, start=1):
-        if hyst is None:
-            ops.uniaxialMaterial("Elastic", i, k)
-        else:
-            scale = hyst.yield_drift_m[i - 1] ** hyst.n
-            ops.uniaxialMaterial("BoucWen", i, hyst.post_yield_ratio, k, hyst.n, hyst.gamma / scale,
-                                 hyst.beta / scale, 1.0, 0.0, 0.0, 0.0)
-        ops.element("zeroLength", i, i - 1, i, "-mat", i, "-dir", 1, "-doRayleigh", 1)
-    ops.uniaxialMaterial("Elastic", n + 1, spec.tmd.stiffness_N_per_m, spec.tmd.damping_Ns_per_m)
-    ops.element("zeroLength", n + 1, n, n + 1, "-mat", n + 1, "-dir", 1)
-    # Rayleigh as specified: a1 K on the story springs only, a0 M on the floor masses only; the TMD has its own
-    # dashpot. "-nodeOnly" / "-eleOnly": a plain "-node" region also takes the elements between its nodes (and
-    # "-ele" their nodes), so the second region would reset the first one's factors (measured: 5% off). A yielding
-    # story's stiffness-proportional part is on its initial stiffness (betaKinit).
-    ops.region(1, "-nodeOnly", *range(1, n + 1), "-rayleigh", spec.rayleigh_a0, 0.0, 0.0, 0.0)
-    beta_k = (spec.rayleigh_a1, 0.0) if hyst is None else (0.0, spec.rayleigh_a1)
-    ops.region(2, "-eleOnly", *range(1, n + 1), "-rayleigh", 0.0, *beta_k, 0.0)
-    acc = np.append(record.accel, 0.0)
-    ops.timeSeries("Path", 1, "-dt", record.dt, "-values", *acc.tolist())
-    ops.pattern("UniformExcitation", 1, 1, "-accel", 1)
-    ops.constraints("Plain")
-    ops.numberer("Plain")
-    ops.system("BandGeneral")
-    ops.test("NormDispIncr", 1e-12, 10 if hyst is None else 50)
-    ops.algorithm("Linear" if hyst is None else "Newton")
-    ops.integrator("Newmark", 0.5, 0.25)
-    ops.analysis("Transient")
+    from .opensees import analysis_commands, apply, excitation, model_commands
+    n = spec.n_floors
+    apply(ops, model_commands(spec))
+    apply(ops, analysis_commands(spec, record.dt, excitation(record)))
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "roof.txt"
         ops.recorder("Node", "-file", str(out), "-precision", 16, "-node", n, "-dof", 1, "disp")
