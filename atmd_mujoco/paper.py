@@ -332,6 +332,7 @@ def _figures(cells: list[Cell], checks: dict, figs: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from .colours import sequence, style_of
     figs.mkdir(parents=True, exist_ok=True)
     for q in RECORDS:
         cs = [c for c in cells if c.record == q]
@@ -340,11 +341,12 @@ def _figures(cells: list[Cell], checks: dict, figs: Path) -> None:
         for k, (label, vals) in enumerate((("study (as printed)", [c.study_roof_m for c in cs]),
                                            ("testbed, as built", [c.built_roof_m for c in cs]),
                                            ("testbed, ideal device", [c.ideal_roof_m for c in cs]))):
-            ax.bar(x + (k - 1) * 0.27, [100 * v if v is not None else 0 for v in vals], 0.27, label=label)
-        for key, style, label in (("bound_m", "-", "bound (as built, certified)"),
-                                  ("bound_ideal_m", "--", "bound-ideal (certified)")):
+            ax.bar(x + (k - 1) * 0.27, [100 * v if v is not None else 0 for v in vals], 0.27, label=label,
+                   color=sequence(k))
+        for key, ref, label in (("bound_m", "bound", "bound (as built, certified)"),
+                                ("bound_ideal_m", "bound-ideal", "bound-ideal (certified)")):
             if checks[q][key] is not None:
-                ax.axhline(100 * checks[q][key], color="k", ls=style, lw=1, label=label)
+                ax.axhline(100 * checks[q][key], label=label, **style_of(ref).mpl)
         ax.set_xticks(x, [c.controller for c in cs])
         ax.set(ylabel="peak roof displacement (cm)", title=f"{q}: the study's claims, the testbed, the bounds")
         ax.legend(fontsize=8)

@@ -93,6 +93,7 @@ def _figure(summaries: list[dict], path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from .colours import sequence, style_of
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     ctls = preview_controllers(summaries)
@@ -101,7 +102,7 @@ def _figure(summaries: list[dict], path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(8, 5))
     for i, q in enumerate(quakes):
-        colour = f"C{i}"
+        colour = sequence(i)
         xs = [preview_seconds(c) for c in finite if (q, "nominal", c) in by]
         ys = [100 * by[(q, "nominal", c)]["peak_displacement_m"][-1] for c in finite if (q, "nominal", c) in by]
         ax.plot([max(x, 0.1) for x in xs], ys, "o-", color=colour, label=q)
@@ -113,7 +114,8 @@ def _figure(summaries: list[dict], path: Path) -> None:
                 ax.plot([x_whole], [100 * plan], "o", mfc="none", ms=11, color=colour)
         bound = by.get((q, "nominal", "bound"))
         if bound:
-            ax.axhline(100 * bound["bound"]["certified_peak_roof_displacement_m"], color=colour, ls=":", lw=1)
+            ax.axhline(100 * bound["bound"]["certified_peak_roof_displacement_m"], color=colour,
+                       ls=style_of("bound").dash, lw=1)
     ax.set_xscale("log")
     ticks = [0.1] + [p for p in (0.25, 0.5, 1, 2, 5) if p < x_whole] + [x_whole]
     ax.set_xticks(ticks)

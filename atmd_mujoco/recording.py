@@ -16,42 +16,50 @@ signals (one plot per signal: their scales differ by decades) and the events in 
 """
 from __future__ import annotations
 
+import math
 import os
+import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from .colours import colour_of
 from .histories import envelope
 from .mjcf import damper_half_size, slab_size
 from .spec import BuildingSpec
 
 DISPLAY_SCALE = 20.0  # relative motion is drawn this many times larger
 FRAME_DT = 0.08       # s between 3D frames (12.5 per second of simulated time, 12 per period of the first mode)
-BUILDING_SPACING = 24.0  # m between the buildings, along x
+BUILDING_SPACING = 24.0  # m between the buildings of a row, along x
 SERIES_BIN_S = 0.05   # s: the plots hold each bin's minimum and maximum (a peak is exact; 1000 px show ~40 ms each)
-SERIES = {  # quantity -> (label, unit)
-    "roof_displacement": ("roof displacement", "m"),
-    "story1_drift": ("story 1 drift", "m"),
-    "roof_acceleration": ("roof absolute acceleration", "m/s^2"),
-    "control_force": ("control force", "kN"),
-    "tmd_stroke": ("TMD stroke", "m"),
+LEGEND_ROOM = 0.45    # the plots' time axis runs this fraction past the record: the legend stands there, off the data
+
+
+@dataclass(frozen=True)
+class Quantity:
+    label: str
+    unit: str
+    scale: float = 1.0  # logged value = scale x the SI value (cm for displacements, kN for forces)
+    tab: str = "displacement"
+
+    @property
+    def title(self) -> str:
+        return f"{self.label} ({self.unit})"
+
+
+SERIES = {  # quantity -> how it is plotted; the tabs in this order
+    "roof_displacement": Quantity("roof displacement", "cm", 100.0),
+    "story1_drift": Quantity("story 1 drift", "cm", 100.0),
+    "roof_acceleration": Quantity("roof absolute acceleration", "m/s²", tab="acceleration"),
+    "control_force": Quantity("control force", "kN", 1e-3, tab="device"),
+    "tmd_stroke": Quantity("TMD stroke", "m", tab="device"),
 }
-
-
-PALETTE = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75),
-           (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207), (0, 0, 128), (128, 64, 0),
-           (0, 128, 128), (96, 0, 160)]
-FIXED = {"uncontrolled": (60, 60, 60), "passive": (127, 127, 127), "bound": (0, 0, 0), "bound-ideal": (90, 90, 90)}
-
-
-def colour_of(name: str, order: list[str]) -> tuple[int, int, int]:
-    """One colour per controller in every view: the references fixed, the others by their place in the run."""
-    if name in FIXED:
-        return FIXED[name]
-    others = [n for n in order if n not in FIXED]
-    return PALETTE[others.index(name) % len(PALETTE)] if name in others else PALETTE[0]
+GROUND = Quantity("ground acceleration", "m/s²", tab="acceleration")
+GROUND_SERIES = {"record": "record (as the table is driven)", "table_accelerometer": "table accelerometer"}
+ROOF_ESTIMATE = "roof_estimate_m"  # a controller's estimate of the roof: plotted beside the measured roof
 
 
 def drift_colours(ratio: np.ndarray) -> np.ndarray:
@@ -66,14 +74,52 @@ def drift_colours(ratio: np.ndarray) -> np.ndarray:
 
 
 def series_of(hist, n_floors: int) -> dict[str, np.ndarray | None]:
-    """The logged time series of one run (the test reads them back from the .rrd)."""
+    """The time series of one run, SI units (the recording logs each times its Quantity's scale)."""
     return {
         "roof_displacement": hist.disp[:, n_floors - 1],
         "story1_drift": hist.disp[:, 0],
         "roof_acceleration": hist.abs_acc[:, n_floors - 1],
-        "control_force": hist.force / 1e3,
+        "control_force": hist.force,
         "tmd_stroke": hist.stroke,
     }
+
+
+UNIT_SUFFIXES = {  # a signal's name ends in its SI unit; shown as (unit, scale): forces in kN as everywhere else
+    "m_per_N": ("m/kN", 1e3), "N": ("kN", 1e-3), "m": ("m", 1.0), "s": ("s", 1.0), "mps": ("m/s", 1.0),
+}
+GREEK = {"alpha": "α", "beta": "β", "gamma": "γ", "sigma": "σ", "lambda": "λ", "theta": "θ", "mu": "μ"}
+
+
+def signal_quantity(name: str) -> Quantity:
+    """How a controller's signal is labelled: `roof_estimate_m` is "roof estimate (m)", `u_pid_N` "u pid (kN)",
+    a symbol keeps its subscript (`gamma_I` is "γ_I (-)"); a name without a unit suffix is dimensionless."""
+    for suffix, (unit, scale) in UNIT_SUFFIXES.items():
+        if name.endswith("_" + suffix) and len(name) > len(suffix) + 1:
+            stem = name[:-len(suffix) - 1]
+            break
+    else:
+        stem, unit, scale = name, "-", 1.0
+    parts = [GREEK.get(w, w) for w in stem.split("_")]
+    symbol = all(len(w) <= 2 or w in GREEK.values() for w in parts)  # gamma_I, K_I, e_y: a symbol, subscripted
+    return Quantity("_".join(parts) if symbol else " ".join(parts), unit, scale)
+
+
+def grid_of(n: int) -> tuple[int, int]:
+    """(columns, rows) of the 3-D view's buildings: a near-square block fills a half-screen view (4 x 3 for 12)."""
+    cols = max(1, min(n, math.ceil(math.sqrt(1.3 * n))))
+    return cols, max(1, math.ceil(n / cols))
+
+
+def building_origin(j: int, n: int, height_m: float, scale: float) -> tuple[float, float]:
+    """(x, z) of the j-th building's table: rows from the top left, BUILDING_SPACING apart along x, one
+    building's height and a label's room apart in z."""
+    cols, rows = grid_of(n)
+    row, col = divmod(j, cols)
+    return BUILDING_SPACING * scale * col, row_pitch(height_m, scale) * (rows - 1 - row)
+
+
+def row_pitch(height_m: float, scale: float) -> float:
+    return height_m + 12.0 * scale
 
 
 def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object]], title: str) -> Path:
@@ -81,43 +127,62 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
     path = Path(path)
     tmp = path.with_name(path.name + ".partial")
     rec = rr.RecordingStream("atmd_mujoco", recording_id=title)
+    height, scale = float(np.sum(spec.story_height_m)), length_scale(spec)
+    events = events_of(runs)
+    end_s = max(float(hist.t[-1]) for _, hist in runs)
     rec.save(tmp, default_blueprint=blueprint({name: sorted(hist.signals or {}) for name, hist in runs},
-                                              float(np.sum(spec.story_height_m)), length_scale(spec),
-                                              spec.n_floors if spec.hysteresis is not None else 0))
+                                              height, scale, spec.n_floors if spec.hysteresis is not None else 0,
+                                              events=bool(events), end_s=end_s))
     n = spec.n_floors
     first = runs[0][1]
-    for entity, values in (("ground/acceleration", first.ground_acc), ("ground/table_acceleration", first.table_acc)):
-        t_env, v_env = envelope_line(first.t, values)
-        rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=t_env)],
-                         columns=rr.Scalars.columns(scalars=v_env))
-    rec.log("ground/acceleration", rr.SeriesLines(names="ground acceleration (m/s^2)"), static=True)
+    for (key, label), values in zip(GROUND_SERIES.items(), (first.ground_acc, first.table_acc)):
+        entity = f"ground/{key}"
+        rec.log(entity, rr.SeriesLines(names=label, colors=[(128, 128, 128) if key == "record" else (31, 119, 180)]),
+                static=True)
+        _send_line(rec, entity, first.t, values)
     order = [name for name, _ in runs]
     for j, (name, hist) in enumerate(runs):
         colour = colour_of(name, order)
+        width = 2.0 if name == "uncontrolled" else 1.5
         for key, values in series_of(hist, n).items():
             if values is None:
                 continue
-            label, unit = SERIES[key]
-            rec.log(f"series/{key}/{name}", rr.SeriesLines(names=f"{name} ({unit})", colors=[colour]), static=True)
-            t_env, v_env = envelope_line(hist.t, values)
-            rec.send_columns(f"series/{key}/{name}", indexes=[rr.TimeColumn("time", duration=t_env)],
-                             columns=rr.Scalars.columns(scalars=v_env))
+            q = SERIES[key]
+            rec.log(f"series/{key}/{name}", rr.SeriesLines(names=name, colors=[colour], widths=[width]), static=True)
+            _send_line(rec, f"series/{key}/{name}", hist.t, q.scale * np.asarray(values))
         st = np.asarray(hist.signal_t) if hist.signal_t is not None else None
         every = max(1, int(round(FRAME_DT / float(st[1] - st[0])))) if st is not None and len(st) > 1 else 1
         for sig, values in (hist.signals or {}).items():  # slow internal states: one sample per frame
-            rec.send_columns(f"signals/{name}/{sig}", indexes=[rr.TimeColumn("time", duration=st[::every])],
-                             columns=rr.Scalars.columns(scalars=np.asarray(values)[::every]))
-        _log_building(rec, f"building/{name}", hist, spec, x_offset=BUILDING_SPACING * length_scale(spec) * j,
-                      colour=colour, label_row=j % 2)
+            q = signal_quantity(sig)
+            entity = f"signals/{name}/{sig}"
+            rec.log(entity, rr.SeriesLines(names=f"{q.label} ({name})", colors=[colour]), static=True)
+            rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=st[::every])],
+                             columns=rr.Scalars.columns(scalars=q.scale * np.asarray(values)[::every]))
+            if sig == ROOF_ESTIMATE:  # the measured roof beside the estimate, in the same view
+                rec.log(f"{entity}/measured", rr.SeriesLines(names="measured roof displacement",
+                                                             colors=[(128, 128, 128)], widths=[2.0]), static=True)
+                _send_line(rec, f"{entity}/measured", hist.t, hist.disp[:, n - 1])
+        x0, z0 = building_origin(j, len(runs), height, scale)
+        _log_building(rec, f"building/{name}", hist, spec, x_offset=x0, colour=colour, z_offset=z0,
+                      label_row=j % 2 if max(map(len, order)) > LONG_NAME else 0)
         if hist.hysteretic_force is not None:
             _log_loops(rec, name, hist, spec, colour)
-    for name, text, time_s in events_of(runs):
+    for name, text, time_s in events:
         rec.set_time("time", duration=time_s)
         rec.log(f"events/{name}", rr.TextLog(text, level="WARN"))
     rec.flush()
     rec.disconnect()
     os.replace(tmp, path)
     return path
+
+
+LONG_NAME = 16  # characters: longer names under neighbouring buildings go on alternate rows, so they never touch
+
+
+def _send_line(rec, entity: str, t: np.ndarray, values: np.ndarray) -> None:
+    t_env, v_env = envelope_line(t, values)
+    rec.send_columns(entity, indexes=[rr.TimeColumn("time", duration=t_env)],
+                     columns=rr.Scalars.columns(scalars=v_env))
 
 
 def envelope_line(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -152,8 +217,10 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
     return out
 
 
-def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, colour, label_row: int = 0) -> None:
-    heights = np.cumsum(spec.story_height_m)
+def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, colour, z_offset: float = 0.0,
+                  label_row: int = 0) -> None:
+    """One building on its table, its table's centre at (x_offset, 0, z_offset)."""
+    heights = z_offset + np.cumsum(spec.story_height_m)
     every = max(1, int(round(FRAME_DT / (hist.t[1] - hist.t[0])))) if len(hist.t) > 1 else 1
     idx = np.arange(0, len(hist.t), every)
     time_col = [rr.TimeColumn("time", duration=hist.t[idx])]
@@ -162,10 +229,10 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
     zeros = np.zeros(n_frames)
     name = root.split("/")[-1]
     s = length_scale(spec)
-    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0 * s, 7.0 * s, 0.25 * s]], centers=[[x_offset, 0, -0.25 * s]],
+    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0 * s, 7.0 * s, 0.25 * s]], centers=[[x_offset, 0, z_offset - 0.25 * s]],
                                         colors=[colour]), static=True)
     # the name under the table, neighbours on alternate rows: a dozen names side by side do not run together
-    rec.log(f"{root}/name", rr.Points3D([[x_offset, -7.0 * s, -(2.5 + 3.0 * label_row) * s]], radii=[0.01],
+    rec.log(f"{root}/name", rr.Points3D([[x_offset, -7.0 * s, z_offset - (2.5 + 3.5 * label_row) * s]], radii=[0.01],
                                         colors=[colour], labels=[name], show_labels=True), static=True)
     rec.send_columns(f"{root}/table", indexes=time_col,
                      columns=rr.Transform3D.columns(translation=np.column_stack([table_x, zeros, zeros])))
@@ -187,7 +254,7 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
     # the columns: one line per story, from the floor below to the floor above, coloured by its drift ratio
     below = np.concatenate([np.zeros((n_frames, 1)), x[:, :n_floors - 1] - table_x[:, None]], axis=1)
     above = x[:, :n_floors] - table_x[:, None]
-    z0 = np.concatenate([[0.0], heights[:-1]])
+    z0 = np.concatenate([[z_offset], heights[:-1]])
     p0 = np.stack([x_offset + below, np.full_like(below, -slab[1]), np.broadcast_to(z0, below.shape)], -1)
     p1 = np.stack([x_offset + above, np.full_like(above, -slab[1]), np.broadcast_to(heights, above.shape)], -1)
     strips = np.stack([p0, p1], axis=2)                                # (frames, stories, 2, 3)
@@ -224,36 +291,63 @@ def length_scale(spec) -> float:
     return float(np.mean(spec.story_height_m)) / 3.0
 
 
+FOV_Y = math.radians(50.0)  # what Rerun's camera shows (measured on a screenshot: 50-52 degrees, both ways)
+VIEW_ASPECT = 0.85  # the 3-D view's width over its height (half of a 1400 x 800 window, under the tab bar)
+
+
 def side_view(n_buildings: int, height_m: float, scale: float = 1.0) -> rrb.EyeControls3D:
-    """A camera in front of the row of buildings (they stand along x, move along x), looking along +y, far
-    enough back that every building is in view, z up."""
-    width = scale * (BUILDING_SPACING * max(n_buildings - 1, 0) + 20.0)
-    centre = scale * BUILDING_SPACING * max(n_buildings - 1, 0) / 2
-    distance = max(1.2 * width, 2.6 * height_m)
-    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=[centre, -distance, 0.55 * height_m],
-                             look_target=[centre, 0.0, 0.45 * height_m], eye_up=[0.0, 0.0, 1.0])
+    """A camera in front of the block of buildings (they stand in grid_of's rows, move along x), looking along +y
+    at its middle, just far enough back that the whole block and its labels fill the view, z up."""
+    cols, rows = grid_of(n_buildings)
+    width = scale * (BUILDING_SPACING * (cols - 1) + 20.0)
+    height = row_pitch(height_m, scale) * rows
+    centre_x = scale * BUILDING_SPACING * (cols - 1) / 2
+    centre_z = row_pitch(height_m, scale) * (rows - 1) / 2 + 0.4 * height_m
+    distance = 1.1 * max(height / 2, width / 2 / VIEW_ASPECT) / math.tan(FOV_Y / 2)
+    return rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=[centre_x, -distance, centre_z],
+                             look_target=[centre_x, 0.0, centre_z], eye_up=[0.0, 0.0, 1.0])
+
+
+def plot(origin: str, name: str, end_s: float, legend: bool = True) -> rrb.TimeSeriesView:
+    """A time series view over the whole run, its time axis LEGEND_ROOM longer: the legend stands at the top
+    right, in the room past the record, not over the data (and it lists every series)."""
+    return rrb.TimeSeriesView(
+        origin=origin, name=name,
+        axis_x=rrb.TimeAxis(view_range=rr.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+                                                    end=rrb.TimeRangeBoundary.absolute(seconds=(1 + LEGEND_ROOM) * end_s))),
+        plot_legend=rrb.PlotLegend(corner="RightTop", visible=legend))
 
 
 def blueprint(signals: dict[str, list[str]], height_m: float = 33.0, scale: float = 1.0,
-              loops: int = 0) -> rrb.Blueprint:
-    """signals: controller -> the names of its internal signals (one building per controller)."""
-    plots = [rrb.TimeSeriesView(origin=f"/series/{key}", name=f"{label} ({unit})")
-             for key, (label, unit) in SERIES.items()]
-    plots.insert(0, rrb.TimeSeriesView(origin="/ground", name="ground acceleration (m/s^2)"))
-    tabs = [rrb.Vertical(*plots, name="response")]
-    tabs += [rrb.Vertical(*[rrb.TimeSeriesView(origin=f"/signals/{name}/{sig}", name=sig) for sig in sigs],
-                          name=f"{name} signals") for name, sigs in signals.items() if sigs]
+              loops: int = 0, events: bool = False, end_s: float = 60.0) -> rrb.Blueprint:
+    """signals: controller -> the names of its internal signals (one building per controller). Opens on the
+    simulated-time timeline `time` (every series is on it), the 3-D view on the left, the plots in tabs on the
+    right, two per tab (tall enough for a dozen legend entries and several ticks)."""
+    tabs: dict[str, list] = {}
+    for key, q in SERIES.items():
+        tabs.setdefault(q.tab, []).append(plot(f"/series/{key}", q.title, end_s))
+    tabs["acceleration"].append(plot("/ground", GROUND.title, end_s))
+    containers = [rrb.Vertical(*views, name=tab) for tab, views in tabs.items()]
+    for name, sigs in signals.items():
+        if sigs:
+            views = [plot(f"/signals/{name}/{sig}", signal_quantity(sig).title, end_s, legend=sig == ROOF_ESTIMATE)
+                     for sig in sigs]
+            containers.append(rrb.Grid(*views, name=f"{name} signals") if len(views) > 2 else
+                              rrb.Vertical(*views, name=f"{name} signals"))
     if loops:  # a yielding building: each story's loop (force up, drift along; y flipped to point up)
-        tabs.append(rrb.Grid(*[rrb.Spatial2DView(origin=f"/hysteresis/story_{i + 1}", name=f"story {i + 1} (cm, MN)")
-                               for i in range(loops)], name="hysteresis loops"))
-    tabs.append(rrb.TextLogView(origin="/events", name="events"))
+        containers.append(rrb.Grid(*[rrb.Spatial2DView(origin=f"/hysteresis/story_{i + 1}",
+                                                       name=f"story {i + 1} (cm, MN)") for i in range(loops)],
+                                   name="hysteresis loops"))
+    if events:  # only when something happened: an empty events tab says nothing
+        containers.append(rrb.TextLogView(origin="/events", name="events"))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(origin="/building", name=f"building (motion x{DISPLAY_SCALE:g}, columns by "
                               f"{'ductility demand' if loops else 'drift'})",
                               eye_controls=side_view(len(signals), height_m, scale)),
-            rrb.Tabs(*tabs),
+            rrb.Tabs(*containers),
             column_shares=[1, 1],
         ),
+        rrb.TimePanel(timeline="time", state="collapsed", play_state="paused"),
         collapse_panels=True,
     )

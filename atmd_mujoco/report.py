@@ -282,6 +282,7 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     ctls = study.controllers
+    from .colours import HATCHES, style_of
     stories = np.arange(1, spec.n_floors + 1)
     for q in quakes:
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 6), sharey=True)
@@ -289,13 +290,14 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
             r = by.get((q, "nominal", c))
             if r is None:
                 continue
-            ax1.plot(100 * np.array(r["peak_displacement_m"]), stories, marker="o", ms=3, label=c)
-            ax2.plot(100 * np.array(r["peak_drift_m"]), stories, marker="o", ms=3, label=c)
+            st = style_of(c, ctls).mpl
+            ax1.plot(100 * np.array(r["peak_displacement_m"]), stories, marker="o", ms=3, label=c, **st)
+            ax2.plot(100 * np.array(r["peak_drift_m"]), stories, marker="o", ms=3, label=c, **st)
         ax1.set(xlabel="peak displacement (cm)", ylabel="floor / story", title=f"{q}: peak displacement")
         ax2.set(xlabel="peak inter-story drift (cm)", title=f"{q}: peak drift")
         for ax in (ax1, ax2):
             ax.grid(alpha=0.3)
-        ax1.legend(fontsize=8)
+        ax2.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)  # off the data
         fig.tight_layout()
         fig.savefig(figs / f"{q}_profiles.png", dpi=110)
         plt.close(fig)
@@ -305,11 +307,13 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
             continue
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7), sharex=True)
         for t, h in kept:
-            ax1.plot(h["t"], 100 * h["disp"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
-            ax2.plot(h["t"], h["abs_acc"][:, spec.n_floors - 1], lw=0.8, label=t.controller)
+            st = style_of(t.controller, ctls).mpl
+            st["lw"] *= 0.6
+            ax1.plot(h["t"], 100 * h["disp"][:, spec.n_floors - 1], label=t.controller, **st)
+            ax2.plot(h["t"], h["abs_acc"][:, spec.n_floors - 1], label=t.controller, **st)
         ax1.set(ylabel="roof displacement (cm)", title=f"{q}, nominal plant")
-        ax2.set(ylabel="roof abs. acceleration (m/s2)", xlabel="time (s)")
-        ax1.legend(fontsize=8, ncol=4)
+        ax2.set(ylabel="roof absolute acceleration (m/s²)", xlabel="time (s)")
+        ax1.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
         for ax in (ax1, ax2):
             ax.grid(alpha=0.3)
         fig.tight_layout()
@@ -321,11 +325,12 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
     width = 0.8 / max(1, len(quakes))
     for j, q in enumerate(quakes):
         vals = [by[(q, "nominal", c)]["reduction"]["displacement_mean"] if (q, "nominal", c) in by else 0 for c in shown]
-        ax.bar(np.arange(len(shown)) + j * width, vals, width, label=q)
+        ax.bar(np.arange(len(shown)) + j * width, vals, width, label=q, hatch=HATCHES[j % len(HATCHES)],
+               color=[style_of(c, ctls).hex for c in shown], edgecolor="k", lw=0.4)
     ax.set_xticks(np.arange(len(shown)) + width * (len(quakes) - 1) / 2, shown, rotation=30)
     ax.set(ylabel="reduction of peak displacement, average over floors (%)", title="nominal plant")
     ax.axhline(0, color="k", lw=0.5)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, title="record (hatch)", loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     fig.savefig(figs / "reductions.png", dpi=110)
@@ -343,13 +348,15 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
                     nom, r = by.get((q, "nominal", c)), by.get((q, p, c))
                     vals.append(0 if nom is None or r is None else
                                 100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1))
-                ax.bar(np.arange(len(with_unc)) + j * width, vals, width, label=p)
+                ax.bar(np.arange(len(with_unc)) + j * width, vals, width, label=p, hatch=HATCHES[j % len(HATCHES)],
+                       color=[style_of(c, ctls).hex for c in with_unc], edgecolor="k", lw=0.4)
             ax.set_xticks(np.arange(len(with_unc)) + width * (len(others) - 1) / 2, with_unc, rotation=60, fontsize=7)
             ax.set_title(q)
             ax.axhline(0, color="k", lw=0.5)
             ax.grid(alpha=0.3, axis="y")
         axes[0][0].set_ylabel("peak roof displacement vs own nominal (%)")
-        axes[0][-1].legend(fontsize=7)
+        axes[0][-1].legend(fontsize=7, title="plant (hatch)", loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                           frameon=False)
         fig.tight_layout()
         fig.savefig(figs / "deviation.png", dpi=110)
         plt.close(fig)
