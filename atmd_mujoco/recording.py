@@ -1,18 +1,22 @@
 """The Rerun recording of a command: every run's histories, logged in bulk (`send_columns`), and a blueprint.
 
 Entities:
-- /building/<controller>/...: the 3D view: the table, the floors and the TMD as boxes whose x position is the table's plus DISPLAY_SCALE times the motion relative to it (centimetres become visible), and
-  the columns of every story (`columns`) coloured by the story's drift ratio (grey below 0.5 %, through yellow at
-  1 % to red at 2 % and beyond), one building per controller side by side along x, seen from the side (the
-  blueprint's camera), at 1 / FRAME_DT frames per second of simulated time;
-- /ground/acceleration: the record as the table is driven, and /ground/table_acceleration, its accelerometer;
-- /series/<quantity>/<controller>: roof displacement, story-1 drift, roof absolute acceleration, control force
-  (kN), TMD stroke; one plot per quantity holds all controllers, each controller in its own colour everywhere
-  (`colour_of`: its line in every plot, its building's label and slabs);
-- /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates), when it has any;
+- /building/<controller>/...: the 3D view: the table, the floors and the TMD as boxes whose x position is the table's
+  plus DISPLAY_SCALE times the motion relative to it (centimetres become visible), and the columns of every story
+  (`columns`) coloured by the story's drift ratio (grey below 0.5 %, through yellow at 1 % to red at 2 % and
+  beyond); one building per controller, in a near-square block of rows (grid_of: 4 x 3 for 12) with its name under
+  its table, seen from the side (the blueprint's camera), at 1 / FRAME_DT frames per second of simulated time;
+- /ground/record: the record as the table is driven, and /ground/table_accelerometer (m/s²);
+- /series/<quantity>/<controller>: roof displacement and story-1 drift (cm), roof absolute acceleration (m/s²),
+  control force (kN), TMD stroke (m); one plot per quantity holds all controllers, each in its own colour everywhere
+  (colours.py: its line in every plot, its building's label and slabs, and the figures of `run` and the study);
+- /signals/<controller>/<name>: a controller's internal signals (adaptive gains, estimates; forces in kN), when it
+  has any; beside a roof estimate, <name>/measured: the measured roof;
 - /events/<controller>: what happened to a run, at the time it happened (a fallback to the passive TMD, a stop).
-Time is the timeline `time` (simulated seconds). The blueprint puts the response plots, each adaptive controller's
-signals (one plot per signal: their scales differ by decades) and the events in tabs beside the 3D view.
+Time is the timeline `time` (simulated seconds), selected when the viewer opens. The blueprint puts the 3D view on
+the left and the plots in tabs on the right, two per tab, each legend in the room past the record (LEGEND_ROOM);
+then each controller's signals (one plot per signal: their scales differ by decades) and, when something happened,
+the events.
 """
 from __future__ import annotations
 
