@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,7 +29,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .colours import colour_of
+from .colours import colour_of, style_of
 from .histories import envelope
 from .mjcf import damper_half_size, slab_size
 from .spec import BuildingSpec
@@ -146,8 +145,7 @@ def write_recording(path: Path, spec: BuildingSpec, runs: list[tuple[str, object
         _send_line(rec, entity, first.t, values)
     order = [name for name, _ in runs]
     for j, (name, hist) in enumerate(runs):
-        colour = colour_of(name, order)
-        width = 2.0 if name == "uncontrolled" else 1.5
+        colour, width = colour_of(name, order), style_of(name, order).width
         for key, values in series_of(hist, n).items():
             if values is None:
                 continue

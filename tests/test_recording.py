@@ -126,6 +126,19 @@ def test_one_colour_per_controller_and_drift_colours():
     assert c[2].tolist() == [240, 200, 40, 255] and c[3].tolist() == c[4].tolist() == [215, 30, 30, 255]
 
 
+def test_a_roof_estimate_has_the_measured_roof_beside_it(tmp_path, spec, records):
+    st = SimSettings(duration=3.0)
+    hist = run_case(spec, records["elcentro"], "lqg", Plant(), st).hist
+    path = write_recording(tmp_path / "r.rrd", spec, [("lqg", hist)], title="estimate")
+    t, v = read_series(path, "/signals/lqg/roof_estimate_m/measured")
+    np.testing.assert_array_equal(v, envelope_line(hist.t, hist.disp[:, 10])[1])  # m, as the estimate
+    t_est, est = read_series(path, "/signals/lqg/roof_estimate_m")
+    roof = np.interp(t_est, hist.t, hist.disp[:, 10])
+    assert np.corrcoef(est, roof)[0, 1] > 0.9  # the estimate follows the roof it is drawn beside
+    views = blueprint({"lqg": ["roof_estimate_m"]}).root_container.contents[1].contents
+    assert [str(v.name) for v in views][-1] == "lqg signals"
+
+
 def test_signal_names_say_their_units():
     assert signal_quantity("roof_estimate_m").title == "roof estimate (m)"
     q = signal_quantity("u_pid_N")
