@@ -1,10 +1,10 @@
 """The building as an OpenSees model: the one description the benchmark runs in process and
 `python -m atmd_mujoco.opensees --building NAME --out model.py` writes as a standalone OpenSeesPy script.
 
-The model (`model_commands`): one node per floor and one for the TMD on a 1-D line, the ground node fixed; each
+The model (`model_commands`): one node per floor and one per damper (the TMD) on a 1-D line, the ground node fixed; each
 story a zeroLength element between its floors (an Elastic material of k_i, or for a yielding building a BoucWen one:
 OpenSees' z is a displacement, F = alpha k u + (1 - alpha) k z, ours is z / x_y, so its beta and gamma are ours over
-x_y^n, A = 1, no degradation); the TMD's spring and dashpot (k_T, c_T) on the roof; Rayleigh damping as specified,
+x_y^n, A = 1, no degradation); each damper's spring and dashpot (k_T, c_T) to its floor; Rayleigh damping as specified,
 C = a0 M on the floor masses and a1 K on the story springs (on the initial stiffness for a yielding story). The
 analysis (`analysis_commands`): the record as a Path time series (linear between samples, a zero after it, as the
 testbed drives its table), UniformExcitation, Newmark average acceleration (gamma 1/2, beta 1/4) at step h.
@@ -25,14 +25,15 @@ ACCEL = "ACCEL"  # the record's values stand in the script as this list, not inl
 
 
 def model_commands(spec) -> list[tuple[str, tuple]]:
-    """(OpenSeesPy function, arguments) in order: nodes 0 (ground) .. n (roof), n + 1 (TMD); materials and
-    elements 1 .. n the stories, n + 1 the TMD."""
-    n, hyst = spec.n_floors, spec.hysteresis
+    """(OpenSeesPy function, arguments) in order: nodes 0 (ground) .. n (roof), then n + 1, n + 2, .. the dampers
+    (spec.dampers' order: the TMD of the shipped building, both of the tower's); materials and elements 1 .. n the
+    stories, then the dampers' springs and dashpots to their floors."""
+    n, hyst, dampers = spec.n_floors, spec.hysteresis, spec.dampers
     cmds: list[tuple[str, tuple]] = [("wipe", ()), ("model", ("basic", "-ndm", 1, "-ndf", 1)), ("node", (0, 0.0)),
                                      ("fix", (0, 1))]
-    cmds += [("node", (i, 0.0)) for i in range(1, n + 2)]
+    cmds += [("node", (i, 0.0)) for i in range(1, n + len(dampers) + 1)]
     cmds += [("mass", (i, float(m))) for i, m in enumerate(spec.floor_mass_kg, start=1)]
-    cmds.append(("mass", (n + 1, float(spec.tmd.mass_kg))))
+    cmds += [("mass", (n + j, float(d.mass_kg))) for j, d in enumerate(dampers, start=1)]
     for i, k in enumerate(spec.story_stiffness_N_per_m, start=1):
         if hyst is None:
             cmds.append(("uniaxialMaterial", ("Elastic", i, float(k))))
@@ -42,9 +43,9 @@ def model_commands(spec) -> list[tuple[str, tuple]]:
                                               float(hyst.gamma) / scale, float(hyst.beta) / scale, 1.0, 0.0, 0.0,
                                               0.0)))
         cmds.append(("element", ("zeroLength", i, i - 1, i, "-mat", i, "-dir", 1, "-doRayleigh", 1)))
-    cmds.append(("uniaxialMaterial", ("Elastic", n + 1, float(spec.tmd.stiffness_N_per_m),
-                                      float(spec.tmd.damping_Ns_per_m))))
-    cmds.append(("element", ("zeroLength", n + 1, n, n + 1, "-mat", n + 1, "-dir", 1)))
+    for j, d in enumerate(dampers, start=1):  # an active mass driver (k = 0) is its dashpot alone
+        cmds.append(("uniaxialMaterial", ("Elastic", n + j, float(d.stiffness_N_per_m), float(d.damping_Ns_per_m))))
+        cmds.append(("element", ("zeroLength", n + j, d.floor, n + j, "-mat", n + j, "-dir", 1)))
     # "-nodeOnly" / "-eleOnly": a plain "-node" region also takes the elements between its nodes (and "-ele" their
     # nodes), so the second region would reset the first one's factors (measured: 5% off)
     cmds.append(("region", (1, "-nodeOnly", *range(1, n + 1), "-rayleigh", float(spec.rayleigh_a0), 0.0, 0.0, 0.0)))
@@ -91,8 +92,8 @@ def script(spec, record, h: float | None = None) -> str:
     accel = ",\n    ".join(", ".join(repr(float(a)) for a in row) for row in np.array_split(
         excitation(record), max(1, -(-len(excitation(record)) // 6))))
     lines = [
-        f'"""OpenSeesPy model of the building {spec.name} ({spec.n_floors} stories and a passive TMD) on the record '
-        f'{record.name},',
+        f'"""OpenSeesPy model of the building {spec.name} ({spec.n_floors} stories, {len(spec.dampers)} passive '
+        f'damper(s)) on the record {record.name},',
         "written by `python -m atmd_mujoco.opensees` (atmd-mujoco). Units: SI (kg, N/m, N s/m, m, s).",
         "",
         "    python model.py                # prints the peak roof displacement relative to the ground",
