@@ -14,7 +14,7 @@ Entities:
   has any; beside a roof estimate, <name>/measured: the measured roof;
 - /events/<controller>: what happened to a run, at the time it happened (a fallback to the passive TMD, a stop).
 Time is the timeline `time` (simulated seconds), selected when the viewer opens. The blueprint puts the 3D view on
-the left and the plots in tabs on the right, two per tab, each legend in the room past the record (LEGEND_ROOM);
+the left and the plots in tabs on the right, one per tab, each legend in the room past the record (LEGEND_ROOM);
 then each controller's signals (one plot per signal: their scales differ by decades) and, when something happened,
 the events.
 """
@@ -46,21 +46,21 @@ class Quantity:
     label: str
     unit: str
     scale: float = 1.0  # logged value = scale x the SI value (cm for displacements, kN for forces)
-    tab: str = "displacement"
+    tab: str = ""  # the tab that holds its plot
 
     @property
     def title(self) -> str:
         return f"{self.label} ({self.unit})"
 
 
-SERIES = {  # quantity -> how it is plotted; the tabs in this order
-    "roof_displacement": Quantity("roof displacement", "cm", 100.0),
-    "story1_drift": Quantity("story 1 drift", "cm", 100.0),
+SERIES = {  # quantity -> how it is plotted, one plot per tab (the height a dozen legend entries need)
+    "roof_displacement": Quantity("roof displacement", "cm", 100.0, tab="roof"),
+    "story1_drift": Quantity("story 1 drift", "cm", 100.0, tab="drift"),
     "roof_acceleration": Quantity("roof absolute acceleration", "m/s²", tab="acceleration"),
-    "control_force": Quantity("control force", "kN", 1e-3, tab="device"),
-    "tmd_stroke": Quantity("TMD stroke", "m", tab="device"),
+    "control_force": Quantity("control force", "kN", 1e-3, tab="force"),
+    "tmd_stroke": Quantity("TMD stroke", "m", tab="stroke"),
 }
-GROUND = Quantity("ground acceleration", "m/s²", tab="acceleration")
+GROUND = Quantity("ground acceleration", "m/s²", tab="ground")
 GROUND_SERIES = {"record": "record (as the table is driven)", "table_accelerometer": "table accelerometer"}
 ROOF_ESTIMATE = "roof_estimate_m"  # a controller's estimate of the roof: plotted beside the measured roof
 
@@ -324,12 +324,11 @@ def blueprint(signals: dict[str, list[str]], height_m: float = 33.0, scale: floa
               loops: int = 0, events: bool = False, end_s: float = 60.0) -> rrb.Blueprint:
     """signals: controller -> the names of its internal signals (one building per controller). Opens on the
     simulated-time timeline `time` (every series is on it), the 3-D view on the left, the plots in tabs on the
-    right, two per tab (tall enough for a dozen legend entries and several ticks)."""
-    tabs: dict[str, list] = {}
-    for key, q in SERIES.items():
-        tabs.setdefault(q.tab, []).append(plot(f"/series/{key}", q.title, end_s))
-    tabs["acceleration"].append(plot("/ground", GROUND.title, end_s))
-    containers = [rrb.Vertical(*views, name=tab) for tab, views in tabs.items()]
+    right, one per tab (the whole height: a dozen legend entries and many ticks), the ground's after the roof's
+    acceleration."""
+    plots = [(q.tab, plot(f"/series/{key}", q.title, end_s)) for key, q in SERIES.items()]
+    plots.insert(3, (GROUND.tab, plot("/ground", GROUND.title, end_s)))
+    containers = [rrb.Vertical(view, name=tab) for tab, view in plots]
     for name, sigs in signals.items():
         if sigs:
             views = [plot(f"/signals/{name}/{sig}", signal_quantity(sig).title, end_s, legend=sig == ROOF_ESTIMATE)

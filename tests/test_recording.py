@@ -66,7 +66,7 @@ def test_opens_on_simulated_time_without_an_empty_events_tab(tmp_path, spec, rec
     t, _ = read_series(path, "/series/roof_displacement/uncontrolled")  # the data's timeline is that one
     assert t[-1] == pytest.approx(1.0, abs=SERIES_BIN_S)
     names = [str(tab.name) for tab in blueprint({"uncontrolled": []}).root_container.contents[1].contents]
-    assert names == ["displacement", "acceleration", "device"]
+    assert names == ["roof", "drift", "acceleration", "ground", "force", "stroke"]
 
 
 class Faulty:
@@ -108,7 +108,7 @@ def test_fallback_is_an_event_and_signals_have_their_views(tmp_path, spec, recor
     assert np.diff(t).max() <= FRAME_DT + (hist.signal_t[1] - hist.signal_t[0]) + 1e-6
     views = blueprint({"faulty": ["calls"], "passive": []}, events=True)
     names = [str(tab.name) for tab in views.root_container.contents[1].contents]
-    assert names == ["displacement", "acceleration", "device", "faulty signals", "events"]
+    assert names == ["roof", "drift", "acceleration", "ground", "force", "stroke", "faulty signals", "events"]
 
 
 def test_one_colour_per_controller_and_drift_colours():
