@@ -11,8 +11,8 @@ the run has them, the end stops' and the yielding stories' forces. Units in the 
   struct `runs` with one field per run (its name, `-` and `:` as `_`), each a struct of the run's matrices (steps x
   DOFs), `name` and `dof_names`;
 - h5: `histories.h5` (h5py): `/t_s`, `/ground/<series>`, `/runs/<controller>/<series>` (steps x DOFs), each dataset's
-  `unit` attribute, each run's `dof_names` and `controller` attributes, and a controller's internal signals under `/runs/<controller>/signals/` with
-  their own time `signal_t_s`.
+  `unit` attribute, each run's `dof_names` and `controller` attributes, and a controller's internal signals under
+  `/runs/<controller>/signals/` with their own time `signal_t_s`.
 """
 from __future__ import annotations
 

@@ -231,7 +231,8 @@ def _log_building(rec, root: str, hist, spec: BuildingSpec, x_offset: float, col
     zeros = np.zeros(n_frames)
     name = root.split("/")[-1]
     s = length_scale(spec)
-    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0 * s, 7.0 * s, 0.25 * s]], centers=[[x_offset, 0, z_offset - 0.25 * s]],
+    rec.log(f"{root}/table", rr.Boxes3D(half_sizes=[[9.0 * s, 7.0 * s, 0.25 * s]],
+                                        centers=[[x_offset, 0, z_offset - 0.25 * s]],
                                         colors=[colour]), static=True)
     # the name under the table, neighbours on alternate rows: a dozen names side by side do not run together
     rec.log(f"{root}/name", rr.Points3D([[x_offset, -7.0 * s, z_offset - (2.5 + 3.5 * label_row) * s]], radii=[0.01],
@@ -313,10 +314,10 @@ def side_view(n_buildings: int, height_m: float, scale: float = 1.0) -> rrb.EyeC
 def plot(origin: str, name: str, end_s: float, legend: bool = True) -> rrb.TimeSeriesView:
     """A time series view over the whole run, its time axis LEGEND_ROOM longer: the legend stands at the top
     right, in the room past the record, not over the data (and it lists every series)."""
+    span = rr.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
+                        end=rrb.TimeRangeBoundary.absolute(seconds=(1 + LEGEND_ROOM) * end_s))
     return rrb.TimeSeriesView(
-        origin=origin, name=name,
-        axis_x=rrb.TimeAxis(view_range=rr.TimeRange(start=rrb.TimeRangeBoundary.absolute(seconds=0.0),
-                                                    end=rrb.TimeRangeBoundary.absolute(seconds=(1 + LEGEND_ROOM) * end_s))),
+        origin=origin, name=name, axis_x=rrb.TimeAxis(view_range=span),
         plot_legend=rrb.PlotLegend(corner="RightTop", visible=legend))
 
 

@@ -8,8 +8,8 @@ import rerun.chunk
 
 from atmd_mujoco.case import run_case
 from atmd_mujoco.colours import CONTROLLER_ORDER, REFERENCES, chroma, colour_of, lightness, style_of
-from atmd_mujoco.recording import (FRAME_DT, SERIES_BIN_S, blueprint, drift_colours, envelope_line, signal_quantity,
-                                   write_recording)
+from atmd_mujoco.recording import (FRAME_DT, SERIES_BIN_S, blueprint, drift_colours, envelope_line,
+                                   signal_quantity, write_recording)
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import Plant
 
@@ -144,7 +144,8 @@ def test_signal_names_say_their_units():
     q = signal_quantity("u_pid_N")
     assert q.title == "u pid (kN)" and q.scale == 1e-3  # forces in kN everywhere
     assert signal_quantity("jacobian_m_per_N").title == "jacobian (m/kN)"
-    assert signal_quantity("gamma_I").title == "γ_I (-)" and signal_quantity("weights_norm").title == "weights norm (-)"
+    assert signal_quantity("gamma_I").title == "γ_I (-)"
+    assert signal_quantity("weights_norm").title == "weights norm (-)"
 
 
 def test_camera_sees_every_building():
