@@ -79,8 +79,18 @@ def chroma(rgb: tuple[int, int, int]) -> int:
 
 
 def sequence(i: int) -> str:
-    """The i-th colour for what is not a controller (records, plants, the columns of a bar chart), as hex."""
-    return Style(PALETTE[i % len(PALETTE)]).hex
+    """The i-th colour for what is not a controller (the records of preview.py's lines), as hex: the colours no
+    registered controller has first, so that a record is not read as a controller."""
+    order = FREE + PALETTE[:len(CONTROLLER_ORDER)]
+    return Style(order[i % len(order)]).hex
 
 
 HATCHES = ("", "//", "..", "xx", "\\\\", "++", "oo", "--")  # bars of one controller, told apart by record or plant
+
+
+def hatch_legend(ax, labels: list[str], **kwargs) -> None:
+    """A legend of the hatches (white patches) for bars coloured by controller and hatched by record or plant."""
+    from matplotlib.patches import Patch
+    handles = [Patch(facecolor="white", edgecolor="k", hatch=HATCHES[j % len(HATCHES)], label=label)
+               for j, label in enumerate(labels)]
+    ax.legend(handles=handles, **kwargs)

@@ -332,7 +332,7 @@ def _figures(cells: list[Cell], checks: dict, figs: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from .colours import sequence, style_of
+    from .colours import HATCHES, hatch_legend, style_of
     figs.mkdir(parents=True, exist_ok=True)
     for q in RECORDS:
         cs = [c for c in cells if c.record == q]
@@ -342,14 +342,18 @@ def _figures(cells: list[Cell], checks: dict, figs: Path) -> None:
                                            ("testbed, as built", [c.built_roof_m for c in cs]),
                                            ("testbed, ideal device", [c.ideal_roof_m for c in cs]))):
             ax.bar(x + (k - 1) * 0.27, [100 * v if v is not None else 0 for v in vals], 0.27, label=label,
-                   color=sequence(k))
+                   color=[style_of(c.controller).hex for c in cs], hatch=HATCHES[k], edgecolor="k", lw=0.4)
         for key, ref, label in (("bound_m", "bound", "bound (as built, certified)"),
                                 ("bound_ideal_m", "bound-ideal", "bound-ideal (certified)")):
             if checks[q][key] is not None:
                 ax.axhline(100 * checks[q][key], label=label, **style_of(ref).mpl)
         ax.set_xticks(x, [c.controller for c in cs])
         ax.set(ylabel="peak roof displacement (cm)", title=f"{q}: the study's claims, the testbed, the bounds")
-        ax.legend(fontsize=8)
+        bars = ["study (as printed)", "testbed, as built", "testbed, ideal device"]  # hatched; colour: controller
+        lines = [h for h in ax.get_legend_handles_labels()[0] if not hasattr(h, "patches")]
+        hatch_legend(ax, bars, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        ax.add_artist(ax.get_legend())  # both legends beside the axes, off the bars
+        ax.legend(handles=lines, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 0.75), frameon=False)
         ax.grid(axis="y", alpha=0.3)
         fig.tight_layout()
         fig.savefig(figs / f"paper_{q}.png", dpi=110)

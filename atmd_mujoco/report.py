@@ -282,7 +282,7 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
     by = index(summaries)
     quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     ctls = study.controllers
-    from .colours import HATCHES, style_of
+    from .colours import HATCHES, hatch_legend, style_of
     stories = np.arange(1, spec.n_floors + 1)
     for q in quakes:
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 6), sharey=True)
@@ -330,7 +330,7 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
     ax.set_xticks(np.arange(len(shown)) + width * (len(quakes) - 1) / 2, shown, rotation=30)
     ax.set(ylabel="reduction of peak displacement, average over floors (%)", title="nominal plant")
     ax.axhline(0, color="k", lw=0.5)
-    ax.legend(fontsize=8, title="record (hatch)", loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    hatch_legend(ax, quakes, fontsize=8, title="record", loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     fig.savefig(figs / "reductions.png", dpi=110)
@@ -355,8 +355,8 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
             ax.axhline(0, color="k", lw=0.5)
             ax.grid(alpha=0.3, axis="y")
         axes[0][0].set_ylabel("peak roof displacement vs own nominal (%)")
-        axes[0][-1].legend(fontsize=7, title="plant (hatch)", loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                           frameon=False)
+        hatch_legend(axes[0][-1], others, fontsize=7, title="plant", loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                     frameon=False)
         fig.tight_layout()
         fig.savefig(figs / "deviation.png", dpi=110)
         plt.close(fig)
