@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .colours import style_of
-from .io import _atomic
+from .io import atomic_savefig
 
 
 def write_run_figure(path: Path, runs: list[tuple[dict, object]], title: str, n_floors: int) -> Path:
@@ -35,6 +35,6 @@ def write_run_figure(path: Path, runs: list[tuple[dict, object]], title: str, n_
         ax.grid(True, lw=0.3, alpha=0.6)
     ax2.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
     fig.tight_layout()
-    _atomic(Path(path), lambda f: fig.savefig(f, format="png", dpi=110))
+    atomic_savefig(fig, Path(path))
     plt.close(fig)
     return Path(path)
