@@ -20,6 +20,7 @@ COMMANDS = {
     "paper": ("atmd_mujoco.paper", "a study side by side with the reference paper's tables, with verdicts"),
     "mjcf": ("atmd_mujoco.mjcf", "regenerate the shipped MJCF files from the building specs"),
     "remote": ("atmd_mujoco.remote", "the bridge's reference client: a registered controller served over UDP/TCP"),
+    "opensees": ("atmd_mujoco.opensees", "write a building as a standalone OpenSeesPy script (docs/exports.md)"),
 }
 
 
