@@ -32,7 +32,8 @@ nav:
   - Home: index.md
   - Set up and run: setup.md
   - What the output means: results.md
-  - Opening a recording: viewer.md
+  - Opening a recording: recording.md
+  - Exports, figure, OpenSees: exports.md
   - Options: options.md
   - Controllers: controllers.md
   - Buildings: buildings.md
