@@ -5,7 +5,7 @@ A study YAML (models/studies/<name>.yaml, or a path) names `records` (named reco
 or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
 included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
 story first, or {story number: factor} for some stories), optional `settings` (physics_dt, control_dt,
-integrator), `monte_carlo` ({n, seed, dM: [low, high], dK: [low, high], and optional dC: [low, high] and
+integrator, duration), `monte_carlo` ({n, seed, dM: [low, high], dK: [low, high], and optional dC: [low, high] and
 story_dK: [low, high], one factor per story}: n random plants drawn uniformly, seeded) and
 `histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
 (`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
@@ -31,7 +31,6 @@ import os
 import sys
 import textwrap
 import time
-from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
@@ -74,22 +73,29 @@ class Study:
     event: PlantEvent | None = None  # the building damaged during every record (events.py)
 
 
-SETTINGS_KEYS = ("physics_dt", "control_dt", "integrator")  # a study's `settings`: the steps and the integrator
+SETTINGS_KEYS = ("physics_dt", "control_dt", "integrator", "duration")  # a study's `settings`: steps, integrator, length
 
 
-def load_study(name_or_path: str) -> Study:
+def study_path(name_or_path: str) -> Path:
+    """A study's YAML: a path, or the name of a shipped study (models/studies/<name>.yaml)."""
     path = Path(name_or_path)
     if not path.suffix and not path.exists():
         path = models_dir() / "studies" / f"{name_or_path}.yaml"
     if not path.is_file():
         shipped = ", ".join(p.stem for p in sorted((models_dir() / "studies").glob("*.yaml")))
         raise UserError(f"study {name_or_path}: no such file; give a YAML path or a shipped study ({shipped})")
+    return path
+
+
+def load_study(name_or_path: str, extra_keys: tuple[str, ...] = ()) -> Study:
+    """The study of a YAML; `extra_keys`: keys another command reads itself (the IDA's `ida`), allowed here."""
+    path = study_path(name_or_path)
     raw = read_yaml(path, "study")
     if not isinstance(raw, dict):
         raise UserError(f"study {path}: expected a mapping (records, controllers, plants, ...)")
     keys = ("name", "description", "records", "controllers", "plants", "settings", "monte_carlo", "histories",
             "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with",
-            "scaling", "set_subset", "event")
+            "scaling", "set_subset", "event") + tuple(extra_keys)
     unknown = set(raw) - set(keys)
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}; a study's keys are {', '.join(keys)}")
@@ -154,7 +160,10 @@ def load_study(name_or_path: str) -> Study:
         raise UserError(f"study {path}: settings physics_dt and control_dt must be numbers") from None
     for k, v in zip(("physics_dt", "control_dt"), steps):
         check_step(v, f"study {path}: settings {k}")
-    settings = SimSettings(*steps, str(st.get("integrator", "RK4")))
+    duration = st.get("duration")  # s: every run this long (a short record for a test), else the record's own
+    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float))):
+        raise UserError(f"study {path}: settings duration must be a number of seconds, got {duration!r}")
+    settings = SimSettings(*steps, str(st.get("integrator", "RK4")), None if duration is None else float(duration))
     mc = raw.get("monte_carlo")
     if mc is not None and not isinstance(mc, dict):
         raise UserError(f"study {path}: monte_carlo must be a mapping {{n, seed, dM, dK}}")
@@ -304,7 +313,8 @@ def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Pl
     blob = json.dumps({**extra, "spec": spec_dict, "record": record_fingerprint, "controller": controller,
                        "device": str(device), "params": params_fingerprint(controller),
                        "code": code_fingerprint(), "plant": plant.params(),
-                       "settings": [settings.physics_dt, settings.control_dt, settings.integrator],
+                       "settings": [settings.physics_dt, settings.control_dt, settings.integrator]
+                       + ([settings.duration] if settings.duration is not None else []),  # old keys unchanged
                        "imperfections": imperfections.to_dict() if imperfections else None,
                        "version": __version__}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
@@ -391,8 +401,10 @@ def plan(study: Study, records_dir: str | None, keyed: bool = True) -> list[Task
 
 
 def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None, workers: int,
-            scheduler: str | None) -> tuple[int, int]:
-    """Run the tasks not yet stored; returns (computed, reused)."""
+            scheduler: str | None, runner=None) -> tuple[int, int]:
+    """Run the tasks not yet stored (on `runner`, a cluster.Runner, if given: its cluster serves several rounds);
+    returns (computed, reused)."""
+    from .cluster import Runner
     runs = out / "runs"
     runs.mkdir(parents=True, exist_ok=True)
     todo = pending(tasks, runs)
@@ -401,37 +413,18 @@ def execute(tasks: list[Task], out: Path, study: Study, records_dir: str | None,
               f"computing the other {len(todo)}", file=sys.stderr)
     # bounds first and alone per (record, plant): their LP is cached on disk, so a second run reuses it
     todo.sort(key=lambda t: not t.controller.startswith("bound"))
+    if not todo:
+        return 0, len(tasks)
     from tqdm import tqdm
     bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run",
                file=sys.stderr, disable=not sys.stderr.isatty())
     args = (str(out), study.building, records_dir, study.settings)
     try:
-        if not todo:
-            return 0, len(tasks)
-        if scheduler:
-            from dask.distributed import Client, LocalCluster, as_completed as dask_completed
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None) if scheduler == "local" else None
-            try:
-                with Client(cluster if cluster is not None else scheduler) as client:
-                    futures = client.map(run_task, todo, *[[a] * len(todo) for a in args], pure=False)
-                    for fut in dask_completed(futures):
-                        fut.result()
-                        bar.update()
-            finally:  # a Ctrl-C too: the local cluster's workers go with it
-                if cluster is not None:
-                    cluster.close()
-        elif workers <= 1:
-            for t in todo:
-                run_task(t, *args)
-                bar.update()
+        if runner is not None:
+            runner.run(run_task, todo, args, bar.update)
         else:
-            from .faults import worker_pool
-            with worker_pool(workers) as pool:  # a Ctrl-C or an error ends the workers at once
-                futures = [pool.submit(run_task, t, *args) for t in todo]
-                for fut in as_completed(futures):
-                    fut.result()
-                    bar.update()
+            with Runner(workers, scheduler) as own:
+                own.run(run_task, todo, args, bar.update)
     finally:
         bar.close()
         remove_partials(runs)  # an ended worker's temporary file (its run is not stored)
@@ -525,7 +518,9 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
         from .paper import load_reference
         reference = load_reference(paper_dir)
     tasks = plan(study, records_dir)
-    computed, reused = execute(tasks, out, study, records_dir, workers, scheduler)
+    from .cluster import Runner
+    with Runner(workers, scheduler) as runner:
+        computed, reused = execute(tasks, out, study, records_dir, workers, scheduler, runner)
     summaries = collect(tasks, out, spec)
     from .report import write_figures, write_recordings, write_tables
     tables = write_tables(summaries, study, spec, out)
@@ -542,7 +537,8 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     from .preview import write_preview
     write_preview(summaries, out)
     wall = time.perf_counter() - t0
-    summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall}
+    summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall,
+               "execution": runner.usage.to_dict()}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     return {"summary": summary, "tables": tables, "spec": spec}
 
@@ -601,5 +597,8 @@ def _main(args, default_out_dir, where: dict) -> int:
 
 
 if __name__ == "__main__":
-    from .faults import program
-    program(main)
+    # run as atmd_mujoco.study, not as __main__: a Dask worker unpickles the tasks' classes and functions by their
+    # module's name, and no worker has this process's __main__
+    from atmd_mujoco.faults import program
+    from atmd_mujoco.study import main as _main_of_the_module
+    program(_main_of_the_module)

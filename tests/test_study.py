@@ -1,6 +1,7 @@
 """The study: tables agree with the per-run summaries, J criteria by hand, resume after a kill, Dask."""
 import csv
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -219,7 +220,9 @@ def test_plant_wrong_story_by_story(tmp_path):
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "models" / "studies").glob("*.yaml")))
 def test_every_shipped_study_loads_and_its_plants_fit_its_building(name):
     from atmd_mujoco.spec import load_spec
-    study = load_study(name)  # refuses a plant that does not fit the building
+    from atmd_mujoco.ida import load_ida
+    ida = re.search(r"^ida:", (ROOT / "models" / "studies" / f"{name}.yaml").read_text(), re.M)
+    study = load_ida(name)[0] if ida else load_study(name)  # refuses a plant that does not fit the building
     spec = load_spec(study.building)
     assert all(len(p.story_dK) in (0, spec.n_floors) for p in study.plants + study.mc_plants)
     assert study.records and study.controllers[0] == "uncontrolled"

@@ -1,0 +1,142 @@
+"""Where a study's runs execute: in this process, in local worker processes, or on a Dask cluster, in batches.
+
+The function the workers call, `run_batch`, lives here, in a module that is only ever imported (never run as
+`__main__`): a task pickles a reference to it by module and name, which every worker can import. (A function of
+a module started with `python -m` is `__main__.<name>` and no worker has that `__main__`.)
+
+Batching: a Dask task carries several runs, so that the scheduler's per-task cost (a few ms) is a small share of
+the simulation time of the task (seconds per run). `Runner.overhead` measures that share on the cluster in use:
+
+    overhead = (wall time x worker slots - sum of the runs' simulation wall times) / sum of simulation wall times,
+
+which counts everything that is not a run (scheduling, transfer, idle slots at the end of a round) as overhead.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+BATCHES_PER_SLOT = 4   # enough batches per worker slot to balance the load, few enough to keep the scheduler idle
+MAX_BATCH = 32         # runs per task at most: a lost worker loses no more than this to redo (each run is stored)
+CONNECT_TIMEOUT_S = 20.0  # a scheduler that does not answer in this time is taken as not there
+
+
+def run_batch(run_one, tasks: list, *args) -> list[float]:
+    """run_one(task, *args) for each task in this (worker) process (study.run_task, which stores each run
+    atomically); their wall times (s)."""
+    walls = []
+    for task in tasks:
+        t0 = time.perf_counter()
+        run_one(task, *args)
+        walls.append(time.perf_counter() - t0)
+    return walls
+
+
+def batches(tasks: list, slots: int) -> list[list]:
+    """The tasks in consecutive batches, about BATCHES_PER_SLOT per slot, each at most MAX_BATCH runs."""
+    if not tasks:
+        return []
+    size = max(1, min(MAX_BATCH, math.ceil(len(tasks) / (BATCHES_PER_SLOT * max(1, slots)))))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+
+
+@dataclass
+class Usage:
+    """What the runs of a Runner cost: wall time of the rounds, the runs' own simulation time, worker slots."""
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+    runs: int = 0
+    slots: int = 1
+
+    @property
+    def overhead(self) -> float:
+        """(wall x slots - simulation) / simulation: the share of the slots' time spent on anything but runs."""
+        return (self.wall_s * self.slots - self.sim_s) / self.sim_s if self.sim_s > 0 else math.nan
+
+    def to_dict(self) -> dict:
+        return {"wall_s": self.wall_s, "sim_s": self.sim_s, "runs": self.runs, "slots": self.slots,
+                "overhead": self.overhead}
+
+
+class Runner:
+    """Runs batches of study tasks: `workers` <= 1 in this process, else a process pool, or with `scheduler`
+    'local' a local Dask cluster of `workers` processes, or 'tcp://host:port' (or tls://) a running one. One Runner
+    serves several rounds (an IDA's hunt-and-fill) with one cluster, started at the first round with work. Use as a
+    context manager."""
+
+    def __init__(self, workers: int, scheduler: str | None = None):
+        self.workers, self.scheduler = max(1, workers), scheduler
+        self.client = self.cluster = self.pool = None
+        self.usage = Usage()
+        self.started = False
+
+    def __enter__(self) -> "Runner":
+        return self
+
+    def _start(self) -> None:
+        """The cluster or pool, at the first round with work (a study that resumes with nothing to do starts none)."""
+        self.started = True
+        if self.scheduler:
+            from dask.distributed import Client, LocalCluster
+            if self.scheduler == "local":
+                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None)
+            try:
+                self.client = Client(self.cluster if self.cluster is not None else self.scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                from . import UserError
+                raise UserError(f"--scheduler {self.scheduler}: no Dask scheduler answers there ({exc}); start one "
+                                f"(dask scheduler, docs/ida.md) or use --scheduler local") from None
+            self.usage.slots = max(1, sum(self.client.nthreads().values()))
+        elif self.workers > 1:
+            from concurrent.futures import ProcessPoolExecutor
+            from .case import one_blas_thread
+            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=one_blas_thread)
+            self.usage.slots = self.workers
+
+    def __exit__(self, *exc) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        if self.pool is not None:
+            self.pool.shutdown(cancel_futures=True)
+
+    def run(self, run_one, tasks: list, args: tuple, progress=None) -> None:
+        """run_one(task, *args) for every task (a function of an importable module, never of __main__);
+        `progress(n)` after every n runs done."""
+        if not tasks:
+            return
+        if not self.started:
+            self._start()
+        t0 = time.perf_counter()
+        walls: list[float] = []
+        if self.client is not None:
+            from dask.distributed import as_completed
+            futures = [self.client.submit(run_batch, run_one, b, *args, pure=False)
+                       for b in batches(tasks, self.usage.slots)]
+            for fut in as_completed(futures):
+                w = fut.result()
+                walls += w
+                progress and progress(len(w))
+        elif self.pool is not None:
+            from concurrent.futures import as_completed
+            futures = [self.pool.submit(run_batch, run_one, b, *args) for b in batches(tasks, self.usage.slots)]
+            for fut in as_completed(futures):
+                w = fut.result()
+                walls += w
+                progress and progress(len(w))
+        else:
+            for t in tasks:
+                walls += run_batch(run_one, [t], *args)
+                progress and progress(1)
+        self.usage.wall_s += time.perf_counter() - t0
+        self.usage.sim_s += sum(walls)
+        self.usage.runs += len(walls)
+
+
+def overhead_line(usage: Usage) -> str:
+    return (f"{usage.runs} runs on {usage.slots} worker slot(s): {usage.wall_s:.1f} s wall, {usage.sim_s:.1f} s of "
+            f"runs; scheduling and idle overhead {100 * usage.overhead:.1f} % of the run time")
+

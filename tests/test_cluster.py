@@ -1,0 +1,134 @@
+"""A real multi-process Dask cluster (a `dask scheduler` and two `dask worker` processes on 127.0.0.1): a study
+through `python -m atmd_mujoco.study --scheduler tcp://...` gives the numbers of one process; a killed client
+resumes with only the missing runs redone; batching."""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from atmd_mujoco.cluster import MAX_BATCH, Usage, batches
+from atmd_mujoco.study import load_study, run_study
+from tests.conftest import ROOT, SHARED_RECORDS
+
+DASK = Path(sys.executable).parent / "dask"
+STUDY = """name: tiny-cluster
+records: [elcentro, northridge]
+controllers: [passive, lqr]
+plants: [nominal]
+histories: none
+settings: {duration: 3.0}
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """The address of a scheduler with two single-threaded workers; every process killed at the end."""
+    tmp = tmp_path_factory.mktemp("dask")
+    addr = f"tcp://127.0.0.1:{free_port()}"
+    procs = []
+
+    def start(*args):
+        log = open(tmp / f"{len(procs)}.log", "w")
+        procs.append(subprocess.Popen([str(DASK), *args], cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                                      start_new_session=True))  # its own group: killed with whatever it spawned
+    try:
+        start("scheduler", "--host", "127.0.0.1", "--port", addr.rsplit(":", 1)[1], "--no-dashboard")
+        for _ in range(2):
+            start("worker", addr, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--local-directory", str(tmp))
+        from dask.distributed import Client
+        with Client(addr, timeout="60s") as c:
+            c.wait_for_workers(2, timeout=120)
+        yield addr, procs
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+
+
+def stored(out: Path) -> dict:
+    """The stored runs by key, without the wall times (which differ between any two runs)."""
+    return {f.stem: {k: v for k, v in json.loads(f.read_text()).items() if "wall" not in k}
+            for f in (out / "runs").glob("*.json")}
+
+
+@pytest.mark.slow  # a minute on this loaded machine (the cluster's start and 12 runs)
+def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_path):
+    addr, _ = cluster
+    (tmp_path / "s.yaml").write_text(STUDY)
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "s.yaml"), "--out",
+                        str(tmp_path / "dask"), "--scheduler", addr, "--records-dir", str(SHARED_RECORDS),
+                        "--no-rerun"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "(6 computed, 0 reused)" in r.stdout
+    run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "one", str(SHARED_RECORDS), workers=1,
+              scheduler=None, recordings=False)
+    a, b = stored(tmp_path / "dask"), stored(tmp_path / "one")
+    assert len(a) == 6 and a == b  # the same keys and every number identical
+    usage = json.loads((tmp_path / "dask" / "summary.json").read_text())["execution"]
+    assert usage["slots"] == 2 and usage["runs"] == 6
+
+
+@pytest.mark.slow
+def test_killed_client_resumes_with_only_the_missing_runs(cluster, tmp_path):
+    addr, _ = cluster
+    (tmp_path / "s.yaml").write_text(STUDY.replace("duration: 3.0", "duration: 4.0"))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "s.yaml"), "--out", str(out),
+           "--scheduler", addr, "--records-dir", str(SHARED_RECORDS), "--no-rerun"]
+    p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list((out / "runs").glob("*.json"))) < 1:
+        time.sleep(0.1)
+    p.send_signal(signal.SIGKILL)
+    p.wait()
+    from dask.distributed import Client
+    with Client(addr, timeout="30s") as c:  # the scheduler drops a lost client's tasks; a running one finishes
+        def busy(dask_worker):
+            return len(dask_worker.state.executing) + len(dask_worker.state.ready)
+        while time.time() < deadline and (c.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks))
+                                          or any(c.run(busy).values())):
+            time.sleep(0.2)
+    done = {f.name: f.stat().st_mtime_ns for f in (out / "runs").glob("*.json")}
+    assert 1 <= len(done) < 6
+    assert not list((out / "runs").glob("*.partial"))
+    r = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert f"({6 - len(done)} computed, {len(done)} reused)" in r.stdout, r.stdout[-300:]
+    for name, mtime in done.items():
+        assert (out / "runs" / name).stat().st_mtime_ns == mtime
+
+
+def test_unreachable_scheduler_is_a_user_error(monkeypatch):
+    import atmd_mujoco.cluster as cl
+    from atmd_mujoco import UserError
+    from atmd_mujoco.cluster import Runner
+    monkeypatch.setattr(cl, "CONNECT_TIMEOUT_S", 2.0)
+    with pytest.raises(UserError, match="no Dask scheduler answers there"):
+        with Runner(1, f"tcp://127.0.0.1:{free_port()}") as r:
+            r.run(print, [1], ())
+
+
+def test_batches_cover_every_task_once_in_order():
+    tasks = list(range(1000))
+    b = batches(tasks, 2)
+    assert [t for x in b for t in x] == tasks and max(map(len, b)) == MAX_BATCH
+    b = batches(tasks[:20], 2)
+    assert len(b) == 7 and max(map(len, b)) == 3  # ceil(20 / 8) runs each: about 4 batches per slot
+    assert batches([], 4) == []
+
+
+def test_overhead_is_idle_slot_time_over_run_time():
+    assert Usage(wall_s=10.0, sim_s=19.0, runs=4, slots=2).overhead == pytest.approx(1 / 19)
