@@ -75,7 +75,8 @@ def build_mjcf(spec: BuildingSpec, plant: Plant | None = None, with_tmd: bool = 
     hyst = spec.hysteresis
     elastic_part = 1.0 if hyst is None else hyst.post_yield_ratio  # a yielding story's spring: alpha k
     for i in range(n):
-        tendon = root.tendon.add("fixed", name=f"story_{i + 1}", stiffness=elastic_part * prop.story_stiffness_N_per_m[i],
+        tendon = root.tendon.add("fixed", name=f"story_{i + 1}", stiffness=elastic_part * prop.story_stiffness_N_per_m[i]
+                                 - prop.story_geometric_stiffness_N_per_m[i],  # P-Delta: -P_i / h_i (structure.py)
                                  damping=prop.story_damping_Ns_per_m[i], springlength=[0.0, 0.0])
         tendon.add("joint", joint=f"floor_{i + 1}", coef=1.0)
         if i > 0:

@@ -202,22 +202,40 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
     if controller is None or replay:
         state0, ctrl = open_loop_inputs(bm, ag, h, force if replay else None)
         with control_callback(None):  # rollout calls any callback that is set
-            state, sensordata = rollout.rollout(m, d, state0, ctrl)
-            sens[:N] = sensordata[0]
-            if event is not None:  # the intact run up to the event's step, then the damaged one from its state
-                fired = event.first_step(h) if event.time_s is not None else event.first_crossing(
-                    _open_loop_floors(bm, sens, state[0, -1], N), bm.spec.story_height_m)
-                if fired is not None and fired < N:
-                    stiffness.damage()
-                    state2, sensordata2 = rollout.rollout(m, d, state[0, fired - 1], ctrl[fired:])
-                    sens[fired:N] = sensordata2[0]
-                    state = np.concatenate([state[:, :fired], state2], axis=1)
-                elif fired == N:
-                    stiffness.damage()  # the last sample's accelerations are the damaged building's
-            mujoco.mj_setState(m, d, state[0, -1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
-            d.ctrl[:] = ctrl[-1]
-            mujoco.mj_forward(m, d)
-            sens[N] = d.sensordata
+            if bm.spec.collapse_drift_ratio is not None and event is None:
+                # a building that can collapse runs in chunks and stops after the chunk where it did: past a
+                # collapse its negative stiffness diverges, and MuJoCo would reset the state (no sample trusted)
+                chunk = max(1, int(round(COLLAPSE_CHUNK_S / h)))
+                for k0 in range(0, N, chunk):
+                    k1 = min(N, k0 + chunk)
+                    state, sensordata = rollout.rollout(m, d, state0, ctrl[k0:k1])
+                    sens[k0:k1] = sensordata[0]
+                    state0 = state[0, -1]
+                    if k1 < N and _collapse(bm, sens[:k1]) is not None:
+                        stop = k1 - 1
+                        break
+                mujoco.mj_setState(m, d, state0, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                if stop is None:
+                    d.ctrl[:] = ctrl[-1]
+                    mujoco.mj_forward(m, d)
+                    sens[N] = d.sensordata
+            else:
+                state, sensordata = rollout.rollout(m, d, state0, ctrl)
+                sens[:N] = sensordata[0]
+                if event is not None:  # the intact run up to the event's step, then the damaged one from its state
+                    fired = event.first_step(h) if event.time_s is not None else event.first_crossing(
+                        _open_loop_floors(bm, sens, state[0, -1], N), bm.spec.story_height_m)
+                    if fired is not None and fired < N:
+                        stiffness.damage()
+                        state2, sensordata2 = rollout.rollout(m, d, state[0, fired - 1], ctrl[fired:])
+                        sens[fired:N] = sensordata2[0]
+                        state = np.concatenate([state[:, :fired], state2], axis=1)
+                    elif fired == N:
+                        stiffness.damage()  # the last sample's accelerations are the damaged building's
+                mujoco.mj_setState(m, d, state[0, -1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+                d.ctrl[:] = ctrl[-1]
+                mujoco.mj_forward(m, d)
+                sens[N] = d.sensordata
         cb = None
     else:
         if not bm.with_tmd:
@@ -347,12 +365,35 @@ def _first_violation(bm, settings, sens, stop, m, d):
     finite = np.all(np.isfinite(sens[: (stop + 1) if stop is not None else None]), axis=1)
     floors = np.abs(sens[:len(finite), bm.disp_idx[:bm.spec.n_floors]]).max(axis=1)  # (the dampers after them)
     bad = np.flatnonzero(~finite | ~(floors <= bound))
+    collapse = _collapse(bm, sens[:len(finite)])
+    if collapse is not None and (len(bad) == 0 or collapse[0] < bad[0]):
+        return collapse
     if stop is None and len(bad) == 0:
         return None, None
     k = int(bad[0]) if len(bad) else stop
     k = max(0, k - 1) if len(bad) and not finite[bad[0]] else k
     return k, (f"a floor passed the physical bound of {bound:.2f} m ({100 * settings.roof_bound_fraction:g}% of "
                f"the height) or the state became non-finite: the run is unstable and was stopped")
+
+
+COLLAPSE_CHUNK_S = 1.0  # s: an open-loop run of a building that can collapse is checked this often
+
+
+def _collapse(bm, sens: np.ndarray) -> tuple[int, str] | None:
+    """(step, reason) of the first sample where a story's drift ratio |x_i - x_(i-1)| / h_i passes the building's
+    collapse_drift_ratio, or None (never, or no limit). The run is kept up to that sample, marked collapsed."""
+    limit = bm.spec.collapse_drift_ratio
+    if limit is None or len(sens) == 0:
+        return None
+    x = sens[:, bm.disp_idx[:bm.spec.n_floors]]
+    ratio = np.abs(np.diff(x, axis=1, prepend=0.0)) / np.asarray(bm.spec.story_height_m)
+    over = np.flatnonzero(np.any(ratio > limit, axis=1))
+    if len(over) == 0:
+        return None
+    k = int(over[0])
+    story = int(np.argmax(ratio[k])) + 1
+    return k, (f"collapse: story {story}'s drift ratio passed the building's collapse limit of {100 * limit:g} % "
+               f"at t = {k * bm.mj_model.opt.timestep:.3f} s; the run was stopped there")
 
 
 def controller_context(spec: BuildingSpec, settings: SimSettings):

@@ -103,6 +103,8 @@ class BuildingSpec:
     plant_factors: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its dM, dK, dC
     plant_story_dK: tuple[float, ...] = ()        # its stiffness factors story by story (empty: none)
     hysteresis: HysteresisSpec | None = None     # yielding stories; None: elastic
+    p_delta: bool = False                        # gravity's geometric stiffness -P_i / h_i per story (structure.py)
+    collapse_drift_ratio: float | None = None    # a run stops, collapsed, when a story's drift ratio passes this
     extends: str | None = None                   # the building this one's YAML extends (its other keys)
 
     @property
@@ -166,7 +168,7 @@ class BuildingSpec:
         raw = mapping(raw, where, empty_ok=False)
         known(raw, {"name", "description", "source", "floor_mass_kg", "story_stiffness_N_per_m", "story_height_m",
                     "damping", "tmd", "dampers", "actuator", "stroke_guard", "gravity_mps2", "record_time_scale",
-                    "physics_dt_s", "control_dt_s", "yielding", "extends"},
+                    "physics_dt_s", "control_dt_s", "yielding", "extends", "p_delta", "collapse_drift_ratio"},
               f"{where} (see models/{DEFAULT_BUILDING}.yaml for the keys)")
         masses = positive_list(raw, "floor_mass_kg", where)
         stiff = positive_list(raw, "story_stiffness_N_per_m", where)
@@ -224,7 +226,17 @@ class BuildingSpec:
         lumped = m_b.copy()  # the design's masses: each damper's at its floor
         for d in dampers:
             lumped[d.floor - 1] += d.mass_kg
-        hysteresis = _hysteresis(raw.get("yielding"), where, lumped, np.array(stiff), np.cumsum(heights), g)
+        active_floor = next((d.floor for d in dampers if d.active), None)
+        hysteresis = _hysteresis(raw.get("yielding"), where, lumped, np.array(stiff), np.cumsum(heights), g,
+                                 u_max, active_floor)
+        p_delta = raw.get("p_delta", False)
+        if not isinstance(p_delta, bool):
+            raise UserError(f"{where}: p_delta must be true or false, got {p_delta!r}")
+        collapse = raw.get("collapse_drift_ratio")
+        if collapse is not None:
+            collapse = number(collapse, "collapse_drift_ratio", where, low=0.0)
+            if not 0 < collapse < 1:
+                raise UserError(f"{where}: collapse_drift_ratio {collapse} must be a ratio in (0, 1) (0.10 for 10 %)")
         return cls(name=name, floor_mass_kg=tuple(masses), story_stiffness_N_per_m=tuple(stiff),
                    story_height_m=tuple(heights), damping_ratio=xi, damping_modes=(modes[0], modes[1]),
                    rayleigh_a0=float(a0), rayleigh_a1=float(a1), dampers=dampers,
@@ -232,21 +244,29 @@ class BuildingSpec:
                    description=str(raw.get("description", "")), source=source,
                    actuator_lag_s=lag, actuator_rate_limit_N_per_s=rate * u_max, guard=guard,
                    record_time_scale=time_scale, physics_dt_s=steps[0], control_dt_s=steps[1], hysteresis=hysteresis,
-                   extends=raw.get("extends"))
+                   extends=raw.get("extends"), p_delta=p_delta,
+                   collapse_drift_ratio=None if collapse is None else float(collapse))
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
-def _hysteresis(raw, where: str, m_b, k_b, heights, g: float) -> HysteresisSpec | None:
+def _hysteresis(raw, where: str, m_b, k_b, heights, g: float, force_limit_N: float = 0.0,
+                active_floor: int | None = None) -> HysteresisSpec | None:
     """The `yielding` section: yield_drift_m (one per story) or rule base_shear with base_shear_coefficient C_y
     (x_y,i = C_y W sum_{j>=i} m_j h_j / sum_j m_j h_j / k_i, the dampers' masses lumped at their floors, W of
-    building and dampers), post_yield_ratio, beta, gamma, n >= 2."""
+    building and dampers; with `damper_reaction: true` the device's force limit added to the design shear of
+    every story at and below the active damper's floor, whose reaction they carry), post_yield_ratio, beta,
+    gamma, n >= 2."""
     if raw is None:
         return None
     at = f"{where}: yielding"
     r = mapping(raw, at, empty_ok=False)
-    known(r, {"rule", "yield_drift_m", "base_shear_coefficient", "post_yield_ratio", "beta", "gamma", "n"}, at)
+    known(r, {"rule", "yield_drift_m", "base_shear_coefficient", "post_yield_ratio", "beta", "gamma", "n",
+              "damper_reaction"}, at)
+    reaction = r.get("damper_reaction", False)
+    if not isinstance(reaction, bool):
+        raise UserError(f"{at}: damper_reaction must be true or false, got {reaction!r}")
     rule = r.get("rule", "given" if "yield_drift_m" in r else "base_shear")
     if rule == "given":
         x_y = positive_list(r, "yield_drift_m", at)
@@ -255,7 +275,10 @@ def _hysteresis(raw, where: str, m_b, k_b, heights, g: float) -> HysteresisSpec 
         c_y = None
     elif rule == "base_shear":
         c_y = positive(r.get("base_shear_coefficient"), "base_shear_coefficient", at)
-        x_y = yield_drifts_base_shear(m_b, k_b, heights, float(m_b.sum()) * g, c_y).tolist()
+        x_y = yield_drifts_base_shear(m_b, k_b, heights, float(m_b.sum()) * g, c_y)
+        if reaction and active_floor is not None:  # V_y,i += F_max for the stories i <= the damper's floor
+            x_y = x_y + np.where(np.arange(len(k_b)) < active_floor, force_limit_N, 0.0) / np.asarray(k_b)
+        x_y = x_y.tolist()
     else:
         raise UserError(f"{at}: rule must be given (yield_drift_m) or base_shear (base_shear_coefficient), got {rule!r}")
     alpha = number(r.get("post_yield_ratio", 0.1), "post_yield_ratio", at, low=0.0)

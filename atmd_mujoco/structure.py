@@ -62,6 +62,7 @@ class PlantProperties:
     story_stiffness_N_per_m: np.ndarray
     floor_damping_Ns_per_m: np.ndarray   # floor i to the ground: (1 + dC) a0 m_i (nominal m)
     story_damping_Ns_per_m: np.ndarray   # across story i: (1 + dC) a1 k_i (nominal k)
+    story_geometric_stiffness_N_per_m: np.ndarray  # P_i / h_i with P-Delta (geometric_stiffness), else zeros
 
 
 def plant_properties(spec, plant=None) -> PlantProperties:
@@ -71,7 +72,23 @@ def plant_properties(spec, plant=None) -> PlantProperties:
     dM, dK, dC = spec.plant_factors
     m, k = np.asarray(spec.floor_mass_kg, dtype=float), np.asarray(spec.story_stiffness_N_per_m, dtype=float)
     return PlantProperties((1 + dM) * m, (1 + dK) * _by_story(spec, k), (1 + dC) * spec.rayleigh_a0 * m,
-                           (1 + dC) * spec.rayleigh_a1 * k)
+                           (1 + dC) * spec.rayleigh_a1 * k, geometric_stiffness(spec, plant))
+
+
+def geometric_stiffness(spec, plant=None) -> np.ndarray:
+    """P-Delta of a shear building, linearised: story i carries the gravity load above it, P_i = g (sum_{j >= i}
+    m_j + the dampers' masses on floors >= i), and its drift x_i tilts that load by x_i / h_i, a shear P_i x_i / h_i
+    that pushes the drift on: a story spring of stiffness -P_i / h_i. Zeros unless the description has p_delta.
+    The plant's masses (1 + dM) m_j; the dampers' as designed."""
+    spec = spec.perturbed(plant)
+    n = spec.n_floors
+    if not getattr(spec, "p_delta", False):
+        return np.zeros(n)
+    m = (1 + spec.plant_factors[0]) * np.asarray(spec.floor_mass_kg, dtype=float)
+    for d in spec.dampers:
+        m[d.floor - 1] += d.mass_kg
+    above = np.cumsum(m[::-1])[::-1]
+    return spec.gravity_mps2 * above / np.asarray(spec.story_height_m, dtype=float)
 
 
 def _by_story(spec, k: np.ndarray) -> np.ndarray:
@@ -82,7 +99,8 @@ def _by_story(spec, k: np.ndarray) -> np.ndarray:
 
 def structural_matrices(spec, plant=None, with_tmd: bool = True) -> StructuralMatrices:
     """M, C, K of the plant `spec.perturbed(plant)`: M = (1 + dM) M_b, K = (1 + dK) K_b (the stories' k_i times
-    1 + story_dK_i when the plant has them), C = (1 + dC)(a0 M_b + a1 K_b) of the nominal building (Rayleigh: the
+    1 + story_dK_i when the plant has them) - K_g (P-Delta, with the description's p_delta: story springs of
+    -P_i / h_i, geometric_stiffness), C = (1 + dC)(a0 M_b + a1 K_b) of the nominal building (Rayleigh: the
     mass-proportional part acts between each floor and the ground, diagonal in relative coordinates), and,
     with_tmd, every damper tied to its floor."""
     spec = spec.perturbed(plant)
@@ -92,6 +110,8 @@ def structural_matrices(spec, plant=None, with_tmd: bool = True) -> StructuralMa
     K_b = story_stiffness_matrix(_by_story(spec, k))
     C_b = spec.rayleigh_a0 * M_b + spec.rayleigh_a1 * story_stiffness_matrix(k)  # the nominal building's damping
     M_b, K_b, C_b = (1 + dM) * M_b, (1 + dK) * K_b, (1 + dC) * C_b
+    if getattr(spec, "p_delta", False):  # the damping stays on the initial stiffness
+        K_b = K_b - story_stiffness_matrix(geometric_stiffness(spec))
     n = spec.n_floors
     if not with_tmd:
         return StructuralMatrices(M_b, C_b, K_b, np.zeros(n), np.ones(n), False)
