@@ -222,9 +222,10 @@ def load_ida(name_or_path: str):
         raise UserError(f"study {path}: an IDA study needs an `ida` block (method, stripes_g or first_g, budget, ...)")
     plan = parse_plan(raw["ida"], f"study {path}")
     study = load_study(str(path), extra_keys=("ida",))
-    if len(study.plants) != 1 or study.mc_plants or study.scenarios or study.ideal_device != "none":
+    if len(study.plants) != 1 or study.mc_plants or study.scenarios or study.ideal_device != "none" \
+            or getattr(study, "event", None) is not None:
         raise UserError(f"study {path}: an IDA runs the nominal plant only (plants: [nominal], no monte_carlo, "
-                        f"imperfections or ideal_device)")
+                        f"imperfections, ideal_device or event)")
     return study, plan
 
 

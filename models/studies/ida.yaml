@@ -12,9 +12,9 @@ plants: [nominal]
 histories: none
 ida:
   method: hunt-fill
-  first_g: 0.1          # Sa(T1) of the first run of every record, g
-  step_g: 0.25          # the hunt's first step, g
-  step_growth_g: 0.1    # the step grows by this each run
+  first_g: 0.25         # Sa(T1) of the first run of every record, g
+  step_g: 0.5           # the hunt's first step, g (the building stands 2.35 g on the first pair)
+  step_growth_g: 0.25   # the step grows by this each run
   max_g: 6.0
   budget: 10            # runs per record and controller
   capacity_tolerance: 0.1   # bisect the collapse bracket to within 10 % of its top
