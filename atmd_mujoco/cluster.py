@@ -4,8 +4,9 @@ The function the workers call, `run_batch`, lives here, in a module that is only
 `__main__`): a task pickles a reference to it by module and name, which every worker can import. (A function of
 a module started with `python -m` is `__main__.<name>` and no worker has that `__main__`.)
 
-Batching: a Dask task carries several runs, so that the scheduler's per-task cost (a few ms) is a small share of
-the simulation time of the task (seconds per run). `Runner.overhead` measures that share on the cluster in use:
+Batching: a Dask task carries several runs, so that the scheduler's per-task cost (`task_cost_s`: milliseconds) is a
+small share of the simulation time of the task (seconds per run), the batches shrinking towards the end so that no
+slot idles long (`batches`). `Usage.overhead` measures what is left on the cluster in use:
 
     overhead = (wall time x worker slots - sum of the runs' simulation wall times) / sum of simulation wall times,
 
@@ -34,11 +35,15 @@ def run_batch(run_one, tasks: list, *args) -> list[float]:
 
 
 def batches(tasks: list, slots: int) -> list[list]:
-    """The tasks in consecutive batches, about BATCHES_PER_SLOT per slot, each at most MAX_BATCH runs."""
-    if not tasks:
-        return []
-    size = max(1, min(MAX_BATCH, math.ceil(len(tasks) / (BATCHES_PER_SLOT * max(1, slots)))))
-    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
+    """The tasks in consecutive batches, guided: each batch the remaining tasks over BATCHES_PER_SLOT x slots
+    (at most MAX_BATCH, at least 1), so the first batches are large (few tasks for the scheduler) and the last
+    ones single runs (an idle slot at the end waits for one run at most)."""
+    out, i, per = [], 0, BATCHES_PER_SLOT * max(1, slots)
+    while i < len(tasks):
+        size = max(1, min(MAX_BATCH, math.ceil((len(tasks) - i) / per)))
+        out.append(tasks[i:i + size])
+        i += size
+    return out
 
 
 @dataclass
@@ -140,3 +145,22 @@ def overhead_line(usage: Usage) -> str:
     return (f"{usage.runs} runs on {usage.slots} worker slot(s): {usage.wall_s:.1f} s wall, {usage.sim_s:.1f} s of "
             f"runs; scheduling and idle overhead {100 * usage.overhead:.1f} % of the run time")
 
+
+
+def _nothing(*_) -> None:
+    return None
+
+
+def task_cost_s(runner: Runner, n: int = 200) -> float:
+    """The cluster's cost of one task (s of a worker slot): n empty tasks submitted together, their wall time times
+    the slots over n (submission, scheduling, transfer and the result, with no run in it)."""
+    if not runner.started:
+        runner._start()
+    t0 = time.perf_counter()
+    if runner.client is not None:
+        from dask.distributed import wait
+        wait([runner.client.submit(run_batch, _nothing, [i], pure=False) for i in range(n)])
+    elif runner.pool is not None:
+        for f in [runner.pool.submit(run_batch, _nothing, [i]) for i in range(n)]:
+            f.result()
+    return (time.perf_counter() - t0) * runner.usage.slots / n

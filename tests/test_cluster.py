@@ -124,9 +124,10 @@ def test_unreachable_scheduler_is_a_user_error(monkeypatch):
 def test_batches_cover_every_task_once_in_order():
     tasks = list(range(1000))
     b = batches(tasks, 2)
-    assert [t for x in b for t in x] == tasks and max(map(len, b)) == MAX_BATCH
-    b = batches(tasks[:20], 2)
-    assert len(b) == 7 and max(map(len, b)) == 3  # ceil(20 / 8) runs each: about 4 batches per slot
+    assert [t for x in b for t in x] == tasks and len(b[0]) == MAX_BATCH and len(b[-1]) == 1
+    b = batches(tasks[:20], 2)  # guided: ceil(remaining / (4 batches per slot x 2 slots)) each
+    assert [len(x) for x in b] == [3, 3, 2, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1]
+    assert [t for x in b for t in x] == tasks[:20]
     assert batches([], 4) == []
 
 
