@@ -141,6 +141,46 @@ class Runner:
         self.usage.runs += len(walls)
 
 
+    def run_traces(self, run_one, first: list, args: tuple, then) -> None:
+        """Adaptive work (an IDA's hunt-and-fill): run the `first` tasks, and as each one completes, the tasks
+        `then(task)` returns (its trace's next run, which depends on it); one run per submission, and no round
+        that waits for the slowest trace."""
+        if not first:
+            return
+        if not self.started:
+            self._start()
+        t0 = time.perf_counter()
+        walls: list[float] = []
+        if self.client is not None:
+            from dask.distributed import as_completed
+            futures = {self.client.submit(run_batch, run_one, [t], *args, pure=False): t for t in first}
+            queue = as_completed(list(futures))
+            for fut in queue:
+                walls += fut.result()
+                for nxt in then(futures.pop(fut)):
+                    f = self.client.submit(run_batch, run_one, [nxt], *args, pure=False)
+                    futures[f] = nxt
+                    queue.add(f)
+        elif self.pool is not None:
+            from concurrent.futures import FIRST_COMPLETED, wait
+            futures = {self.pool.submit(run_batch, run_one, [t], *args): t for t in first}
+            while futures:
+                done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
+                for fut in done:
+                    walls += fut.result()
+                    for nxt in then(futures.pop(fut)):
+                        futures[self.pool.submit(run_batch, run_one, [nxt], *args)] = nxt
+        else:
+            queue = list(first)
+            while queue:
+                t = queue.pop(0)
+                walls += run_batch(run_one, [t], *args)
+                queue += then(t)
+        self.usage.wall_s += time.perf_counter() - t0
+        self.usage.sim_s += sum(walls)
+        self.usage.runs += len(walls)
+
+
 def overhead_line(usage: Usage) -> str:
     return (f"{usage.runs} runs on {usage.slots} worker slot(s): {usage.wall_s:.1f} s wall, {usage.sim_s:.1f} s of "
             f"runs; scheduling and idle overhead {100 * usage.overhead:.1f} % of the run time")

@@ -260,7 +260,8 @@ def _tasks(study, plan: IdaPlan, wanted: list[tuple[str, str, float]], records_d
 
 def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: int, scheduler: str | None,
             log=None) -> IdaResult:
-    """Every (record, controller) trace to its end, round by round (all traces' next runs in one round)."""
+    """Every (record, controller) trace to its end: stripes in one round, hunt-and-fill trace by trace (each
+    trace's next run submitted when its last one is done)."""
     from .cluster import Runner
     from .study import _record, _spec, execute
     t0 = time.perf_counter()
@@ -271,32 +272,47 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
         if not sa > 0:
             raise UserError(f"record {r}: Sa(T1) is 0, it cannot be scaled to an intensity")
     traces = {(r, c): [] for r in study.records for c in study.controllers}
-    points: list[Point] = []
-    computed = reused = 0
+    counts = {"computed": 0, "reused": 0}
+    runs = out / "runs"
+    runs.mkdir(parents=True, exist_ok=True)
+    pending: dict[str, tuple] = {}
+
+    def record(trace, sa, task) -> None:
+        s = json.loads((runs / f"{task.key}.json").read_text())
+        traces[trace].append(point_of(s, trace[0], trace[1], sa, task.scale, spec, plan.collapse_drift_ratio))
+
+    def advance(trace) -> list:
+        """The trace's next run to compute (stored ones are read on the way), or none: the trace is done."""
+        while (sa := next_intensity([(p.sa_g, p.collapsed) for p in traces[trace]], plan)) is not None:
+            task = _tasks(study, plan, [(*trace, sa)], records_dir, sa_rec)[0]
+            if not (runs / f"{task.key}.json").is_file():
+                pending[task.key] = (trace, sa)
+                return [task]
+            record(trace, sa, task)
+            counts["reused"] += 1
+        if log:
+            log(f"{trace[1]} on {trace[0]}: {len(traces[trace])} runs")
+        return []
+
+    def done(task) -> list:
+        trace, sa = pending.pop(task.key)
+        record(trace, sa, task)
+        counts["computed"] += 1
+        return advance(trace)
+
+    from .study import run_task
     with Runner(workers, scheduler) as runner:
-        rnd = 0
-        while True:
-            if plan.method == "stripes":
-                wanted = [(r, c, s) for (r, c) in traces for s in plan.stripes_g] if rnd == 0 else []
-            else:
-                wanted = []
-                for (r, c), pts in traces.items():
-                    sa = next_intensity([(p.sa_g, p.collapsed) for p in pts], plan)
-                    if sa is not None:
-                        wanted.append((r, c, sa))
-            if not wanted:
-                break
+        if plan.method == "stripes":  # every run known in advance: one round, in batches
+            wanted = [(r, c, s) for (r, c) in traces for s in plan.stripes_g]
             tasks = _tasks(study, plan, wanted, records_dir, sa_rec)
-            n_new, n_old = execute(tasks, out, study, records_dir, workers, scheduler, runner)
-            computed, reused = computed + n_new, reused + n_old
+            counts["computed"], counts["reused"] = execute(tasks, out, study, records_dir, workers, scheduler, runner)
             for (r, c, sa), t in zip(wanted, tasks):
-                s = json.loads((out / "runs" / f"{t.key}.json").read_text())
-                p = point_of(s, r, c, sa, t.scale, spec, plan.collapse_drift_ratio)
-                traces[(r, c)].append(p)
-                points.append(p)
-            rnd += 1
-            if log:
-                log(f"round {rnd}: {len(wanted)} runs ({n_new} computed)")
+                record((r, c), sa, t)
+        else:  # each trace's next run as soon as its last one is done (cluster.Runner.run_traces)
+            first = [t for trace in traces for t in advance(trace)]
+            runner.run_traces(run_task, first, (str(out), study.building, records_dir, study.settings), done)
+    points = [p for pts in traces.values() for p in pts]  # trace by trace, each in its run order
+    computed, reused = counts["computed"], counts["reused"]
     res = IdaResult(points, usage=runner.usage.to_dict(), computed=computed, reused=reused)
     res.fragility = fragilities(points, study.controllers, plan, t1)
     res.wall_s = time.perf_counter() - t0

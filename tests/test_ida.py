@@ -115,6 +115,8 @@ ida: {method: hunt-fill, first_g: 0.1, step_g: 0.2, step_growth_g: 0.1, budget: 
         hi = min(p.sa_g for p in pts if p.collapsed)
         assert reached and lo < exact <= hi and (hi - lo) <= 0.05 * hi
         assert cap == pytest.approx(0.5 * (lo + hi))
+    pool = run_ida(study, plan, tmp_path / "pool", str(SHARED_RECORDS), workers=2, scheduler=None)
+    assert pool.points == res.points  # each trace advanced as its runs finish, in two processes: the same runs
     f = res.fragility["states"]["collapse"]
     assert f["passive"]["theta"] == pytest.approx(
         capacity([p for p in res.points if p.controller == "passive"], "collapse", None, 0.004)[0])
