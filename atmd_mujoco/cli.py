@@ -13,6 +13,7 @@ import sys
 COMMANDS = {
     "run": ("atmd_mujoco.run", "simulate one record: the controllers side by side, cross-checked, with the bound"),
     "study": ("atmd_mujoco.study", "a study YAML (models/studies/ or a file): its runs, tables and figures"),
+    "ida": ("atmd_mujoco.ida", "incremental dynamic analysis and fragility curves of every controller (docs/ida.md)"),
     "bench": ("atmd_mujoco.bench", "the benchmark: MuJoCo's own limit, every controller, OpenSeesPy (--quick)"),
     "tune": ("atmd_mujoco.tune", "tune flc or fopid by differential evolution (--install to ship the result)"),
     "tune-mpc": ("atmd_mujoco.tune_mpc", "the searches that chose mpc.yaml's weights"),

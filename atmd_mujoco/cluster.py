@@ -72,7 +72,7 @@ class Runner:
 
     def __init__(self, workers: int, scheduler: str | None = None):
         self.workers, self.scheduler = max(1, workers), scheduler
-        self.client = self.cluster = self.pool = None
+        self.client = self.cluster = self.pool = self._pool_block = None
         self.usage = Usage()
         self.started = False
 
@@ -94,10 +94,10 @@ class Runner:
                 raise UserError(f"--scheduler {self.scheduler}: no Dask scheduler answers there ({exc}); start one "
                                 f"(dask scheduler, docs/ida.md) or use --scheduler local") from None
             self.usage.slots = max(1, sum(self.client.nthreads().values()))
-        elif self.workers > 1:
-            from concurrent.futures import ProcessPoolExecutor
-            from .case import one_blas_thread
-            self.pool = ProcessPoolExecutor(max_workers=self.workers, initializer=one_blas_thread)
+        elif self.workers > 1:  # faults.worker_pool: an error or a Ctrl-C ends its workers at once
+            from .faults import worker_pool
+            self._pool_block = worker_pool(self.workers)
+            self.pool = self._pool_block.__enter__()
             self.usage.slots = self.workers
 
     def __exit__(self, *exc) -> None:
@@ -106,7 +106,7 @@ class Runner:
         if self.cluster is not None:
             self.cluster.close()
         if self.pool is not None:
-            self.pool.shutdown(cancel_futures=True)
+            self._pool_block.__exit__(*exc)
 
     def run(self, run_one, tasks: list, args: tuple, progress=None) -> None:
         """run_one(task, *args) for every task (a function of an importable module, never of __main__);

@@ -263,6 +263,7 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
     """Every (record, controller) trace to its end: stripes in one round, hunt-and-fill trace by trace (each
     trace's next run submitted when its last one is done)."""
     from .cluster import Runner
+    from .faults import stored_run_damage
     from .study import _record, _spec, execute
     t0 = time.perf_counter()
     spec = _spec(study.building)
@@ -285,7 +286,7 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
         """The trace's next run to compute (stored ones are read on the way), or none: the trace is done."""
         while (sa := next_intensity([(p.sa_g, p.collapsed) for p in traces[trace]], plan)) is not None:
             task = _tasks(study, plan, [(*trace, sa)], records_dir, sa_rec)[0]
-            if not (runs / f"{task.key}.json").is_file():
+            if not (runs / f"{task.key}.json").is_file() or stored_run_damage(runs, task.key, False) is not None:
                 pending[task.key] = (trace, sa)
                 return [task]
             record(trace, sa, task)
@@ -512,5 +513,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    from atmd_mujoco.faults import program
     from atmd_mujoco.ida import main as _main_of_the_module  # as atmd_mujoco.ida, never __main__ (cluster.py)
-    sys.exit(_main_of_the_module())
+    program(_main_of_the_module)

@@ -14,7 +14,10 @@ import pytest
 
 from atmd_mujoco.cluster import MAX_BATCH, Usage, batches
 from atmd_mujoco.study import load_study, run_study
-from tests.conftest import ROOT, SHARED_RECORDS
+from atmd_mujoco.records import packaged_records_dir
+from tests.conftest import ROOT
+
+SHARED_RECORDS = packaged_records_dir()  # the package's records
 
 DASK = Path(sys.executable).parent / "dask"
 STUDY = """name: tiny-cluster

@@ -10,7 +10,9 @@ from atmd_mujoco.records import load_record
 from atmd_mujoco.sim import SimSettings, building_model, simulate
 from atmd_mujoco.spec import load_spec, make_plant
 from atmd_mujoco.structure import geometric_stiffness, story_stiffness_matrix, structural_matrices
-from tests.conftest import SHARED_RECORDS
+from atmd_mujoco.records import packaged_records_dir
+
+SHARED_RECORDS = packaged_records_dir()  # the package's records
 
 NOMINAL = make_plant("nominal")
 

@@ -9,7 +9,9 @@ import pytest
 
 from atmd_mujoco import UserError
 from atmd_mujoco.ida import IdaPlan, Point, capacity, load_ida, next_intensity, run_ida, write_outputs
-from tests.conftest import SHARED_RECORDS
+from atmd_mujoco.records import packaged_records_dir
+
+SHARED_RECORDS = packaged_records_dir()  # the package's records
 
 
 def sequence(plan, capacity_g):

@@ -154,7 +154,7 @@ def test_bad_study_is_one_line(tmp_path):
     ("records: [elcentro]\nduration: 5\n", "unknown key(s) ['duration']; a study's keys are name, description"),
     ("records: [elcentro]\nsettings: {physics_dt: 0.001, control_step: 0.005}\n",
      "unknown settings key 'control_step'; the settings are physics_dt, control_dt, integrator"),
-    ("records: [elcentro]\nsettings: {duration: 5}\n", "unknown settings key 'duration'"),
+    ("records: [elcentro]\nsettings: {durations: 5}\n", "unknown settings key 'durations'"),
     ("records: [elcentro]\nplants: [model1, {name: model1, dM: 0.1}]\n", "plants must have distinct names"),
     ("records: [elcentro]\nplants: [{name: s, story_dK: 0.1}]\n", "plant 's': story_dK must be a list"),
     ("records: [elcentro]\nplants: [{name: s, story_dK: [0.1, x]}]\n", "story_dK value 'x' must be a finite"),
