@@ -39,6 +39,7 @@ nav:
   - Buildings: buildings.md
   - Studies: studies.md
   - Record sets and suites: suites.md
+  - IDA and fragility: ida.md
   - MPC:
       - Knowing the future: mpc_preview.md
       - MPC in detail: mpc.md
