@@ -67,7 +67,6 @@ def stored(out: Path) -> dict:
             for f in (out / "runs").glob("*.json")}
 
 
-@pytest.mark.slow  # a minute on this loaded machine (the cluster's start and 12 runs)
 def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_path):
     addr, _ = cluster
     (tmp_path / "s.yaml").write_text(STUDY)
@@ -84,7 +83,6 @@ def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_p
     assert usage["slots"] == 2 and usage["runs"] == 6
 
 
-@pytest.mark.slow
 def test_killed_client_resumes_with_only_the_missing_runs(cluster, tmp_path):
     addr, _ = cluster
     (tmp_path / "s.yaml").write_text(STUDY.replace("duration: 3.0", "duration: 4.0"))
