@@ -35,7 +35,8 @@ from . import UserError
 from .device import Device, DeviceController
 from .io import atomic_write_text
 from .records import load_record
-from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate
+from .native import python_loop
+from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate, simulate_open_loop
 from .spec import Plant, load_spec
 from .statespace import simulate as exact_simulate, state_space
 from .structure import structural_matrices
@@ -363,7 +364,7 @@ def opensees_comparison(spec, record, repeat: int, quick: bool = False) -> dict:
 # --- the benchmark ----------------------------------------------------------------------------------------------
 
 def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool,
-          save=lambda res: None, quick: bool = False) -> dict:
+          save=lambda res: None, quick: bool = False, controllers: tuple[str, ...] | None = None) -> dict:
     from controllers.base import registered
     spec = load_spec()
     record = load_record(quake, records_dir)
@@ -390,7 +391,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     cases = {}
     overhead_us = out["timer_overhead_us"] = timer_overhead_us()
     for name, entry in registered().items():
-        if entry.clairvoyant:
+        if entry.clairvoyant or (controllers is not None and not entry.is_reference and name not in controllers):
             continue
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
@@ -403,9 +404,23 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             cases[name] = {"error": str(exc)}
             continue
         timed = Timed(DeviceController(inner, spec, device)) if inner is not None else None
-        hist = simulate(bm, record, st, timed)
-        wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
-        row = {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
+        hist = simulate(bm, record, st, timed)  # the Python loop (a Timed wrapper declares no linear law)
+        row = {}
+        if timed is not None:  # before and after: the Python loop, and the native one where the law is linear
+            plain = DeviceController(make(), spec, device)
+            with python_loop():
+                python_wall = median_time(lambda: simulate(bm, record, st, plain), repeat)
+            row |= {"python_loop_wall_s": python_wall, "python_loop_ratio_to_engine": python_wall / limit}
+            row["loop"], wall = "python", python_wall
+            if hasattr(plain.inner, "linear_law"):
+                native = simulate(bm, record, st, plain)
+                row["loop"] = native.loop
+                if native.loop == "native":  # (no compiler: the Python loop again)
+                    hist = native
+                    wall = median_time(lambda: simulate(bm, record, st, plain), repeat)
+        else:
+            wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
+        row |= {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
                "real_time_factor": N * st.physics_dt / wall,
                "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, DeviceController(make(), spec, device)
                                                                  if make else None)),
@@ -429,6 +444,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             own = row["controller_us_per_step"] + row["device_us_per_step"]
             row["ratio_to_engine_without_controller"] = (row["wall_s"] - own * 1e-6 * N) / out["engine_limit_s"]
     out["cases"] = cases
+    out["open_loop_batch"] = open_loop_batch_bench(bm_tmd, record, st, repeat)
     save(out)
     if not skip_opensees:
         out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2), quick)
@@ -439,6 +455,22 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         except UserError as exc:  # keep what was measured
             out["study"] = {"error": str(exc)}
     return out
+
+
+BATCH_SCALES = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0)  # an IDA stripe set of one record
+
+
+def open_loop_batch_bench(bm, record, st: SimSettings, repeat: int) -> dict:
+    """The passive open-loop runs of the record at BATCH_SCALES: one `simulate` each, against all of them in one
+    multi-threaded rollout (`simulate_open_loop`, one thread per core), the histories compared."""
+    records = [record.scaled(a) for a in BATCH_SCALES]
+    one = [simulate(bm, r, st) for r in records]
+    many = simulate_open_loop(bm, records, st)
+    identical = all(np.array_equal(a.disp, b.disp) and np.array_equal(a.force, b.force) for a, b in zip(one, many))
+    sequential = median_time(lambda: [simulate(bm, r, st) for r in records], repeat)
+    batched = median_time(lambda: simulate_open_loop(bm, records, st), repeat)
+    return {"records": len(records), "threads": min(len(records), os.cpu_count() or 1), "sequential_s": sequential,
+            "batched_s": batched, "speedup": sequential / batched, "identical": identical}
 
 
 def study_wall(records_dir: str | None) -> dict:
@@ -461,7 +493,8 @@ def table(res: dict) -> str:
     lim = res["engine_limit_s"]
     lines = [f"{res['quake']}: {res['steps']} steps of {res['physics_dt'] * 1e3:g} ms ({res['integrator']}), "
              f"median of {res['repeat']}",
-             f"{'case':<22}{'wall s':>9}{'steps/s':>11}{'RTF':>8}{'x engine':>10}{'ctl us/step':>12}{'peak err':>10}{'MB':>8}",
+             f"{'case':<22}{'wall s':>9}{'steps/s':>11}{'RTF':>8}{'x engine':>10}{'ctl us/step':>12}{'peak err':>10}{'MB':>8}"
+             f"{'loop':>8}{'Python loop x':>15}",
              f"{'engine limit (TMD)':<22}{lim:>9.3f}{res['steps'] / lim:>11.0f}{res['simulated_s'] / lim:>8.0f}{1.0:>10.2f}"]
     lines.append(f"{'analytic exact':<22}{res['analytic_s']:>9.3f}{res['steps'] / res['analytic_s']:>11.0f}"
                  f"{res['simulated_s'] / res['analytic_s']:>8.0f}{res['analytic_s'] / lim:>10.2f}")
@@ -471,10 +504,17 @@ def table(res: dict) -> str:
             continue
         us = r.get("controller_us_per_step")
         err = r.get("peak_roof_rel_error")
+        before = r.get("python_loop_ratio_to_engine")  # the same controller in the Python loop
         lines.append(f"{name:<22}{r['wall_s']:>9.3f}{r['steps_per_s']:>11.0f}{r['real_time_factor']:>8.0f}"
                      f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
-                     f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}")
-    lines.append(f"callback dispatch: {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+                     f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}{r.get('loop', 'rollout'):>8}"
+                     f"{'' if before is None else f'{before:.2f}':>15}")
+    lines.append(f"callback dispatch (Python loop): {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    b = res.get("open_loop_batch")
+    if b:
+        lines.append(f"open-loop references, {b['records']} records (the record scaled): one run each "
+                     f"{b['sequential_s']:.2f} s, one rollout on {b['threads']} threads {b['batched_s']:.2f} s "
+                     f"(x {b['speedup']:.2f}; histories {'identical' if b['identical'] else 'DIFFER'})")
     for name, r in res["cases"].items():
         if "solver" in r:
             sv = r["solver"]
@@ -519,6 +559,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="logs/bench")
     p.add_argument("--skip-study", action="store_true")
     p.add_argument("--skip-opensees", action="store_true")
+    p.add_argument("--controllers", help="comma-separated controllers to time (default: every registered one; "
+                   "the references uncontrolled and passive always)")
+    p.add_argument("--skip-inelastic", action="store_true", help="leave out the yielding building's section")
     p.add_argument("--inelastic", action="store_true", help="only the yielding building's section (cost, "
                    "cross-check, h-convergence, OpenSeesPy's Bouc-Wen)")
     p.add_argument("--quick", action="store_true", help=f"every section once, cheaply (CI): the record's first "
@@ -542,13 +585,21 @@ def _main(args) -> int:
         print(inelastic_table(res["inelastic"]))
         print(f"wrote {out}/bench.json")
         return 0
+    controllers = None
+    if args.controllers:
+        from controllers.base import lookup
+        controllers = tuple(c.strip() for c in args.controllers.split(",") if c.strip())
+        for c in controllers:
+            lookup(c)  # an unknown name: the registry's one-line error
     res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees, save,
-                args.quick)
-    res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
-                                            args.quick)
+                args.quick, controllers)
+    if not args.skip_inelastic:
+        res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
+                                           args.quick)
     save(res)
     print(table(res))
-    print(inelastic_table(res["inelastic"]))
+    if "inelastic" in res:
+        print(inelastic_table(res["inelastic"]))
     print(f"wrote {out}/bench.json")
     return 0
 

@@ -45,6 +45,7 @@ class Histories:
     realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
     events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
     plant_event: dict | None = None  # events.py: {"step", "time_s", ...} when it fired, {"fired": False} if not
+    loop: str = "rollout"  # how it was stepped: "rollout" (open loop), "python" or "native" (a linear law in C)
 
 
 def envelope(x: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:

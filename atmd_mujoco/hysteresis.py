@@ -23,15 +23,7 @@ classical RK4 at half the physics step on [x, v, z] (`reference_response`).
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-import sys
-import tempfile
-import warnings
 from functools import lru_cache
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -115,34 +107,14 @@ void atmd_bouc_wen_reference(int n, int ns, int N, double h, int sub, const doub
 """
 
 
-def _cache_dir() -> Path:
-    base = os.environ.get("ATMD_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "atmd_mujoco")
-    return Path(base) / "native"
-
-
 @lru_cache(maxsize=1)
 def native_library():
-    """The compiled C routines (ctypes.CDLL), built once per mujoco version, or None without a C compiler."""
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    include = Path(mujoco.__file__).parent / "include"
-    key = hashlib.sha256((C_SOURCE + mujoco.__version__ + sys.platform).encode()).hexdigest()[:16]
-    target = _cache_dir() / f"bouc_wen_{key}.so"
-    if not target.is_file():
-        if cc is None or not (include / "mujoco" / "mujoco.h").is_file():
-            return None
-        target.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory() as tmp:
-            src, out = Path(tmp) / "bouc_wen.c", Path(tmp) / "bouc_wen.so"
-            src.write_text(C_SOURCE)
-            res = subprocess.run([cc, "-O2", "-shared", "-fPIC", f"-I{include}", str(src), "-o", str(out), "-lm"],
-                                 capture_output=True, text=True)
-            if res.returncode != 0:
-                warnings.warn(f"could not compile the Bouc-Wen callback ({res.stderr.strip()[:200]})")
-                return None
-            partial = target.with_suffix(f".{os.getpid()}.partial")
-            shutil.copyfile(out, partial)
-            os.replace(partial, target)  # atomic: a concurrent worker sees the whole library or none
-    lib = ctypes.CDLL(str(target))
+    """The compiled C routines (ctypes.CDLL), built once per mujoco version (cc.build_library), or None without
+    a C compiler."""
+    from .cc import build_library
+    lib = build_library("bouc_wen", C_SOURCE)
+    if lib is None:
+        return None
     lib.atmd_bouc_wen_act_dyn.restype = ctypes.c_double
     lib.atmd_bouc_wen_act_dyn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int]
     ptr = ctypes.POINTER(ctypes.c_double)

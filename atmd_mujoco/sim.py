@@ -25,6 +25,7 @@ from mujoco import rollout
 from . import UserError
 from .histories import Histories  # noqa: F401 (a run's result: sim.Histories, defined with its stored layout)
 from .physics import BuildingPhysics, control_callback, table_drive_controls  # noqa: F401 (sim's API)
+from .native import native_law, run_linear
 from .realtime import Pacer
 from .records import Record
 from .spec import BuildingSpec, Plant
@@ -117,6 +118,7 @@ class _ControlCallback:
         self.log_signals = hasattr(controller, "signals")
         self.signal_every = max(1, int(round(SIGNAL_DT / control_dt)))
         self.signal_rows: list[dict] = []
+        self.columns: dict[str, np.ndarray] | None = None  # the native loop's signals (take_native)
 
     def function(self, data):
         sensordata, ctrl = data.sensordata, data.ctrl
@@ -148,6 +150,28 @@ class _ControlCallback:
             ctrl[actuator] = u_max if u > u_max else (-u_max if u < -u_max else u)
             self.n_updates += 1
         return callback
+
+    def take_native(self, run) -> None:
+        """What the native loop (native.py) did, as this callback would have recorded it."""
+        self.n_updates = run.n_updates
+        if run.fallback_at is not None:
+            self.fallback = {"time_s": run.fallback_at * self.control_dt,
+                             "reason": "controller returned a non-finite force (nan); passive TMD from here on"}
+        force = self.controller.force  # the DeviceController's force path, as the Python loop leaves it
+        force.active_updates, force.u_a, force.correction = run.active_updates, run.u_a, run.correction
+        columns = dict(run.signals)
+        if force.guard is not None:
+            columns["guard_correction_N"] = run.corrections
+        if len(run.corrections):
+            self.columns = {k: v[::self.signal_every] for k, v in columns.items()}
+
+    def signal_columns(self) -> dict[str, np.ndarray]:
+        """The logged signals, one array per name (every signal_every-th update)."""
+        if self.columns is not None:
+            return self.columns
+        if not self.signal_rows:
+            return {}
+        return {k: np.array([row[k] for row in self.signal_rows]) for k in self.signal_rows[0].keys()}
 
 
 def open_loop_inputs(bm: BuildingPhysics, ag: np.ndarray, h: float,
@@ -244,38 +268,69 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
         floor_q = bm._floor_q
         heights = np.asarray(bm.spec.story_height_m)
         watch = event is not None and timed is None  # a drift trigger, checked after every step
-        with control_callback(cb.function(d)), closing(controller):
-            for k in range(N):
-                if k % spc == 0:
-                    cb.pending = True
-                    if pacer is not None:
-                        pacer.tick()  # waits for this period's release on the wall clock
-                ctrl[drive] = slope[k]
-                step(m, d)
-                if cb.error is not None:
-                    if isinstance(cb.error, KeyboardInterrupt):  # a Ctrl-C that arrived in the callback: the user's
-                        raise cb.error
-                    raise ControllerError(controller, k * h, cb.error) from cb.error
-                sens[k] = sensordata
-                if fired is None and event is not None:  # qpos is now the state at t_(k+1)
-                    if (k + 1 == timed) if timed is not None else (
-                            watch and event.passed(np.diff(qpos[floor_q], prepend=0.0) / heights)):
-                        fired = k + 1
-                        stiffness.damage()
-                if k % 10 == 0 and not abs(qpos[roof_q]) <= bound:  # (catches NaN too)
-                    stop = k
-                    break
-            cb.pending = False
-            if pacer is not None:
-                pacer.finish()
-            if stop is None:
-                mujoco.mj_forward(m, d)
-                sens[N] = sensordata
-    stop, reason = _first_violation(bm, settings, sens, stop, m, d)
+        law = native_law(controller, settings) if event is None else None
+        if law is not None:  # a linear controller on the device: the same loop in C (native.py)
+            with closing(controller):
+                native = run_linear(bm, law, controller, obs_idx, slope, N, spc, int(roof_q), bound, sens)
+                stop = native.stop
+                if stop is None:
+                    with control_callback(None):
+                        mujoco.mj_forward(m, d)
+                    sens[N] = sensordata
+            cb.take_native(native)
+        else:
+            with control_callback(cb.function(d)), closing(controller):
+                for k in range(N):
+                    if k % spc == 0:
+                        cb.pending = True
+                        if pacer is not None:
+                            pacer.tick()  # waits for this period's release on the wall clock
+                    ctrl[drive] = slope[k]
+                    step(m, d)
+                    if cb.error is not None:
+                        if isinstance(cb.error, KeyboardInterrupt):  # a Ctrl-C that arrived in the callback: the user's
+                            raise cb.error
+                        raise ControllerError(controller, k * h, cb.error) from cb.error
+                    sens[k] = sensordata
+                    if fired is None and event is not None:  # qpos is now the state at t_(k+1)
+                        if (k + 1 == timed) if timed is not None else (
+                                watch and event.passed(np.diff(qpos[floor_q], prepend=0.0) / heights)):
+                            fired = k + 1
+                            stiffness.damage()
+                    if k % 10 == 0 and not abs(qpos[roof_q]) <= bound:  # (catches NaN too)
+                        stop = k
+                        break
+                cb.pending = False
+                if pacer is not None:
+                    pacer.finish()
+                if stop is None:
+                    mujoco.mj_forward(m, d)
+                    sens[N] = sensordata
+    hist = _histories(bm, settings, sens, ag, stop, d)
+    N = len(hist.t) - 1  # (the step it stopped at, if it became unstable)
+    if event is not None:
+        hist.plant_event = event.to_dict() | ({"fired": True, "step": fired, "time_s_fired": fired * h}
+                                              if fired is not None and fired <= N else {"fired": False})
+    if cb is not None:
+        hist.fallback = cb.fallback
+        hist.realtime = pacer
+        hist.loop = "python" if law is None else "native"
+        columns = cb.signal_columns()
+        if columns:
+            hist.signals = columns
+            hist.signal_t = np.arange(len(next(iter(columns.values())))) * settings.control_dt * cb.signal_every
+    return hist
+
+
+def _histories(bm: BuildingPhysics, settings: SimSettings, sens: np.ndarray, ag: np.ndarray, stop: int | None,
+               d) -> Histories:
+    """The run's histories from its sensor readings at t_0..t_N (cut at the first violation, marked partial)."""
+    h = settings.physics_dt
+    N = len(ag) - 1
+    stop, reason = _first_violation(bm, settings, sens, stop, bm.mj_model, d)
     if stop is not None:
         sens, ag = sens[:stop + 1], ag[:stop + 1]
         N = stop
-
     ch = bm.channels
     hist = Histories(
         t=np.arange(N + 1) * h, ground_acc=ag,
@@ -286,21 +341,48 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
         stroke_rate=sens[:, ch["stroke_rate"]] if bm.with_tmd else None)
     if stop is not None:
         hist.partial = {"time_s": (stop + 1) * h, "reason": reason}
-    if event is not None:
-        hist.plant_event = event.to_dict() | ({"fired": True, "step": fired, "time_s_fired": fired * h}
-                                              if fired is not None and fired <= N else {"fired": False})
     if bm.spec.hysteresis is not None:  # the sensor reads the force on the tendon: minus the restoring part
         hist.hysteretic_force = -sens[:, [ch[f"hysteretic_force_{i + 1}"] for i in range(bm.spec.n_floors)]]
     if bm.end_stops:  # the limit's force is >= 0; on the stroke tendon it pushes back towards the middle
         hist.bumper_force = -np.sign(hist.stroke) * np.abs(sens[:, ch["bumper_force"]])
-    if cb is not None:
-        hist.fallback = cb.fallback
-        hist.realtime = pacer
-        if cb.signal_rows:
-            keys = cb.signal_rows[0].keys()
-            hist.signals = {k: np.array([row[k] for row in cb.signal_rows]) for k in keys}
-            hist.signal_t = np.arange(len(cb.signal_rows)) * settings.control_dt * cb.signal_every
     return hist
+
+
+def simulate_open_loop(bm: BuildingPhysics, records: list[Record], settings: SimSettings,
+                       threads: int | None = None) -> list[Histories]:
+    """The open-loop runs (no controller: the bare building, the passive dampers) of many records in one
+    multi-threaded `mujoco.rollout` call, each the same history as `simulate(bm, record, settings)`: a trajectory
+    is stepped by one thread from its own initial state with its own controls, the shorter ones padded with zero
+    controls past their end (never read). MuJoCo's warnings cannot be told apart between the trajectories a thread
+    stepped, so if any thread saw a diverging state every record is run again on its own (each then says whether
+    it was its own)."""
+    import os
+    m, d, h = bm.mj_model, bm.mj_data, settings.physics_dt
+    ags = [r.ground_acceleration(h, settings.n_steps(r)) for r in records]
+    inputs = [open_loop_inputs(bm, ag, h) for ag in ags]
+    steps = [len(ag) - 1 for ag in ags]
+    ctrl = np.zeros((len(records), max(steps), m.nu))
+    for i, (_, c) in enumerate(inputs):
+        ctrl[i, :steps[i]] = c
+    datas = [mujoco.MjData(m) for _ in range(max(1, min(len(records), threads or os.cpu_count() or 1)))]
+    with control_callback(None):
+        state, sensordata = rollout.rollout(m, datas, np.array([s0 for s0, _ in inputs]), ctrl,
+                                            initial_warmstart=np.zeros((len(records), m.nv)))  # as after a reset
+        if any(w.number > 0 for dt in datas for w in (dt.warning[getattr(mujoco.mjtWarning, f"mjWARN_{k}")]
+                                                       for k in ("BADQPOS", "BADQVEL", "BADQACC", "BADCTRL"))):
+            return [simulate(bm, r, settings) for r in records]
+        out = []
+        for i, (ag, (_, c)) in enumerate(zip(ags, inputs)):
+            N = steps[i]
+            sens = np.empty((N + 1, m.nsensordata))
+            sens[:N] = sensordata[i, :N]
+            mujoco.mj_resetData(m, d)  # (its warnings cleared, as a single run's start clears them)
+            mujoco.mj_setState(m, d, state[i, N - 1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            d.ctrl[:] = c[-1]
+            mujoco.mj_forward(m, d)
+            sens[N] = d.sensordata
+            out.append(_histories(bm, settings, sens, ag, None, d))
+    return out
 
 
 @contextmanager

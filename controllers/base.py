@@ -126,7 +126,7 @@ _reference("bound", "clairvoyant bound on the device as built (force, rate and s
 _reference("bound-ideal", "clairvoyant bound on the ideal device (force limit only; not a controller)",
            clairvoyant=True)
 
-NOT_CONTROLLERS = {"base", "params"}  # modules of this package that register nothing
+NOT_CONTROLLERS = {"base", "params", "linear"}  # modules of this package that register nothing
 _discovered = False
 
 

@@ -7,6 +7,7 @@ the nominal first frequency, so that it means the same on another building.
 from __future__ import annotations
 
 from .base import ControlContext, register
+from .linear import LinearLaw
 
 
 class VelocityFeedback:
@@ -23,6 +24,10 @@ class VelocityFeedback:
 
     def update(self, y) -> float:
         return self._k * y[0]  # D = [.., -1, +1]: the roof feels -u, so +u opposes its velocity
+
+    def linear_law(self) -> LinearLaw:
+        """u = k y, no state (controllers/linear.py): the loop may evaluate it natively."""
+        return LinearLaw.static([self._k])
 
 
 register("velocity-feedback", VelocityFeedback, "u = m_T w_1 * roof velocity (a reference closed loop, not in the default comparison)",

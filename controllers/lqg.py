@@ -27,6 +27,7 @@ import numpy as np
 import scipy.linalg
 
 from .base import ControlContext, register
+from .linear import LinearLaw
 from .lqr import nominal_design
 
 SIGMA_GROUND = 3.0  # m/s^2
@@ -95,6 +96,25 @@ class LQG:
         self.z_pred = self.Phi @ z_hat + self.Gu * u
         self.z_hat = z_hat
         return u
+
+    def linear_law(self) -> LinearLaw:
+        """The filter and gain on the state x = [z_pred; d] (controllers/linear.py): with e0 = [1, 0, 0] (the drift's
+        offset of the roof displacement, zero without L_drift) and G = I - L C,
+        z_hat = G z_pred - L e0 d + L y,  u = clip(-K z_hat),  z_pred <- Phi z_hat + Gu u,
+        d <- d + L_drift (y - C z_pred - e0 d)."""
+        nz, ny = len(self.z_pred), len(self.sensors)
+        e0 = np.zeros(ny)
+        e0[0] = 1.0
+        Ld = self.L_drift if self.L_drift is not None else np.zeros(ny)
+        on = 1.0 if self.L_drift is not None else 0.0
+        Zx = np.column_stack([np.eye(nz) - self.L @ self.C, -on * (self.L @ e0)])  # z_hat = Zx x + L y
+        Dx = np.append(-Ld @ self.C, 1.0 - Ld @ e0)                               # d_new = Dx x + Ld y
+        A = np.vstack([self.Phi @ Zx, Dx])
+        B = np.vstack([self.Phi @ self.L, Ld])
+        i = self.C[0].argmax()
+        return LinearLaw(A=A, B=B, C=-self.K @ Zx, D=-self.K @ self.L, E=np.append(self.Gu, 0.0),
+                         x0=np.append(self.z_pred, self.d_hat), u_clip=self.u_max,
+                         signals={"roof_estimate_m": (Zx[i] + Dx, self.L[i] + Ld)})
 
     def signals(self) -> dict:
         return {"roof_estimate_m": float(self.z_hat[self.C[0].argmax()]) + self.d_hat}

@@ -25,6 +25,7 @@ from atmd_mujoco.statespace import discretise, state_space
 from atmd_mujoco.structure import structural_matrices
 
 from .base import ControlContext, register
+from .linear import LinearLaw
 
 
 def lqr_gain(Phi: np.ndarray, Gamma: np.ndarray, Q: np.ndarray, R: float) -> tuple[np.ndarray, np.ndarray]:
@@ -110,6 +111,14 @@ class LQR:
             u = min(max(u, -self.u_max), self.u_max)
             self.f += self.alpha * (u - self.f)
         return u
+
+    def linear_law(self) -> LinearLaw:
+        """u = -K y (ideal actuator), or with the actuator's lag the state f: u = clip(-K y - K_f f),
+        f <- (1 - alpha) f + alpha u (controllers/linear.py)."""
+        if not len(self.K_f):
+            return LinearLaw.static(-self.K)
+        return LinearLaw(A=np.array([[1.0 - self.alpha]]), B=np.zeros((1, len(self.K))), C=-self.K_f[:1],
+                         D=-self.K, E=np.array([self.alpha]), x0=np.array([self.f]), u_clip=self.u_max)
 
 
 register("lqr", LQR, "full-state LQR on the nominal model (all floors' displacements and velocities)")

@@ -166,3 +166,21 @@ def test_a_state_mujoco_reset_makes_the_run_partial(spec, settings, warning):
     d.warning[getattr(mujoco.mjtWarning, f"mjWARN_{warning}")].number = 1
     k, reason = _first_violation(bm, settings, sens, None, m, d)
     assert k == 0 and f"mjWARN_{warning}" in reason and "no sample of the run can be trusted" in reason
+
+
+def test_open_loop_runs_of_many_records_in_one_rollout(spec, records):
+    """simulate_open_loop: the same histories, bit for bit, as one simulate per record (passive with end stops;
+    the bare building), for records of different lengths (their first 1.5 s and 2.5 s) on two threads."""
+    from dataclasses import replace
+    from atmd_mujoco.sim import simulate_open_loop
+    st = SimSettings()
+    recs = [replace(r, accel=r.accel[:int(t / r.dt)]) for r, t in ((records["elcentro"], 1.5),
+                                                                   (records["kobe"].scaled(3.0), 2.5))]
+    for with_tmd, stops in ((True, True), (False, False)):
+        bm = building_model(spec, Plant(), with_tmd, st, end_stops=stops)
+        many = simulate_open_loop(bm, recs, st, threads=2)
+        for rec, hist in zip(recs, many):
+            one = simulate(bm, rec, st)
+            assert len(hist.t) == st.n_steps(rec) + 1
+            for key in ("disp", "vel", "abs_acc", "table_acc", "force", "ground_acc"):
+                np.testing.assert_array_equal(getattr(hist, key), getattr(one, key))
