@@ -1,5 +1,9 @@
 """`python -m atmd_mujoco.bench`: where the testbed stands against MuJoCo's own limit and against OpenSeesPy.
 
+A run's ratio to the engine's limit ("x engine") is the median over repetitions of its wall over the limit's
+timed just before it (median_ratio), so a load that drifts on a shared machine cancels; a linear controller's run
+(native loop, atmd_mujoco/native.py) is also timed in the Python loop ("Python loop x"): before and after.
+
 All in one process and one run, on the 11-story building and the Kobe record (or --quake), each figure the median
 of --repeat repetitions after a warm-up:
 1. engine limit: the same MJCF and excitation stepped entirely inside MuJoCo (`mujoco.rollout`, the inputs
@@ -53,6 +57,23 @@ def median_time(fn, repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def median_ratio(fn, ref, repeat: int) -> tuple[float, float]:
+    """(median wall of fn, median of its wall over ref's measured just before it): each repetition times the
+    engine's limit (ref) and the case back to back, so a load that drifts over the benchmark (a shared machine)
+    moves both alike."""
+    fn(), ref()  # warm-up
+    walls, ratios = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ref()
+        t1 = time.perf_counter()
+        fn()
+        t2 = time.perf_counter()
+        walls.append(t2 - t1)
+        ratios.append((t2 - t1) / (t1 - t0))
+    return statistics.median(walls), statistics.median(ratios)
 
 
 def peak_memory_mb(fn) -> float:
@@ -395,6 +416,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             continue
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
+        engine = limit_tmd if entry.with_tmd else limit_bare  # timed next to each repetition (median_ratio)
         make = entry.factory
         if entry.variant is not None:
             continue  # a parametrised family (mpc-preview needs the record ahead): timed in its study, not here
@@ -409,18 +431,18 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         if timed is not None:  # before and after: the Python loop, and the native one where the law is linear
             plain = DeviceController(make(), spec, device)
             with python_loop():
-                python_wall = median_time(lambda: simulate(bm, record, st, plain), repeat)
-            row |= {"python_loop_wall_s": python_wall, "python_loop_ratio_to_engine": python_wall / limit}
-            row["loop"], wall = "python", python_wall
+                python_wall, python_ratio = median_ratio(lambda: simulate(bm, record, st, plain), engine, repeat)
+            row |= {"python_loop_wall_s": python_wall, "python_loop_ratio_to_engine": python_ratio}
+            row["loop"], wall, ratio = "python", python_wall, python_ratio
             if hasattr(plain.inner, "linear_law"):
                 native = simulate(bm, record, st, plain)
                 row["loop"] = native.loop
                 if native.loop == "native":  # (no compiler: the Python loop again)
                     hist = native
-                    wall = median_time(lambda: simulate(bm, record, st, plain), repeat)
+                    wall, ratio = median_ratio(lambda: simulate(bm, record, st, plain), engine, repeat)
         else:
-            wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
-        row |= {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
+            wall, ratio = median_ratio(lambda: simulate(bm, record, st, timed), engine, repeat)
+        row |= {"wall_s": wall, "ratio_to_engine": ratio, "steps_per_s": N / wall,
                "real_time_factor": N * st.physics_dt / wall,
                "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, DeviceController(make(), spec, device)
                                                                  if make else None)),
