@@ -457,8 +457,10 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
                                          - overhead_us)
         cases[name] = row
     zero = Zero()
-    dispatch = median_time(lambda: simulate(bm_tmd, record, st, zero), repeat)
-    out["callback_dispatch_us_per_step"] = 1e6 * (dispatch - cases["passive"]["wall_s"]) / N
+    dispatch, zero_ratio = median_ratio(lambda: simulate(bm_tmd, record, st, zero), limit_tmd, repeat)
+    # both against the engine timed next to them: (ratio of the zero controller - the passive run's) x the limit
+    out["callback_dispatch_us_per_step"] = (1e6 * (zero_ratio - cases["passive"]["ratio_to_engine"])
+                                            * out["engine_limit_s"] / N)
     out["python_loop_with_zero_controller_s"] = dispatch
     for name, row in cases.items():
         if "controller_us_per_step" in row and "wall_s" in row:
