@@ -1,5 +1,9 @@
 """`python -m atmd_mujoco.bench`: where the testbed stands against MuJoCo's own limit and against OpenSeesPy.
 
+A run's ratio to the engine's limit ("x engine") is the median over repetitions of its wall over the limit's
+timed just before it (median_ratio), so a load that drifts on a shared machine cancels; a linear controller's run
+(native loop, atmd_mujoco/native.py) is also timed in the Python loop ("Python loop x"): before and after.
+
 All in one process and one run, on the 11-story building and the Kobe record (or --quake), each figure the median
 of --repeat repetitions after a warm-up:
 1. engine limit: the same MJCF and excitation stepped entirely inside MuJoCo (`mujoco.rollout`, the inputs
@@ -35,7 +39,8 @@ from . import UserError
 from .device import Device, DeviceController
 from .io import atomic_write_text
 from .records import load_record
-from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate
+from .native import python_loop
+from .sim import SimSettings, building_model, control_callback, open_loop_inputs, simulate, simulate_open_loop
 from .spec import Plant, load_spec
 from .statespace import simulate as exact_simulate, state_space
 from .structure import structural_matrices
@@ -52,6 +57,23 @@ def median_time(fn, repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def median_ratio(fn, ref, repeat: int) -> tuple[float, float]:
+    """(median wall of fn, median of its wall over ref's measured just before it): each repetition times the
+    engine's limit (ref) and the case back to back, so a load that drifts over the benchmark (a shared machine)
+    moves both alike."""
+    fn(), ref()  # warm-up
+    walls, ratios = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        ref()
+        t1 = time.perf_counter()
+        fn()
+        t2 = time.perf_counter()
+        walls.append(t2 - t1)
+        ratios.append((t2 - t1) / (t1 - t0))
+    return statistics.median(walls), statistics.median(ratios)
 
 
 def peak_memory_mb(fn) -> float:
@@ -327,7 +349,7 @@ def opensees_comparison(spec, record, repeat: int, quick: bool = False) -> dict:
 # --- the benchmark ----------------------------------------------------------------------------------------------
 
 def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, skip_opensees: bool,
-          save=lambda res: None, quick: bool = False) -> dict:
+          save=lambda res: None, quick: bool = False, controllers: tuple[str, ...] | None = None) -> dict:
     from controllers.base import registered
     spec = load_spec()
     record = load_record(quake, records_dir)
@@ -354,10 +376,11 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
     cases = {}
     overhead_us = out["timer_overhead_us"] = timer_overhead_us()
     for name, entry in registered().items():
-        if entry.clairvoyant:
+        if entry.clairvoyant or (controllers is not None and not entry.is_reference and name not in controllers):
             continue
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
+        engine = limit_tmd if entry.with_tmd else limit_bare  # timed next to each repetition (median_ratio)
         make = entry.factory
         if entry.variant is not None:
             continue  # a parametrised family (mpc-preview needs the record ahead): timed in its study, not here
@@ -367,9 +390,23 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             cases[name] = {"error": str(exc)}
             continue
         timed = Timed(DeviceController(inner, spec, device)) if inner is not None else None
-        hist = simulate(bm, record, st, timed)
-        wall = median_time(lambda: simulate(bm, record, st, timed), repeat)
-        row = {"wall_s": wall, "ratio_to_engine": wall / limit, "steps_per_s": N / wall,
+        hist = simulate(bm, record, st, timed)  # the Python loop (a Timed wrapper declares no linear law)
+        row = {}
+        if timed is not None:  # before and after: the Python loop, and the native one where the law is linear
+            plain = DeviceController(make(), spec, device)
+            with python_loop():
+                python_wall, python_ratio = median_ratio(lambda: simulate(bm, record, st, plain), engine, repeat)
+            row |= {"python_loop_wall_s": python_wall, "python_loop_ratio_to_engine": python_ratio}
+            row["loop"], wall, ratio = "python", python_wall, python_ratio
+            if hasattr(plain.inner, "linear_law"):
+                native = simulate(bm, record, st, plain)
+                row["loop"] = native.loop
+                if native.loop == "native":  # (no compiler: the Python loop again)
+                    hist = native
+                    wall, ratio = median_ratio(lambda: simulate(bm, record, st, plain), engine, repeat)
+        else:
+            wall, ratio = median_ratio(lambda: simulate(bm, record, st, timed), engine, repeat)
+        row |= {"wall_s": wall, "ratio_to_engine": ratio, "steps_per_s": N / wall,
                "real_time_factor": N * st.physics_dt / wall,
                "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, DeviceController(make(), spec, device)
                                                                  if make else None)),
@@ -384,8 +421,10 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
                                          - overhead_us)
         cases[name] = row
     zero = Zero()
-    dispatch = median_time(lambda: simulate(bm_tmd, record, st, zero), repeat)
-    out["callback_dispatch_us_per_step"] = 1e6 * (dispatch - cases["passive"]["wall_s"]) / N
+    dispatch, zero_ratio = median_ratio(lambda: simulate(bm_tmd, record, st, zero), limit_tmd, repeat)
+    # both against the engine timed next to them: (ratio of the zero controller - the passive run's) x the limit
+    out["callback_dispatch_us_per_step"] = (1e6 * (zero_ratio - cases["passive"]["ratio_to_engine"])
+                                            * out["engine_limit_s"] / N)
     out["python_loop_with_zero_controller_s"] = dispatch
     for name, row in cases.items():
         if "controller_us_per_step" in row and "wall_s" in row:
@@ -393,6 +432,7 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             own = row["controller_us_per_step"] + row["device_us_per_step"]
             row["ratio_to_engine_without_controller"] = (row["wall_s"] - own * 1e-6 * N) / out["engine_limit_s"]
     out["cases"] = cases
+    out["open_loop_batch"] = open_loop_batch_bench(bm_tmd, record, st, repeat)
     save(out)
     if not skip_opensees:
         out["opensees"] = opensees_comparison(spec, record, max(1, repeat // 2), quick)
@@ -403,6 +443,22 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         except UserError as exc:  # keep what was measured
             out["study"] = {"error": str(exc)}
     return out
+
+
+BATCH_SCALES = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0)  # an IDA stripe set of one record
+
+
+def open_loop_batch_bench(bm, record, st: SimSettings, repeat: int) -> dict:
+    """The passive open-loop runs of the record at BATCH_SCALES: one `simulate` each, against all of them in one
+    multi-threaded rollout (`simulate_open_loop`, one thread per core), the histories compared."""
+    records = [record.scaled(a) for a in BATCH_SCALES]
+    one = [simulate(bm, r, st) for r in records]
+    many = simulate_open_loop(bm, records, st)
+    identical = all(np.array_equal(a.disp, b.disp) and np.array_equal(a.force, b.force) for a, b in zip(one, many))
+    sequential = median_time(lambda: [simulate(bm, r, st) for r in records], repeat)
+    batched = median_time(lambda: simulate_open_loop(bm, records, st), repeat)
+    return {"records": len(records), "threads": min(len(records), os.cpu_count() or 1), "sequential_s": sequential,
+            "batched_s": batched, "speedup": sequential / batched, "identical": identical}
 
 
 def study_wall(records_dir: str | None) -> dict:
@@ -425,7 +481,8 @@ def table(res: dict) -> str:
     lim = res["engine_limit_s"]
     lines = [f"{res['quake']}: {res['steps']} steps of {res['physics_dt'] * 1e3:g} ms ({res['integrator']}), "
              f"median of {res['repeat']}",
-             f"{'case':<22}{'wall s':>9}{'steps/s':>11}{'RTF':>8}{'x engine':>10}{'ctl us/step':>12}{'peak err':>10}{'MB':>8}",
+             f"{'case':<22}{'wall s':>9}{'steps/s':>11}{'RTF':>8}{'x engine':>10}{'ctl us/step':>12}{'peak err':>10}{'MB':>8}"
+             f"{'loop':>8}{'Python loop x':>15}",
              f"{'engine limit (TMD)':<22}{lim:>9.3f}{res['steps'] / lim:>11.0f}{res['simulated_s'] / lim:>8.0f}{1.0:>10.2f}"]
     lines.append(f"{'analytic exact':<22}{res['analytic_s']:>9.3f}{res['steps'] / res['analytic_s']:>11.0f}"
                  f"{res['simulated_s'] / res['analytic_s']:>8.0f}{res['analytic_s'] / lim:>10.2f}")
@@ -435,10 +492,17 @@ def table(res: dict) -> str:
             continue
         us = r.get("controller_us_per_step")
         err = r.get("peak_roof_rel_error")
+        before = r.get("python_loop_ratio_to_engine")  # the same controller in the Python loop
         lines.append(f"{name:<22}{r['wall_s']:>9.3f}{r['steps_per_s']:>11.0f}{r['real_time_factor']:>8.0f}"
                      f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
-                     f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}")
-    lines.append(f"callback dispatch: {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+                     f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}{r.get('loop', 'rollout'):>8}"
+                     f"{'' if before is None else f'{before:.2f}':>15}")
+    lines.append(f"callback dispatch (Python loop): {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    b = res.get("open_loop_batch")
+    if b:
+        lines.append(f"open-loop references, {b['records']} records (the record scaled): one run each "
+                     f"{b['sequential_s']:.2f} s, one rollout on {b['threads']} threads {b['batched_s']:.2f} s "
+                     f"(x {b['speedup']:.2f}; histories {'identical' if b['identical'] else 'DIFFER'})")
     for name, r in res["cases"].items():
         if "solver" in r:
             sv = r["solver"]
@@ -483,6 +547,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="logs/bench")
     p.add_argument("--skip-study", action="store_true")
     p.add_argument("--skip-opensees", action="store_true")
+    p.add_argument("--controllers", help="comma-separated controllers to time (default: every registered one; "
+                   "the references uncontrolled and passive always)")
+    p.add_argument("--skip-inelastic", action="store_true", help="leave out the yielding building's section")
     p.add_argument("--inelastic", action="store_true", help="only the yielding building's section (cost, "
                    "cross-check, h-convergence, OpenSeesPy's Bouc-Wen)")
     p.add_argument("--quick", action="store_true", help=f"every section once, cheaply (CI): the record's first "
@@ -506,13 +573,21 @@ def _main(args) -> int:
         print(inelastic_table(res["inelastic"]))
         print(f"wrote {out}/bench.json")
         return 0
+    controllers = None
+    if args.controllers:
+        from controllers.base import lookup
+        controllers = tuple(c.strip() for c in args.controllers.split(",") if c.strip())
+        for c in controllers:
+            lookup(c)  # an unknown name: the registry's one-line error
     res = bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_study, args.skip_opensees, save,
-                args.quick)
-    res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
-                                            args.quick)
+                args.quick, controllers)
+    if not args.skip_inelastic:
+        res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
+                                           args.quick)
     save(res)
     print(table(res))
-    print(inelastic_table(res["inelastic"]))
+    if "inelastic" in res:
+        print(inelastic_table(res["inelastic"]))
     print(f"wrote {out}/bench.json")
     return 0
 
