@@ -16,7 +16,9 @@ from atmd_mujoco.study import load_study, plan, study_estimate
 def record_file(folder: Path, n: int, dt: float = 0.01, name: str = "rec") -> Path:
     t = np.arange(n) * dt
     path = folder / f"{name}.txt"
-    np.savetxt(path, np.column_stack([t, 0.2 * np.sin(2 * np.pi * t)]), header="time, acceleration (g)")
+    # a CSV whose header names the time column: the reader says nothing but the error under test
+    np.savetxt(path, np.column_stack([t, 0.2 * np.sin(2 * np.pi * t)]), header="time (s),acceleration (g)",
+               comments="", delimiter=",")
     return path
 
 
