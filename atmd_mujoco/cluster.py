@@ -113,22 +113,10 @@ class Runner:
         `progress(n)` after every n runs done."""
         if not tasks:
             return
-        if not self.started:
-            self._start()
-        t0 = time.perf_counter()
-        walls: list[float] = []
-        if self.client is not None:
-            from dask.distributed import as_completed
-            futures = [self.client.submit(run_batch, run_one, b, *args, pure=False)
-                       for b in batches(tasks, self.usage.slots)]
-            for fut in as_completed(futures):
-                w = fut.result()
-                walls += w
-                progress and progress(len(w))
-        elif self.pool is not None:
-            from concurrent.futures import as_completed
-            futures = [self.pool.submit(run_batch, run_one, b, *args) for b in batches(tasks, self.usage.slots)]
-            for fut in as_completed(futures):
+        t0, walls = self._begin()
+        if self.client is not None or self.pool is not None:
+            futures = [self._submit(run_one, b, args) for b in batches(tasks, self.usage.slots)]
+            for fut in self._as_completed(futures):
                 w = fut.result()
                 walls += w
                 progress and progress(len(w))
@@ -136,10 +124,30 @@ class Runner:
             for t in tasks:
                 walls += run_batch(run_one, [t], *args)
                 progress and progress(1)
+        self._account(t0, walls)
+
+    def _begin(self) -> tuple[float, list[float]]:
+        """Start the cluster if it is not yet: the wall clock's start and the list of each run's own time."""
+        if not self.started:
+            self._start()
+        return time.perf_counter(), []
+
+    def _account(self, t0: float, walls: list[float]) -> None:
         self.usage.wall_s += time.perf_counter() - t0
         self.usage.sim_s += sum(walls)
         self.usage.runs += len(walls)
 
+    def _submit(self, run_one, batch: list, args: tuple):
+        if self.client is not None:
+            return self.client.submit(run_batch, run_one, batch, *args, pure=False)
+        return self.pool.submit(run_batch, run_one, batch, *args)
+
+    def _as_completed(self, futures: list):
+        if self.client is not None:
+            from dask.distributed import as_completed
+        else:
+            from concurrent.futures import as_completed
+        return as_completed(futures)
 
     def run_traces(self, run_one, first: list, args: tuple, then) -> None:
         """Adaptive work (an IDA's hunt-and-fill): run the `first` tasks, and as each one completes, the tasks
@@ -147,38 +155,32 @@ class Runner:
         that waits for the slowest trace."""
         if not first:
             return
-        if not self.started:
-            self._start()
-        t0 = time.perf_counter()
-        walls: list[float] = []
+        t0, walls = self._begin()
         if self.client is not None:
-            from dask.distributed import as_completed
-            futures = {self.client.submit(run_batch, run_one, [t], *args, pure=False): t for t in first}
-            queue = as_completed(list(futures))
+            futures = {self._submit(run_one, [t], args): t for t in first}
+            queue = self._as_completed(list(futures))
             for fut in queue:
                 walls += fut.result()
                 for nxt in then(futures.pop(fut)):
-                    f = self.client.submit(run_batch, run_one, [nxt], *args, pure=False)
+                    f = self._submit(run_one, [nxt], args)
                     futures[f] = nxt
                     queue.add(f)
         elif self.pool is not None:
             from concurrent.futures import FIRST_COMPLETED, wait
-            futures = {self.pool.submit(run_batch, run_one, [t], *args): t for t in first}
+            futures = {self._submit(run_one, [t], args): t for t in first}
             while futures:
                 done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
                 for fut in done:
                     walls += fut.result()
                     for nxt in then(futures.pop(fut)):
-                        futures[self.pool.submit(run_batch, run_one, [nxt], *args)] = nxt
+                        futures[self._submit(run_one, [nxt], args)] = nxt
         else:
             queue = list(first)
             while queue:
                 t = queue.pop(0)
                 walls += run_batch(run_one, [t], *args)
                 queue += then(t)
-        self.usage.wall_s += time.perf_counter() - t0
-        self.usage.sim_s += sum(walls)
-        self.usage.runs += len(walls)
+        self._account(t0, walls)
 
 
 def overhead_line(usage: Usage) -> str:
