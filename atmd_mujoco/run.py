@@ -443,12 +443,13 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     if args.no_rerun and stale.exists():  # an earlier run's, in this folder: it would pass for this run's
         stale.unlink()
         p(f"note: removed {stale}, an earlier run's recording (this run wrote none: --no-rerun)")
-    p(f"\nwrote {out}/summary.json, summary.png, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
+    # the folder on a line of its own: the file names stay within the table's 120 columns whatever the path
+    p("\nwrote summary.json, summary.png, histories.npz" + ("" if args.no_rerun else ", recording.rrd") +
       "".join(f", {e.name}" for e in exported[:3]) + (f" (and {len(exported) - 3} more)" if len(exported) > 3 else "")
-      + f" in {wall:.1f} s")
+      + f" in {wall:.1f} s to\n  {out}/")
     if not args.no_rerun:
-        p(f"open the recording with:  rerun {out}/recording.rrd   (no display: rerun --web-viewer "
-          f"{out}/recording.rrd, docs/recording.md)")
+        p(f"open the recording with:  rerun {out}/recording.rrd\n"
+          f"  (no display: rerun --web-viewer {out}/recording.rrd; docs/recording.md)")
     if args.json:
         print(json.dumps(summary, indent=2))
     return summary
