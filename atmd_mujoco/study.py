@@ -97,6 +97,9 @@ def load_study(name_or_path: str, extra_keys: tuple[str, ...] = ()) -> Study:
             "building", "imperfections", "stroke_guard", "end_stops", "actuator", "ideal_device", "compare_with",
             "scaling", "set_subset", "event") + tuple(extra_keys)
     unknown = set(raw) - set(keys)
+    if unknown == {"ida"}:  # an IDA's description: its own command runs it
+        raise UserError(f"study {path} is an incremental dynamic analysis (its `ida` block): run it with "
+                        f"python -m atmd_mujoco.ida {Path(path).stem}")
     if unknown:
         raise UserError(f"study {path}: unknown key(s) {sorted(unknown)}; a study's keys are {', '.join(keys)}")
     from controllers.base import default_comparison, lookup
@@ -484,7 +487,9 @@ def list_studies(records_dir: str | None, workers: int) -> str:
             size, when = str(n), hours_minutes(seconds / workers) + ("*" if assumed else "")
             unread.update(assumed)
         except UserError as exc:  # a study that does not load here: said, and the others still listed
-            size, when, about = "?", "?", f"cannot plan it here: {exc}"
+            size, when = "?", "?"
+            about = (f"an IDA, run with python -m atmd_mujoco.ida {path.stem}: {about}" if "ida" in raw else
+                     f"cannot plan it here: {exc}")
         lines.append(f"{path.stem:<22} {size:>6} {when:>20}  {about}"[:WIDTH].rstrip())
     lines.append(textwrap.fill(
         "Expected times: the sum of each run's cost (CPU seconds per simulated second of its controller, measured "
