@@ -335,9 +335,14 @@ def _spec(building: str | None):
 
 
 def run_task(task: Task, out: str, building: str | None, records_dir: str | None, settings: SimSettings) -> dict:
-    """Run one case in this (worker) process and store it atomically; return its summary."""
+    """Run one case in this (worker) process and store it atomically; return its summary. A run already stored
+    whole is returned as stored: a batch that Dask gives to another worker after its first worker died (the runs
+    that worker finished are kept, only the missing ones computed)."""
     from .case import run_case
+    from .faults import stored_run_damage
     runs = Path(out) / "runs"
+    if (runs / f"{task.key}.json").is_file() and stored_run_damage(runs, task.key, task.keep_histories) is None:
+        return json.loads((runs / f"{task.key}.json").read_text())
     record = _record(task.record, records_dir, building)
     record = record if task.scale == 1.0 else record.scaled(task.scale)
     result = run_case(_spec(building), record, task.controller, task.plant, settings,

@@ -112,6 +112,54 @@ def test_killed_client_resumes_with_only_the_missing_runs(cluster, tmp_path):
         assert (out / "runs" / name).stat().st_mtime_ns == mtime
 
 
+def test_killed_worker_loses_only_its_running_batch(cluster, tmp_path):
+    """A third worker joins and, the other two paused, takes the first batch (two runs); it is killed (kill -9)
+    once it has stored the first of them. Dask gives its batch to the two others, which keep the run already stored
+    (written once) and compute the rest; the numbers are one process's."""
+    addr, procs = cluster
+    study = STUDY.replace("controllers: [passive, lqr]", "controllers: [passive, lqr, lqg, osac, at2nf]") \
+        .replace("plants: [nominal]", "plants: [nominal, model1]").replace("duration: 3.0", "duration: 1.0")
+    (tmp_path / "s.yaml").write_text(study)  # 24 runs on 3 slots: the first batches hold two runs each
+    extra = subprocess.Popen([str(DASK), "worker", addr, "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                              "--local-directory", str(tmp_path)], cwd=ROOT, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
+    workers = procs[1:]
+    try:
+        from dask.distributed import Client
+        with Client(addr, timeout="60s") as c:
+            c.wait_for_workers(3, timeout=120)
+        for w in workers:
+            os.killpg(w.pid, signal.SIGSTOP)
+        out = tmp_path / "out"
+        p = subprocess.Popen([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "s.yaml"), "--out", str(out),
+                              "--scheduler", addr, "--records-dir", str(SHARED_RECORDS), "--no-rerun"], cwd=ROOT,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 300
+        while time.time() < deadline and not list((out / "runs").glob("*.json")):
+            time.sleep(0.02)
+        os.killpg(extra.pid, signal.SIGKILL)
+        extra.wait()
+        first = {f.name: f.stat().st_mtime_ns for f in (out / "runs").glob("*.json")}
+        for w in workers:
+            os.killpg(w.pid, signal.SIGCONT)
+        stdout, stderr = p.communicate(timeout=600)
+        assert p.returncode == 0, stderr[-2000:]
+        assert "(24 computed, 0 reused)" in stdout
+        assert len(first) == 1
+        for name, mtime in first.items():  # the killed worker's stored run: never computed again
+            assert (out / "runs" / name).stat().st_mtime_ns == mtime
+    finally:
+        for w in workers:
+            os.killpg(w.pid, signal.SIGCONT)
+        if extra.poll() is None:
+            os.killpg(extra.pid, signal.SIGKILL)
+            extra.wait()
+    run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "one", str(SHARED_RECORDS), workers=1,
+              scheduler=None, recordings=False)
+    a, b = stored(out), stored(tmp_path / "one")
+    assert len(a) == 24 and a == b
+
+
 def test_unreachable_scheduler_is_a_user_error(monkeypatch):
     import atmd_mujoco.cluster as cl
     from atmd_mujoco import UserError
