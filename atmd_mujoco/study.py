@@ -568,6 +568,8 @@ def main(argv=None) -> int:
     p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recordings")
     p.add_argument("--paper-dir", help="folder of the reference study's sabetahd2022_results.json (default "
                                        "$ATMD_PAPER_DIR, ./paper or ../shared/paper)")
+    p.add_argument("--docs", metavar="DIR", help="also write the study's report and figures as a page of the docs "
+                                                 "site: DIR/<study>.md and DIR/<study>/ (e.g. docs/results)")
     args = p.parse_args(argv)
     from .run import default_out_dir, guarded
     where: dict = {}  # the folder, once known: the resume line names it
@@ -603,6 +605,10 @@ def _main(args, default_out_dir, where: dict) -> int:
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "
           f"{s['wall_s']:.1f} s; wrote {out}/tables.md, tables/*.csv, figures/*.png, summary.json"
           + ("" if args.no_rerun else ", recordings/*.rrd") + (", paper_comparison.md" if study.compare_with else ""))
+    if args.docs:
+        from .publish import publish_study
+        page = publish_study(out, Path(args.docs), f"python -m atmd_mujoco.study {args.study} --docs {args.docs}")
+        print(f"wrote the docs page {page} and its figures in {Path(args.docs) / study.name}/")
     return 0
 
 

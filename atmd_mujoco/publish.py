@@ -1,0 +1,82 @@
+"""A finished study's report as a page of the docs site, so that the results in the docs are the ones a study
+wrote, never tables copied by hand:
+
+    python -m atmd_mujoco.study NAME --docs docs/results       # run the study, then publish it
+    python -m atmd_mujoco.publish STUDY_OUT --docs docs/results  # publish a finished study's folder
+
+Both write DIR/<study>.md (how it was made, the summary figures, the study's own report) and DIR/<study>/*.png.
+The report is the most specific one the study wrote: `suites.md` for a record-set study, `paper_comparison.md`
+for the reference-study comparison, else `tables.md`. The per-record profile figures stay in the study's folder.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from . import UserError
+from .io import atomic_write_path, atomic_write_text
+
+REPORTS = ("suites.md", "paper_comparison.md", "tables.md")  # the most specific first
+
+
+def study_report(out: Path) -> Path:
+    """The report of the study in `out` that its docs page shows."""
+    for name in REPORTS:
+        if (out / name).is_file():
+            return out / name
+    raise UserError(f"{out}: no study report ({', '.join(REPORTS)}) in it; give a finished study's --out folder")
+
+
+def summary_figures(out: Path) -> list[Path]:
+    return sorted(p for p in (out / "figures").glob("*.png") if not p.stem.endswith("_profiles"))
+
+
+def publish_study(out: Path, docs: Path, command: str) -> Path:
+    """Write docs/<study>.md (a title, how and when it was made, the figures, the report) and docs/<study>/*.png,
+    from the finished study in `out` (its summary.json names the study). Each file is written atomically, the page
+    last, so a page never names a figure that is not there."""
+    try:
+        s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        name, runs, execution = s["study"], len(s["runs"]), s.get("execution") or {}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"{out}: no finished study's summary.json ({exc}); give a finished study's --out folder") \
+            from None
+    report, figures = study_report(out), summary_figures(out)
+    folder = Path(docs) / name
+    folder.mkdir(parents=True, exist_ok=True)
+    for fig in figures:
+        atomic_write_path(folder / fig.name, lambda tmp, src=fig: shutil.copyfile(src, tmp))
+    cost = (f"; its runs took {execution['wall_s']:.0f} s of wall time on {execution['slots']} worker slot(s) in "
+            f"the last invocation" if execution.get("wall_s") else "")
+    lines = [f"# Results of the study `{name}`", "",
+             f"Written by `{command}` on {time.strftime('%Y-%m-%d', time.gmtime())} from the study's {runs} runs"
+             f"{cost}. The study's own report (`{report.name}`) follows its summary figures; every run's numbers "
+             f"are in the study's folder (`summary.json`, `tables/*.csv`).", ""]
+    for fig in figures:
+        lines += [f"![{fig.stem}]({name}/{fig.name})", ""]
+    lines += [report.read_text(encoding="utf-8").rstrip(), ""]
+    return atomic_write_text(Path(docs) / f"{name}.md", "\n".join(lines))
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m atmd_mujoco.publish", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("study_out", help="a finished study's output folder")
+    p.add_argument("--docs", required=True, metavar="DIR", help="the docs folder for the page (e.g. docs/results)")
+    args = p.parse_args(argv)
+    try:
+        page = publish_study(Path(args.study_out), Path(args.docs),
+                             f"python -m atmd_mujoco.publish {args.study_out} --docs {args.docs}")
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {page} and its figures")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

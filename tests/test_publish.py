@@ -1,0 +1,50 @@
+"""A finished study's report as a docs page (atmd_mujoco/publish.py): the study's own report and summary figures,
+never a table copied by hand."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from atmd_mujoco import UserError
+from atmd_mujoco.publish import publish_study
+from tests.conftest import ROOT
+
+
+def finished_study(out, report="suites.md"):
+    (out / "figures").mkdir(parents=True)
+    (out / "summary.json").write_text(json.dumps({"study": "tiny", "runs": [{}, {}, {}], "computed": 3,
+                                                  "execution": {"wall_s": 12.6, "slots": 2}}))
+    (out / report).write_text("### Medians\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
+    (out / "tables.md").write_text("the long tables\n")
+    (out / "figures" / "forest.png").write_bytes(b"\x89PNG forest")
+    (out / "figures" / "fema-farfield-1a_profiles.png").write_bytes(b"\x89PNG profile")
+    return out
+
+
+def test_the_page_is_the_study_report_with_its_summary_figures(tmp_path):
+    out = finished_study(tmp_path / "out")
+    page = publish_study(out, tmp_path / "docs", "the command")
+    text = page.read_text()
+    assert page == tmp_path / "docs" / "tiny.md"
+    assert text.startswith("# Results of the study `tiny`") and "`the command`" in text and "3 runs" in text
+    assert "13 s of wall time on 2 worker slot(s)" in text
+    assert "![forest](tiny/forest.png)" in text and "profiles" not in text
+    assert "| 1 | 2 |" in text and "the long tables" not in text  # the set report, not tables.md
+    assert (tmp_path / "docs" / "tiny" / "forest.png").read_bytes() == b"\x89PNG forest"
+    assert not (tmp_path / "docs" / "tiny" / "fema-farfield-1a_profiles.png").exists()
+
+
+def test_a_plain_study_publishes_its_tables(tmp_path):
+    out = finished_study(tmp_path / "out", report="tables.md")
+    (out / "tables.md").write_text("plain tables\n")
+    assert "plain tables" in publish_study(out, tmp_path / "docs", "c").read_text()
+
+
+def test_a_folder_that_is_not_a_finished_study_is_one_line(tmp_path):
+    with pytest.raises(UserError, match="no finished study's summary.json"):
+        publish_study(tmp_path, tmp_path / "docs", "c")
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.publish", str(tmp_path), "--docs", str(tmp_path / "d")],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "give a finished study's --out folder" in r.stderr
+    assert not (tmp_path / "d").exists()
