@@ -39,6 +39,9 @@ nav:
   - Buildings: buildings.md
   - Studies: studies.md
   - Record sets and suites: suites.md
+  - Results:
+      - suites: results/suites.md
+      - suites_damage: results/suites_damage.md
   - IDA and fragility: ida.md
   - MPC:
       - Knowing the future: mpc_preview.md

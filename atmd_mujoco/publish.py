@@ -6,7 +6,7 @@ wrote, never tables copied by hand:
 
 Both write DIR/<study>.md (how it was made, the summary figures, the study's own report) and DIR/<study>/*.png.
 The report is the most specific one the study wrote: `suites.md` for a record-set study, `paper_comparison.md`
-for the reference-study comparison, else `tables.md`. The per-record profile figures stay in the study's folder.
+for the reference-study comparison, else `tables.md`. The figures are the report's summary figures (a set study's forest and strip plots; never the per-record profiles).
 """
 from __future__ import annotations
 
@@ -20,7 +20,10 @@ from pathlib import Path
 from . import UserError
 from .io import atomic_write_path, atomic_write_text
 
-REPORTS = ("suites.md", "paper_comparison.md", "tables.md")  # the most specific first
+# each report, the most specific first, and its figures (a set study's per-record figures are a hundred records
+# wide: its forest and strip plots are its summary)
+REPORTS = {"suites.md": ("forest.png", "strip_*.png"), "paper_comparison.md": ("paper_*.png",),
+           "tables.md": ("*.png",)}
 
 
 def study_report(out: Path) -> Path:
@@ -31,8 +34,9 @@ def study_report(out: Path) -> Path:
     raise UserError(f"{out}: no study report ({', '.join(REPORTS)}) in it; give a finished study's --out folder")
 
 
-def summary_figures(out: Path) -> list[Path]:
-    return sorted(p for p in (out / "figures").glob("*.png") if not p.stem.endswith("_profiles"))
+def summary_figures(out: Path, report: Path) -> list[Path]:
+    found = {p for pattern in REPORTS[report.name] for p in (out / "figures").glob(pattern)}
+    return sorted(p for p in found if not p.stem.endswith("_profiles"))
 
 
 def publish_study(out: Path, docs: Path, command: str) -> Path:
@@ -45,7 +49,8 @@ def publish_study(out: Path, docs: Path, command: str) -> Path:
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise UserError(f"{out}: no finished study's summary.json ({exc}); give a finished study's --out folder") \
             from None
-    report, figures = study_report(out), summary_figures(out)
+    report = study_report(out)
+    figures = summary_figures(out, report)
     folder = Path(docs) / name
     folder.mkdir(parents=True, exist_ok=True)
     for fig in figures:

@@ -18,6 +18,7 @@ def finished_study(out, report="suites.md"):
     (out / report).write_text("### Medians\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
     (out / "tables.md").write_text("the long tables\n")
     (out / "figures" / "forest.png").write_bytes(b"\x89PNG forest")
+    (out / "figures" / "reductions.png").write_bytes(b"\x89PNG a hundred records wide")
     (out / "figures" / "fema-farfield-1a_profiles.png").write_bytes(b"\x89PNG profile")
     return out
 
@@ -29,7 +30,7 @@ def test_the_page_is_the_study_report_with_its_summary_figures(tmp_path):
     assert page == tmp_path / "docs" / "tiny.md"
     assert text.startswith("# Results of the study `tiny`") and "`the command`" in text and "3 runs" in text
     assert "13 s of wall time on 2 worker slot(s)" in text
-    assert "![forest](tiny/forest.png)" in text and "profiles" not in text
+    assert "![forest](tiny/forest.png)" in text and "profiles" not in text and "reductions" not in text
     assert "| 1 | 2 |" in text and "the long tables" not in text  # the set report, not tables.md
     assert (tmp_path / "docs" / "tiny" / "forest.png").read_bytes() == b"\x89PNG forest"
     assert not (tmp_path / "docs" / "tiny" / "fema-farfield-1a_profiles.png").exists()
@@ -38,7 +39,8 @@ def test_the_page_is_the_study_report_with_its_summary_figures(tmp_path):
 def test_a_plain_study_publishes_its_tables(tmp_path):
     out = finished_study(tmp_path / "out", report="tables.md")
     (out / "tables.md").write_text("plain tables\n")
-    assert "plain tables" in publish_study(out, tmp_path / "docs", "c").read_text()
+    text = publish_study(out, tmp_path / "docs", "c").read_text()
+    assert "plain tables" in text and "![reductions](tiny/reductions.png)" in text and "profiles" not in text
 
 
 def test_a_folder_that_is_not_a_finished_study_is_one_line(tmp_path):
