@@ -147,8 +147,13 @@ def medians_table(runs: list[dict]) -> str:
     rows = sorted(group_table_rows(runs), key=lambda r: (r["set"], r["plant"] != "nominal", r["plant"], r["variant"]))
     ratio = {(p["controller"], p["set"], p["plant"], p["variant"]): p for p in paired_rows(runs)
              if p["response"] == "roof"}
-    head = f"{'controller':<12}" + "".join(f"{key[:11]:>12}" for key, *_ in RESPONSES) + f"{'roof/passive':>22}"
-    units = f"{'':<12}" + "".join(f"{unit + ' (beta)':>12}" for _, _, unit, _, _ in RESPONSES) + f"{'[95% CI]':>22}"
+    # 12 columns per response, "median (beta)" with the median in 3 digits and no exponent (1110, not 1.11e+03);
+    # the guard time, zero on most records (no beta), its median alone: 12 + 6 x 13 + 9 + 21 = 120 columns
+    width = {key: 9 if key == "guard" else 13 for key, *_ in RESPONSES}
+    head = f"{'controller':<12}" + "".join(f"{key[:width[key] - 1]:>{width[key]}}" for key, *_ in RESPONSES) \
+        + f"{'roof/passive':>21}"
+    units = f"{'':<12}" + "".join(f"{unit if key == 'guard' else unit + ' (beta)':>{width[key]}}"
+                                  for key, _, unit, _, _ in RESPONSES) + f"{'[95% CI]':>21}"
     lines = ["Medians over the records, and beta (log-std), of each peak response:", head, units]
     group = None
     for row in rows:
@@ -159,12 +164,18 @@ def medians_table(runs: list[dict]) -> str:
         line = f"{row['controller']:<12}"
         for key, *_ in RESPONSES:
             m, b, scale = row[f"{key}_median"], row[f"{key}_beta"], RESPONSE[key][3]
-            cell = "-" if not math.isfinite(m) else f"{m * scale:.3g} ({'-' if not math.isfinite(b) else f'{b:.2f}'})"
-            line += f" {cell:>11}"  # (a space before each: an overlong value stays apart)
+            beta = "" if key == "guard" else f" ({'-' if not math.isfinite(b) else f'{b:.2f}'})"
+            cell = "-" if not math.isfinite(m) else _three_digits(m * scale) + beta
+            line += f" {cell:>{width[key] - 1}}"  # (a space before each: an overlong value stays apart)
         p = ratio.get((row["controller"], row["set"], row["plant"], row["variant"]))
         interval = "" if p is None else f"{p['median_ratio']:.3f} [{p['ci_low']:.3f}, {p['ci_high']:.3f}]"
-        lines.append(line + f"{interval:>22}")
+        lines.append(line + f"{interval:>21}")
     return "\n".join(lines)
+
+
+def _three_digits(v: float) -> str:
+    """Three significant digits, never an exponent: 1110, 10.4, 0.485, 0.00545."""
+    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
 
 
 # --- the study's report -------------------------------------------------------------------------------------------
