@@ -8,7 +8,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from controllers.base import Entry, GroundPreview, lookup
-from .bound import GRID_S, Replay, clairvoyant_bound
+from .bound import GRID_S, clairvoyant_bound
+from .replay import Replay
 from .crossval import cross_validate
 from .device import IDEAL, Device, DeviceController
 from .metrics import damage_metrics, response_metrics

@@ -67,7 +67,7 @@ stroke guard the plan also keeps clear of it: the guard's cap at the first guard
 blocks passed since, as rows softened like the stroke's; the controller knows the guard it commands through, as
 the whole-record LP does, and the guard then seldom has to change its force.
 
-`mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.bound.peak_lp: the least
+`mpc-preview:whole` (the whole record known) solves the bound's own LP (atmd_mujoco.lp.peak_lp: the least
 peak roof displacement over the rest of the record) from the estimated state and the actuator's force, every
 replan_s, and follows the LP's force through the actuator (the command that makes the lagged actuator produce
 it). On a device with a stroke guard the plan is one the guard passes (GuardCuts: the guard's cap as cutting
@@ -319,7 +319,7 @@ class MPC:
             # the plan keeps the device's stroke guard from acting (it knows the guard it commands through)
             self.guard_cuts = None
             if context.stroke_guard:
-                from atmd_mujoco.bound import GuardCuts  # noqa: PLC0415 (atmd_mujoco imports controllers)
+                from atmd_mujoco.lp import GuardCuts  # noqa: PLC0415 (atmd_mujoco imports controllers)
                 self.guard_cuts = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z,
                                        margin=p["lp_guard_margin"])
             self.plan = np.zeros(0)
@@ -663,7 +663,7 @@ class MPC:
         return min(max(u, -self.u_max), self.u_max)
 
     def _replan(self, z_hat: np.ndarray) -> None:
-        from atmd_mujoco.bound import GuardPoints, LPIterations, peak_lp  # noqa: PLC0415 (atmd_mujoco imports us)
+        from atmd_mujoco.lp import GuardPoints, LPIterations, peak_lp  # noqa: PLC0415 (atmd_mujoco imports us)
         from atmd_mujoco.statespace import simulate  # noqa: PLC0415
         t0 = time.perf_counter()
         p, dt = self.p, self.dt

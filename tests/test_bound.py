@@ -9,7 +9,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from atmd_mujoco.bound import clairvoyant_bound, real_modal_basis
+from atmd_mujoco.bound import clairvoyant_bound
+from atmd_mujoco.lp import real_modal_basis
 from atmd_mujoco.case import run_case
 from atmd_mujoco.device import IDEAL, Device
 from atmd_mujoco.records import load_record
@@ -177,7 +178,7 @@ def _plan(spec, rec, seconds: float, with_cuts: bool = False, **options):
     """The follower's LP (peak_lp) on the first `seconds` of rec, from rest (device as built, stroke limit 1.44 m),
     with or without the guard cuts; options go to peak_lp. Returns the LP and what a replay of it needs (a
     namespace: lp, guard, ss, ag, dt, F, alpha and the outputs' rows c_roof, c_stroke, c_rate)."""
-    from atmd_mujoco.bound import GuardCuts, GuardPoints, peak_lp
+    from atmd_mujoco.lp import GuardCuts, GuardPoints, peak_lp
     from atmd_mujoco.device import StrokeGuard
     from atmd_mujoco.statespace import simulate, state_space
     from atmd_mujoco.structure import structural_matrices
@@ -223,7 +224,7 @@ def test_lp_iteration_limits_stop_or_solve_alike(spec, records):
     """The follower's LP is limited by iteration counts (LPIterations), not wall time, so that it fails or solves
     the same way on any machine: too few and every HiGHS attempt stops (ArithmeticError: the follower keeps its
     last plan); mpc.yaml's and the optimum is the unlimited one, to the last digit."""
-    from atmd_mujoco.bound import LPIterations
+    from atmd_mujoco.lp import LPIterations
     from controllers.mpc import PARAMS
     from controllers.params import load_params
     free = _plan(spec, records["kobe"], 6.0).lp
@@ -241,7 +242,8 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
     crossover before the simplex: the same optimum to HiGHS's tolerances and a plan within the force limit; the
     bound's certificate from its interior duals is still below the optimum and as tight."""
     import atmd_mujoco.bound as bound
-    from atmd_mujoco.bound import LPIterations
+    import atmd_mujoco.lp as lp
+    from atmd_mujoco.lp import LPIterations
     limits = LPIterations(1000, 20000)
     vertex = _plan(spec, records["kobe"], 8.0, iterations=limits).lp
     real, methods = bound.linprog, []
@@ -252,14 +254,14 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
             return SimpleNamespace(status=4, message="HiGHS Status 4: Solve error")
         return real(*args, method=method, **kwargs)
 
-    monkeypatch.setattr(bound, "linprog", ipm_fails)
+    monkeypatch.setattr(lp, "linprog", ipm_fails)
     interior = _plan(spec, records["kobe"], 8.0, iterations=limits).lp
     assert methods == ["highs-ipm", "highs-ipm"]  # the simplex never ran: the interior point solved it
     assert vertex.peak_m > 0.02
     assert interior.peak_m == pytest.approx(vertex.peak_m, rel=1e-5)
     assert np.abs(interior.force).max() <= spec.force_limit_N * (1 + 1e-6)
     assert not np.array_equal(interior.force, vertex.force)  # it is the other solver's answer
-    monkeypatch.setattr(bound, "linprog", real)
+    monkeypatch.setattr(lp, "linprog", real)
     st = SimSettings(duration=8.0)  # the strong motion begins near 6 s
     rec = records["kobe"]
 
@@ -267,7 +269,8 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
         return clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
                                  control_dt=st.control_dt, cache_dir=tmp_path / name)
     at_vertex = kobe_bound("vertex")
-    monkeypatch.setattr(bound, "linprog", ipm_fails)
+    monkeypatch.setattr(lp, "linprog", ipm_fails)  # the LP's attempts
+    monkeypatch.setattr(bound, "linprog", ipm_fails)  # and the certificate's force term
     methods.clear()
     inside = kobe_bound("interior")  # no iteration limits (the bound's call): the same fallback
     assert methods == ["highs-ipm", "highs-ipm", "highs-ds"]  # that simplex is the certificate's force term
@@ -278,7 +281,7 @@ def test_interior_point_fallback_gives_the_optimum(spec, records, monkeypatch, t
     # and on an LP without equality rows, the optimum and the duals linprog reports
     A, b, c = np.random.default_rng(0).normal(size=(30, 10)), np.linspace(1, 2, 30), np.linspace(-1, 1, 10)
     ref = real(c, A_ub=A, b_ub=b, bounds=[(-1, 1)] * 10, method="highs-ds")
-    got = bound._ipm_interior(c, A, b, None, None, [(-1, 1)] * 10, None)
+    got = lp._ipm_interior(c, A, b, None, None, [(-1, 1)] * 10, None)
     assert got.status == 0 and got.fun == pytest.approx(ref.fun, rel=1e-7)
     assert np.allclose(got.ineqlin.marginals, ref.ineqlin.marginals, atol=1e-6)
 

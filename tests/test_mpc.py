@@ -401,7 +401,7 @@ def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
 
 def test_whole_record_follower_keeps_its_last_plan_when_the_lp_fails(spec, monkeypatch):
     """A re-solve that fails (HiGHS out of iterations or in error) keeps what the last plan has ahead, and counts it."""
-    import atmd_mujoco.bound
+    import atmd_mujoco.lp
     from dataclasses import replace
     m = MPC(preview_s=math.inf)
     m.reset(replace(_context(spec), ground_preview=GroundPreview(np.zeros(3000), 1e-3, math.inf)))
@@ -409,7 +409,7 @@ def test_whole_record_follower_keeps_its_last_plan_when_the_lp_fails(spec, monke
 
     def fail(*args, **kwargs):
         raise ArithmeticError("iteration limit reached")
-    monkeypatch.setattr(atmd_mujoco.bound, "peak_lp", fail)
+    monkeypatch.setattr(atmd_mujoco.lp, "peak_lp", fail)
     m._replan(np.zeros(len(m.c_roof_z)))
     assert m.solve_failures == 1 and m.plan_start == 100
     assert np.array_equal(m.plan, np.linspace(0.0, 1.0, 3000)[100:])

@@ -66,7 +66,7 @@ parameters:
   lp_stroke_limit_m: 1.40  # its stroke limit (with the guard cuts the plan keeps below ~1.25 m: 1.44 measured 14.39
                            # cm on Kobe against 14.46)
   lp_guard_margin: 0.0     # on a guarded device the plan keeps the stroke guard from acting (GuardCuts in
-                           # atmd_mujoco/bound.py) with this many h_zone of headroom to spare: Kobe whole record
+                           # atmd_mujoco/lp.py) with this many h_zone of headroom to spare: Kobe whole record
                            # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
   lp_iterations: [1000, 20000]  # HiGHS iterations per attempt at one re-solve (interior point with its simplex
                            # clean-up; dual simplex), then the next method; all failing, the last plan is kept
