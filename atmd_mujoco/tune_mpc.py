@@ -1,16 +1,14 @@
 """`python -m atmd_mujoco.tune_mpc`: how controllers/params/mpc.yaml's weights were chosen.
 
 Differential evolution (scipy, worker processes) over mpc's parameters: the force weight (log), the roof velocity
-weight, the building-energy weight (log; below 0.1: none), the soft stroke limit, the horizon, the Kalman filter's
-process noise (log) and the forecast's own (`--forecast`): for `mixed` (eleven in all) the weights of the
-Kanai-Tajimi and the persistent forecasts (which span zero, either model and their blends), the persistent model's
-fading time and the Kanai-Tajimi filter's frequency and damping; for `autoregressive` (nine) the model's order, its
-forgetting factor and the fading of its forecast. The blocks of the plan (10 ms) fixed, the solve period too
-(`--solve-every`, 10 ms unless given). Objective, nominal plant, the device as built, the four records (`--near`:
-a narrower box around the wide search's best, a second search; `--guard`: around the configuration it found, with
-the stroke guard's rows in the QP and their two parameters; `--from-yaml`: that box searched from mpc.yaml's
-configuration instead; `--terminal`: that box and the terminal cost's factor, a twelfth parameter, from mpc.yaml's
-configuration; `--stroke`: that box and the stroke's weight, a thirteenth, from mpc.yaml's configuration;
+weight, the soft stroke limit, the horizon, the Kalman filter's process noise (log) and the autoregressive
+forecast's order, forgetting factor and fading (eight in all). The blocks of the plan (10 ms) fixed, the solve
+period too (`--solve-every`, 10 ms unless given). Objective, nominal plant, the device as built, the four records
+(`--near`: a narrower box around the wide search's best, a second search; `--guard`: around the configuration it
+found, with the stroke guard's rows in the QP and their blocks, a ninth parameter; `--from-yaml`: that box searched
+from mpc.yaml's configuration instead; `--terminal`: that box and the terminal cost's factor, a tenth parameter,
+from mpc.yaml's configuration; `--stroke`: that box and the stroke's weight, an eleventh, from mpc.yaml's
+configuration;
 `--grid KEY=V1,V2 ...`: no search, every combination of those values of mpc.yaml's parameters, the others as
 there; `--box KEY=LO:HI ...`: the search over those of mpc.yaml's parameters only, in those ranges, from mpc.yaml's
 configuration, the others as there):
@@ -40,33 +38,26 @@ from scipy.optimize import differential_evolution
 from . import UserError
 
 # --guard's box: --near's around mpc.yaml's configuration before the stroke guard's rows (the stroke limit up to
-# 1.45 m: the rows keep the plan clear of the guard) and two more parameters, the rows' blocks and margin (h_zone)
-GUARD_BOX = [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0),
-             (0.75, 1.15), (-1.3, -0.5), (0, 40.49), (0.0, 0.3)]
-# the search boxes, per (box, --forecast): [(low, high)] and the first point (the configuration searched from; None:
-# mpc.yaml's)
+# 1.45 m: the rows keep the plan clear of the guard) and one more parameter, the rows' blocks
+GUARD_BOX = [(-1.2, 0.2), (2.5, 4.5), (1.12, 1.45), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
+             (-1.3, -0.5), (0, 40.49)]
+# the search boxes: [(low, high)] and the first point (the configuration searched from; None: mpc.yaml's)
 BOXES = {
-    # the blends of the Kanai-Tajimi and persistent forecasts (and the filter's frequency and damping)
-    ("wide", "mixed"): (
-        [(-1.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (0, 1.5), (0, 1.5), (0.05, 0.5), (8, 25), (0.3, 0.9),
-         (0.6, 1.5), (-1, 1)],
-        [-0.301, 2.4, -0.398, 1.27, 0.0, 1.0, 0.12, 15.6, 0.6, 1.0, 0.0]),
     # the autoregressive model fitted online (its order, forgetting factor and the fading of its forecast)
     # (searched from the best of a first search over a narrower box: 66 evaluations)
-    ("wide", "autoregressive"): (
-        [(-2.5, 1.5), (0, 4), (-1.5, 1), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0), (0.6, 1.5), (-1, 1)],
-        [-1.377, 2.758, -1.5, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
+    "wide": (
+        [(-2.5, 1.5), (0, 4), (1.15, 1.42), (1.5, 8.49), (0.9, 0.999), (0.05, 3.0), (0.6, 1.5), (-1, 1)],
+        [-1.377, 2.758, 1.221, 7, 0.986, 0.862, 1.06, -0.6]),
     # --near: a box around the wide search's best (controllers/params/mpc.yaml before this search), searched from it
-    ("near", "autoregressive"): (
-        [(-1.2, 0.2), (2.5, 4.5), (-1.5, 0.0), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15),
-         (-1.3, -0.5)],
-        [-0.523, 3.6, -1.5, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
-    # --guard: searched from that configuration with the rows over 20 blocks, no margin
-    ("guard", "autoregressive"): (GUARD_BOX, [-0.8286, 3.266, -1.5, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20, 0.0]),
+    "near": (
+        [(-1.2, 0.2), (2.5, 4.5), (1.12, 1.30), (3.5, 9.49), (0.97, 0.999), (0.3, 1.0), (0.75, 1.15), (-1.3, -0.5)],
+        [-0.523, 3.6, 1.18, 7, 0.995, 0.56, 0.92, -0.921]),
+    # --guard: searched from that configuration with the rows over 20 blocks
+    "guard": (GUARD_BOX, [-0.8286, 3.266, 1.259, 7, 0.9843, 0.3387, 0.8236, -0.940, 20]),
     # --terminal: the --guard box and the terminal cost's factor (log10)
-    ("terminal", "autoregressive"): (GUARD_BOX + [(-0.5, 0.8)], None),
+    "terminal": (GUARD_BOX + [(-0.5, 0.8)], None),
     # --stroke: the --terminal box and the stroke's weight (log10; below 0.1: none)
-    ("stroke", "autoregressive"): (GUARD_BOX + [(-0.5, 0.8), (-1.5, 1.5)], None),
+    "stroke": (GUARD_BOX + [(-0.5, 0.8), (-1.5, 1.5)], None),
 }
 RECORDS = ("elcentro", "kobe", "hachinohe", "northridge")
 
@@ -80,32 +71,26 @@ def near_peak_off(solve_every: int, near_peak_every: int = NEAR_PEAK_EVERY) -> d
     return {"near_peak_solve_every": 0} if solve_every <= near_peak_every else {}
 
 
-def decode(x, forecast: str = "mixed", guard: bool = False, solve_every: int = 10) -> dict:
+def decode(x, guard: bool = False, solve_every: int = 10) -> dict:
     """The search point x as mpc.yaml's parameters (weights and process noise searched in log10); without `guard`
     no stroke-guard rows (as the searches before them); a fast solve period without the near-peak re-solve
     (near_peak_off)."""
-    common = {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]),
-              "energy_weight": float(10 ** x[2]) if x[2] > -1 else 0.0, "stroke_limit_m": float(x[3]),
-              "disturbance": forecast, "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0} \
-        | near_peak_off(solve_every)
-    if forecast == "mixed":
-        return common | {"mix": [float(x[4]), float(x[5])], "persistence_s": float(x[6]),
-                         "kanai_tajimi": [float(x[7]), float(x[8])], "horizon_s": float(x[9]),
-                         "sigma_process": float(10 ** x[10])}
-    ar = {"ar_order": int(round(x[4])), "ar_forgetting": float(x[5]), "persistence_s": float(x[6]),
-          "horizon_s": float(x[7]), "sigma_process": float(10 ** x[8])}
-    return common | ar | ({"guard_blocks": int(round(x[9])), "guard_margin": float(x[10])} if guard else {}) \
-        | ({"terminal_weight": float(10 ** x[11])} if len(x) > 11 else {}) \
-        | ({"stroke_weight": float(10 ** x[12]) if x[12] > -1 else 0.0} if len(x) > 12 else {})
+    return {"force_weight": float(10 ** x[0]), "velocity_weight": float(x[1]), "stroke_limit_m": float(x[2]),
+            "disturbance": "autoregressive", "solve_every": solve_every, "block_periods": 10, "guard_blocks": 0,
+            "ar_order": int(round(x[3])), "ar_forgetting": float(x[4]), "persistence_s": float(x[5]),
+            "horizon_s": float(x[6]), "sigma_process": float(10 ** x[7])} \
+        | near_peak_off(solve_every) \
+        | ({"guard_blocks": int(round(x[8]))} if guard else {}) \
+        | ({"terminal_weight": float(10 ** x[9])} if len(x) > 9 else {}) \
+        | ({"stroke_weight": float(10 ** x[10]) if x[10] > -1 else 0.0} if len(x) > 10 else {})
 
 
 def encode(p: dict) -> list[float]:
-    """mpc.yaml's parameters as a point of the --stroke box (decode's inverse there; an energy or stroke weight 0 as
-    -1.5); its first 12 the --terminal box's, its first 11 the --guard box's."""
-    return [math.log10(p["force_weight"]), p["velocity_weight"],
-            math.log10(p["energy_weight"]) if p["energy_weight"] > 0 else -1.5, p["stroke_limit_m"], p["ar_order"],
+    """mpc.yaml's parameters as a point of the --stroke box (decode's inverse there; a stroke weight 0 as -1.5);
+    its first 10 the --terminal box's, its first 9 the --guard box's."""
+    return [math.log10(p["force_weight"]), p["velocity_weight"], p["stroke_limit_m"], p["ar_order"],
             p["ar_forgetting"], p["persistence_s"], p["horizon_s"], math.log10(p["sigma_process"]),
-            p["guard_blocks"], p["guard_margin"], math.log10(p["terminal_weight"]),
+            p["guard_blocks"], math.log10(p["terminal_weight"]),
             math.log10(p["stroke_weight"]) if p["stroke_weight"] > 0 else -1.5]
 
 
@@ -131,9 +116,8 @@ def best_others(records_dir) -> dict[str, float]:
     return {q: min(_roof(q, c, records_dir)[0] for c in causal) for q in RECORDS}
 
 
-def objective(x, best: dict, records_dir, log: str, forecast: str = "mixed", guard: bool = False,
-              solve_every: int = 10) -> float:
-    return evaluate(decode(x, forecast, guard, solve_every), best, records_dir, log)
+def objective(x, best: dict, records_dir, log: str, guard: bool = False, solve_every: int = 10) -> float:
+    return evaluate(decode(x, guard, solve_every), best, records_dir, log)
 
 
 def evaluate(p: dict, best: dict, records_dir, log: str) -> float:
@@ -223,13 +207,11 @@ def main(argv=None) -> int:
     ap.add_argument("--records-dir")
     ap.add_argument("--workers", type=workers, default=2)
     ap.add_argument("--generations", type=count, default=6)
-    ap.add_argument("--forecast", choices=sorted({f for _, f in BOXES}), default="mixed",
-                    help="the disturbance model searched over, with its own parameters")
     box = ap.add_mutually_exclusive_group()
     box.add_argument("--near", action="store_true",
-                     help="search the box around the wide search's best (autoregressive only) instead of the wide one")
+                     help="search the box around the wide search's best instead of the wide one")
     box.add_argument("--guard", action="store_true",
-                     help="search around mpc.yaml's configuration with the stroke guard's rows (autoregressive only)")
+                     help="search around mpc.yaml's configuration with the stroke guard's rows")
     box.add_argument("--terminal", action="store_true",
                      help="the --guard box and the terminal cost's factor, from mpc.yaml's configuration")
     box.add_argument("--stroke", action="store_true",
@@ -258,10 +240,6 @@ def main(argv=None) -> int:
         print(f"error: {e}", file=sys.stderr)
         return 2
     name = next((b for b in ("near", "guard", "terminal", "stroke") if getattr(args, b)), "wide")
-    if (name, args.forecast) not in BOXES:
-        print(f"error: --{name} has a box for --forecast {', '.join(f for b, f in BOXES if b == name)} only",
-              file=sys.stderr)
-        return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     log = str(out / "mpc_search.csv")
@@ -283,17 +261,17 @@ def main(argv=None) -> int:
                                      updating="deferred", polish=False, init="sobol", x0=box_search.x0, tol=0.0)
         print(f"best J = {res.fun:.3f}: {box_point(res.x, keys, base)}; the best others: {best}; log {log}")
         return 0
-    bounds, x0 = BOXES[name, args.forecast]
+    bounds, x0 = BOXES[name]
     if args.from_yaml or x0 is None:
         from controllers.mpc import PARAMS  # noqa: PLC0415
         from controllers.params import load_params  # noqa: PLC0415
         x0 = [min(max(v, lo), hi) for v, (lo, hi) in zip(encode(load_params("mpc", PARAMS)), bounds)]
     guard = args.guard or args.terminal or args.stroke
     res = differential_evolution(objective, bounds,
-                                 args=(best, args.records_dir, log, args.forecast, guard, args.solve_every),
+                                 args=(best, args.records_dir, log, guard, args.solve_every),
                                  popsize=4, maxiter=args.generations, seed=2, workers=args.workers,
                                  updating="deferred", polish=False, init="sobol", x0=x0)
-    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), args.forecast, guard, args.solve_every)}; "
+    print(f"best J = {res.fun:.3f}: {decode(np.asarray(res.x), guard, args.solve_every)}; "
           f"the best others: {best}; log {log}")
     return 0
 

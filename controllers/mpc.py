@@ -34,7 +34,6 @@ acceleration is the disturbance model's prediction (`disturbance`):
   the table's accelerometer, predicted by the filter's free response;
 - `persistent`: a first-order (Ornstein-Uhlenbeck) noise model: the present ground acceleration, fading as
   exp(-tau / persistence_s) (what a near-fault pulse does for a few tenths of a second);
-- `mixed`: w_kt times the Kanai-Tajimi forecast plus w_p times the persistent one (`mix: [w_kt, w_p]`);
 - `autoregressive` (the default: measured best, see mpc.yaml): an AR(p) model of the ground acceleration (one
   sample per block, its mean; a solve between block boundaries uses the forecast from the last one), fitted
   online by recursive least squares with forgetting, iterated over the horizon and faded like the persistent
@@ -44,12 +43,12 @@ and, for `mpc-preview`, the true ground acceleration over the preview window, th
 
 Objective (a QP over the H = horizon_s / T held commands v_j = u_j / u_max):
 
-    min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_E E_j + w_s q (s_j / 1.5 m)^2
-                + r v_j^2 + r_d (v_j - v_(j-1))^2 + w_x (max(|x_roof,j| - beta x_peak, 0) / X_REF)^2]
+    min  sum_j [q (x_roof,j / X_REF)^2 + q_v (v_roof,j / (w_1 X_REF))^2 + w_s q (s_j / 1.5 m)^2
+                + r v_j^2 + w_x (max(|x_roof,j| - beta x_peak, 0) / X_REF)^2]
          + w_T xi_H' P xi_H + stroke penalty
     s.t. |v_j| <= 1,  alpha |v_j - f_j / u_max| <= rate dt / u_max,  |stroke_j| <= stroke_limit_m (soft)
 
-with E_j the building's energy (energy_weight_matrix); s_j the damper's stroke, per the 1.5 m of the damper
+with s_j the damper's stroke, per the 1.5 m of the damper
 mpc.yaml was tuned for on every building (as the roof is per X_REF = 1 cm); w_s = stroke_weight, a weight on the
 damper's motion that shapes how the actuator drives the mass, not a reserve of stroke (on El Centro the stroke stays
 below 0.9 m); x_peak the largest roof displacement measured so far and w_x = excess_weight: a quadratic cost
@@ -100,7 +99,7 @@ from .lqr import AMD_STROKE_WEIGHT, X_REF, lqr_gain, nominal_design
 from .model_update import ModelUpdate, updated
 from .params import fraction, integer, load_params, number, numbers
 
-DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "mixed", "autoregressive")
+DISTURBANCES = ("zero", "kanai-tajimi", "persistent", "autoregressive")
 
 
 def _disturbance(value, key, where) -> str:
@@ -117,22 +116,17 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "horizon_s": number(positive=True),
     "roof_weight": number(positive=True),
     "force_weight": number(positive=True),
-    "rate_weight": number(0.0),
     "terminal_weight": number(positive=True),
-    "peak_weight": number(0.0),
     "excess_weight": number(0.0),
     "excess_fraction": number(positive=True),
     "velocity_weight": number(0.0),
-    "energy_weight": number(0.0),
     "stroke_weight": number(0.0),
     "stroke_limit_m": number(positive=True),
     "stroke_rho": number(positive=True),
     "guard_blocks": integer(0),
-    "guard_margin": number(0.0),
     "disturbance": _disturbance,
     "kanai_tajimi": numbers(2, number(positive=True)),
     "persistence_s": number(positive=True),
-    "mix": numbers(2, number(0.0)),
     "ar_order": integer(1),
     "ar_forgetting": fraction,
     "sigma_process": number(positive=True),
@@ -142,7 +136,6 @@ PARAMS = {  # what controllers/params/mpc.yaml must hold (documented there)
     "replan_s": number(positive=True),
     "lp_grid_s": number(positive=True),
     "lp_stroke_limit_m": number(positive=True),
-    "lp_guard_margin": number(0.0),
     "lp_iterations": numbers(2, integer(1)),
     "replan_off_plan_N": number(positive=True),
     "replan_min_s": number(0.0),
@@ -185,20 +178,6 @@ class AutoRegressive:
             out.append(a)
             h = [a, *h[:-1]]
         return np.array(out)
-
-
-def energy_weight_matrix(spec, nx: int) -> np.ndarray:
-    """Q_E on xi with z' Q_E z = (x' K x + x' M x') / (m w_1^2 X_REF^2): the building's (not the damper's) strain
-    and kinetic energy, twice, per that of the whole mass m at 1 cm in the first mode's frequency."""
-    from atmd_mujoco.structure import structural_matrices  # noqa: PLC0415
-    mats = structural_matrices(spec, with_tmd=False)
-    nb = mats.K.shape[0]
-    n = (nx - 1) // 2   # degrees of freedom with the damper
-    Q = np.zeros((nx, nx))
-    scale = float(np.sum(np.diag(mats.M))) * spec.frequencies_rad_s[0] ** 2 * X_REF**2
-    Q[:nb, :nb] = mats.K / scale
-    Q[n:n + nb, n:n + nb] = mats.M / scale
-    return Q
 
 
 def block_model(Phi: np.ndarray, Gu: np.ndarray, Ga: np.ndarray, N: int):
@@ -302,7 +281,7 @@ class MPC:
         self.solves, self.iterations, self.solve_failures = 0, 0, 0
         self.solve_s = self.max_solve_s = 0.0
 
-        if p["disturbance"] in ("kanai-tajimi", "mixed") and self.preview_s == 0:
+        if p["disturbance"] == "kanai-tajimi" and self.preview_s == 0:
             om, ze = p["kanai_tajimi"]
             self.kt = kanai_tajimi(om, ze, dt)
             Af, cf, gf = self.kt
@@ -320,8 +299,7 @@ class MPC:
             self.guard_cuts = None
             if context.stroke_guard:
                 from atmd_mujoco.lp import GuardCuts  # noqa: PLC0415 (atmd_mujoco imports controllers)
-                self.guard_cuts = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z,
-                                       margin=p["lp_guard_margin"])
+                self.guard_cuts = GuardCuts(StrokeGuard(spec, lag, rate), self.c_stroke_z, self.c_rate_z)
             self.plan = np.zeros(0)
             self.first_plan_peak = None
             self.plan_start = 0
@@ -357,19 +335,18 @@ class MPC:
         e_f[-1] = 1.0 / self.u_max
         self.c_roof, self.c_stroke, self.e_f = c_roof, c_stroke, e_f
         q = p["roof_weight"] / X_REF**2
-        r, r_d = p["force_weight"], p["rate_weight"]
+        r = p["force_weight"]
         # the roof's velocity, per first-mode frequency: (v_roof / (w_1 X_REF))^2 weighs like (x_roof / X_REF)^2
         c_vel = np.append(self.C[1], 0.0) / spec.frequencies_rad_s[0]
         q_v = p["velocity_weight"] / X_REF**2
         Q_T = q * np.outer(c_roof, c_roof) + q_v * np.outer(c_vel, c_vel)
         if spec.active.stiffness_N_per_m == 0:  # an active mass driver: its position weighted (controllers/lqr.py)
             Q_T = Q_T + q * AMD_STROKE_WEIGHT * X_REF**2 / spec.stroke_limit_m**2 * np.outer(c_stroke, c_stroke)
-        # the state's further weights, stage and terminal: the building's energy and the damper's stroke, per the
-        # reference stroke on every building, as the roof is per X_REF on every building (per this damper's s_max,
-        # an active mass driver with 3 cm of stroke would weigh its stroke 2500 times as much against its roof)
-        Q_x = p["energy_weight"] * energy_weight_matrix(spec, nx) \
-            + p["stroke_weight"] * q * (X_REF / REFERENCE_STROKE_M) ** 2 * np.outer(c_stroke, c_stroke)
-        self.state_weighted = p["energy_weight"] > 0 or p["stroke_weight"] > 0
+        # the state's further weight, stage and terminal: the damper's stroke, per the reference stroke on every
+        # building, as the roof is per X_REF on every building (per this damper's s_max, an active mass driver with
+        # 3 cm of stroke would weigh its stroke 2500 times as much against its roof)
+        Q_x = p["stroke_weight"] * q * (X_REF / REFERENCE_STROKE_M) ** 2 * np.outer(c_stroke, c_stroke)
+        self.state_weighted = p["stroke_weight"] > 0
         Q_T = Q_T + Q_x
         _, P = lqr_gain(Phi_T, Gu_T, Q_T, r)
         P = p["terminal_weight"] * P
@@ -380,7 +357,6 @@ class MPC:
         Ms, Os = rows(c_stroke, M[1:]), rows(c_stroke, O[1:])
         Mf, Of = rows(e_f, M[:-1]), rows(e_f, O[:-1])      # the force at each block's start
         MH, OH = M[H], O[H]
-        Dd = np.eye(H) - np.eye(H, k=-1)
         Mv, Ov = rows(c_vel, M[1:]), rows(c_vel, O[1:])
         # stage costs on j = 1..H-1 (the terminal cost P holds the stage at H and beyond)
         Mr_c, Or_c, Mv, Ov = Mr[:-1], Or[:-1], Mv[:-1], Ov[:-1]
@@ -389,30 +365,21 @@ class MPC:
         ME = M[1:H].reshape(-1, H).T @ flat                          # sum_j M_j' Q_x M_j
         OE = flat.T @ O[1:H].reshape(-1, nx)                         # sum_j M_j' Q_x O_j
         self.ME_w = flat.T                                           # the disturbance's share: sum_j M_j' Q_x W_j
-        Hqp = 2 * (q * Mr_c.T @ Mr_c + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H) + r_d * Dd.T @ Dd)
-        # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H - 2 r_d v_prev e_0
+        Hqp = 2 * (q * Mr_c.T @ Mr_c + q_v * Mv.T @ Mv + ME + MH.T @ P @ MH + r * np.eye(H))
+        # linear term f = F0 xi0 + Fw_r Wr + Fw_v Wv + Fw_E W + Fw_H W_H
         self.F0 = 2 * (q * Mr_c.T @ Or_c + q_v * Mv.T @ Ov + OE + MH.T @ P @ OH)
         self.Fw_r, self.Fw_v, self.Fw_H = 2 * q * Mr_c.T, 2 * q_v * Mv.T, 2 * MH.T @ P
         self.c_vel = c_vel
-        self.r_d = r_d
         self.Or, self.Os, self.Of, self.O = Or, Os, Of, O
         self.Mr_x = Mr / X_REF
         self.near_blocks = max(1, min(H, int(round(NEAR_PEAK_S / (N * dt)))))
-        # constraints: rate rows (v_j - f_j), stroke rows (soft) and, with a peak weight, the peak rows
-        # -t <= x_roof,j / X_REF <= t with t >= the peak measured so far (variables [v; t])
-        self.peak_w = p["peak_weight"]
+        # constraints: rate rows (v_j - f_j), stroke rows (soft)
         rows_ = [np.eye(H) - Mf, Ms]
         # the roof's excess over the peak measured so far, at the blocks' ends: soft rows |x_roof,j| <= peak whose
         # penalty w_x (excess / X_REF)^2 is the objective's excess term
         self.excess_w = p["excess_weight"]
         if self.excess_w > 0:
-            if self.peak_w > 0:
-                raise UserError("controller 'mpc': give excess_weight or peak_weight, not both")
             rows_.append(self.Mr_x)
-        if self.peak_w > 0:
-            Hqp = np.block([[Hqp, np.zeros((H, 1))], [np.zeros((1, H)), 1e-6 * np.eye(1)]])
-            rows_ = [np.hstack([R_, np.zeros((H, 1))]) for R_ in rows_]
-            rows_ += [np.hstack([Mr / X_REF, -np.ones((H, 1))]), np.hstack([-Mr / X_REF, -np.ones((H, 1))])]
         self.Hqp = 0.5 * (Hqp + Hqp.T)
         # the stroke guard's cap over the first guard_blocks blocks, linearised at each solve (_guard_rows): the
         # state, the actuator's force and the stroke's acceleration at the blocks' starts on [xi0; v]
@@ -448,7 +415,7 @@ class MPC:
         columns = []
         if self.preview_s == 0 and self.kt is not None:
             columns = [self.kt_rows[:, 0], self.kt_rows[:, 1]]
-        if self.preview_s == 0 and p["disturbance"] in ("persistent", "mixed"):
+        if self.preview_s == 0 and p["disturbance"] == "persistent":
             columns.append(self.decay)
         if self.ar is not None:
             columns = list((np.kron(np.eye(H), np.ones((N, 1))) * self.decay[:, None]).T)
@@ -515,9 +482,6 @@ class MPC:
             return self.kt_hat  # the filter's free response: kt_rows @ kt_hat
         if kind == "persistent":
             return np.array([self.a_prev])  # the present ground acceleration, fading (decay)
-        if kind == "mixed":  # w_kt (Kanai-Tajimi) + w_p (persistent)
-            w_kt, w_p = self.p["mix"]
-            return np.array([w_kt * self.kt_hat[0], w_kt * self.kt_hat[1], w_p * self.a_prev])
         if kind == "autoregressive":
             return self.ar.forecast(self.H)
         return None
@@ -564,7 +528,6 @@ class MPC:
         xi0 = np.append(z_hat, self.f)
         H = self.H
         f_lin = self.F0 @ xi0
-        f_lin[0] -= 2 * self.r_d * self.u / self.u_max
         stroke0, force0 = self.Os @ xi0, self.Of @ xi0
         g = self._ground_share()
         if g is not None:
@@ -575,16 +538,12 @@ class MPC:
         bu = [np.ones(H), force0 + b, self.s_lim - stroke0]
         bl = [-np.ones(H), force0 - b, -self.s_lim - stroke0]
         roof = None
-        if self.excess_w > 0 or self.peak_w > 0 or self.near_every:  # the roof at the blocks' ends, no plan, per X_REF
+        if self.excess_w > 0 or self.near_every:  # the roof at the blocks' ends, no plan, per X_REF
             roof = (self.Or @ xi0 + (g[3 * H:4 * H] if g is not None else 0.0)) / X_REF
         if self.excess_w > 0:
             level = self.p["excess_fraction"] * self.peak / X_REF
             bu.append(level - roof)
             bl.append(-level - roof)
-        if self.peak_w > 0:
-            f_lin = np.append(f_lin, self.peak_w)
-            bu = bu[:1] + [np.array([1e30])] + bu[1:] + [-roof, roof]
-            bl = bl[:1] + [np.array([self.peak / X_REF])] + bl[1:] + [np.full(H, -1e30)] * 2
         A = None  # the constraint matrix changes only with the guard's rows (DAQP refactors it when given)
         if self.guard is not None:
             rows, b_g = self._guard_rows(xi0, g)
@@ -634,7 +593,7 @@ class MPC:
         u = F * v_lin[:Hg]
         rows, b = np.zeros((2, Hg, self.H)), np.full((2, Hg), 1e30)
         for side, sigma in enumerate((1.0, -1.0)):
-            g_cap, G = gd.cut(sigma, stroke, rate, u_a, a0, u, self.p["guard_margin"])
+            g_cap, G = gd.cut(sigma, stroke, rate, u_a, a0, u)
             near = np.flatnonzero(g_cap > -gd.h_zone)
             if len(near) == 0:
                 continue

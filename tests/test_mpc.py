@@ -17,7 +17,7 @@ from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import NAMED_PLANTS, Plant, load_spec, make_plant
 from controllers.base import ControlContext, GroundPreview, lookup
 from controllers.lqr import lqr_gain, nominal_design
-from controllers.mpc import MPC, PARAMS, block_model, energy_weight_matrix
+from controllers.mpc import MPC, PARAMS, block_model
 from controllers.params import load_params
 
 
@@ -26,12 +26,11 @@ def _context(spec, lag=0.02):
                           actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s)
 
 
-@pytest.mark.parametrize("energy, stroke", [(0.0, 0.0), (1.0, 0.0), (0.0, 10.0)])
-def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
+@pytest.mark.parametrize("stroke", [0.0, 10.0])
+def test_unconstrained_qp_is_the_block_lqr(spec, stroke):
     """Without active constraints the first move of the QP is the LQR gain of the same weights on the block model
     (the terminal cost is its cost-to-go, its factor 1)."""
-    p = load_params("mpc", PARAMS) | {"energy_weight": energy, "velocity_weight": 0.5, "stroke_weight": stroke,
-                                      "terminal_weight": 1.0}
+    p = load_params("mpc", PARAMS) | {"velocity_weight": 0.5, "stroke_weight": stroke, "terminal_weight": 1.0}
     m = MPC(p)
     m.reset(_context(spec))
     rng = np.random.default_rng(3)
@@ -39,7 +38,6 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
     v = -np.linalg.solve(m.Hqp, m.F0 @ xi)
     q = p["roof_weight"] / 0.01**2
     Q = q * np.outer(m.c_roof, m.c_roof) + p["velocity_weight"] / 0.01**2 * np.outer(m.c_vel, m.c_vel) \
-        + energy * energy_weight_matrix(spec, len(xi)) \
         + stroke * q * (0.01 / 1.5) ** 2 * np.outer(m.c_stroke, m.c_stroke)
     K, _ = lqr_gain(m.Phi_T, m.Gu_T, Q, p["force_weight"])
     assert v[0] == pytest.approx(-K @ xi, rel=1e-6, abs=1e-9)
@@ -48,29 +46,25 @@ def test_unconstrained_qp_is_the_block_lqr(spec, energy, stroke):
 def test_qp_is_the_cost_of_the_plan(spec):
     """The QP's cost, 1/2 v' H v + f' v, is the objective of the module docstring less its value at v = 0, for any
     plan v, start and forecast: the block model simulated with the forecast's ground terms, every stage weight on
-    (the roof, its velocity, the building's energy, the stroke, the force and its rate) and the terminal cost."""
-    p = load_params("mpc", PARAMS) | {"energy_weight": 0.7, "velocity_weight": 0.5, "stroke_weight": 10.0,
-                                      "rate_weight": 0.3, "terminal_weight": 1.5}
+    (the roof, its velocity, the stroke and the force) and the terminal cost."""
+    p = load_params("mpc", PARAMS) | {"velocity_weight": 0.5, "stroke_weight": 10.0, "terminal_weight": 1.5}
     m = MPC(p)
     m.reset(_context(spec))
     rng = np.random.default_rng(5)
     xi0 = np.concatenate([rng.normal(0, 0.01, 12), rng.normal(0, 0.05, 12), [1e5]])
     a = rng.normal(0, 1.0, m.H * m.N)
-    u_prev = 0.2 * m.u_max
     H, q = m.H, p["roof_weight"] / 0.01**2
 
     def cost(v):
-        xi, J, v_last = xi0, 0.0, u_prev / m.u_max
+        xi, J = xi0, 0.0
         for j in range(H):
-            J += p["force_weight"] * v[j] ** 2 + p["rate_weight"] * (v[j] - v_last) ** 2
+            J += p["force_weight"] * v[j] ** 2
             xi = m.Phi_T @ xi + m.Gu_T * v[j] + m.Ga_cols @ a[j * m.N:(j + 1) * m.N]
-            v_last = v[j]
             if j < H - 1:
                 J += q * (m.c_roof @ xi) ** 2 + p["velocity_weight"] / 0.01**2 * (m.c_vel @ xi) ** 2 + xi @ m.Q_x @ xi
         return J + xi @ m.P @ xi
 
     f = m.F0 @ xi0 + m._ground_terms(a)[:H]
-    f[0] -= 2 * m.r_d * u_prev / m.u_max
     for _ in range(3):
         v = rng.uniform(-1, 1, H)
         qp = 0.5 * v @ m.Hqp @ v + f @ v
@@ -113,13 +107,6 @@ def test_excess_rows_are_the_excess_term(spec):
     assert x[H:].max() > 0.5                # the roof predicted over the peak by more than 5 mm: the term acts
     np.testing.assert_allclose(plans[w_x], x[:H], atol=1e-6)
     assert np.abs(plans[w_x] - plans[0.0]).max() > 0.01
-
-
-def test_excess_and_peak_terms_are_not_combined(spec):
-    """The excess rows and the peak rows are two forms of one idea: asking for both is refused in one line."""
-    m = MPC(load_params("mpc", PARAMS) | {"excess_weight": 20.0, "peak_weight": 1.0})
-    with pytest.raises(UserError, match="excess_weight or peak_weight"):
-        m.reset(_context(spec))
 
 
 def test_near_peak_solves_follow_the_plans_roof(spec):
@@ -167,18 +154,13 @@ def test_terminal_weight_scales_the_cost_to_go(spec):
 
 
 def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
-    """The QP's share of a persistent, Kanai-Tajimi or mixed forecast, from the terms computed at reset, equals
-    that of the explicit forecast over the horizon (the share is linear in the forecast)."""
-    for kind, mix in (("persistent", [0.0, 1.0]), ("kanai-tajimi", [1.0, 0.0]), ("mixed", [0.4, 0.7])):
-        m = MPC(load_params("mpc", PARAMS) | {"disturbance": kind, "mix": mix})
+    """The QP's share of a persistent or Kanai-Tajimi forecast, from the terms computed at reset, equals that of
+    the explicit forecast over the horizon (the share is linear in the forecast)."""
+    for kind in ("persistent", "kanai-tajimi"):
+        m = MPC(load_params("mpc", PARAMS) | {"disturbance": kind})
         m.reset(_context(spec))
         m.a_prev, m.kt_hat = 1.3, np.array([0.02, -0.4])
-        w_kt, w_p = mix if kind == "mixed" else (1.0, 1.0)
-        a = np.zeros(m.H * m.N)
-        if kind != "persistent":
-            a += w_kt * (m.kt_rows @ m.kt_hat)
-        if kind != "kanai-tajimi":
-            a += w_p * m.a_prev * m.decay
+        a = m.kt_rows @ m.kt_hat if kind == "kanai-tajimi" else m.a_prev * m.decay
         g = m._ground_share()
         assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
@@ -460,18 +442,18 @@ def test_preview_table_rows():
 
 def test_search_point_of_mpc_yaml_decodes_to_it():
     """tune_mpc searches from mpc.yaml's configuration through encode, decode's inverse on the --stroke box (and
-    on its first 12 and 11 coordinates, the --terminal and --guard boxes); an energy or stroke weight 0 is kept 0."""
+    on its first 10 and 9 coordinates, the --terminal and --guard boxes); a stroke weight 0 is kept 0."""
     from atmd_mujoco.tune_mpc import BOXES, NEAR_PEAK_EVERY, decode, encode
     for stroke in (0.0, 5.0):
         p = load_params("mpc", PARAMS) | {"stroke_weight": stroke}
         x = encode(p)
-        assert len(x) == len(BOXES["stroke", "autoregressive"][0])
-        for n in (11, 12, 13):
-            for key, value in decode(x[:n], "autoregressive", guard=True).items():
+        assert len(x) == len(BOXES["stroke"][0])
+        for n in (9, 10, 11):
+            for key, value in decode(x[:n], guard=True).items():
                 expected = pytest.approx(p[key], rel=1e-12) if isinstance(value, float) else p[key]
                 assert value == expected, key
     # a faster fixed schedule (--solve-every 5) leaves the near-peak re-solve out: it must be faster still
-    assert decode(x[:11], "autoregressive", guard=True, solve_every=5)["near_peak_solve_every"] == 0
+    assert decode(x[:9], guard=True, solve_every=5)["near_peak_solve_every"] == 0
     assert NEAR_PEAK_EVERY == p["near_peak_solve_every"]  # decode's rule is mpc.yaml's near-peak period
 
 

@@ -12,7 +12,9 @@
 # stroke weights, the force weight and the terminal factor from five grids around the lead (mpc_grid_near_peak.csv,
 # 63 points): 1.009 -> 1.002 (El Centro 1.002, Northridge 1.000, Kobe 1.001, Hachinohe 0.997); then the excess
 # counted from a fraction of the peak and the stroke's weight from four grids over them (mpc_grid_excess_fraction.csv,
-# 25 points): 1.002 -> 0.996 (El Centro 0.989, Northridge 0.966, Kobe 0.996, Hachinohe 0.935).
+# 25 points): 1.002 -> 0.996 (El Centro 0.989, Northridge 0.966, Kobe 0.996, Hachinohe 0.935). Terms measured and
+# not kept (the building's energy, the force's rate, the predicted peak, the guard rows' margins, the mixed forecast)
+# are not in the controller; docs/mpc_tuning.md has their measurements.
 parameters:
   solve_every: 10          # control periods per solve: the command is re-optimised every 10 ms and held
   near_peak_solve_every: 5  # and every 5 while the last plan's roof over the next 0.1 s comes within
@@ -21,12 +23,9 @@ parameters:
   horizon_s: 0.8236        # s, the prediction horizon (82 blocks; the first mode's period is 0.95 s)
   roof_weight: 1.0         # q: weight of (x_roof / 1 cm)^2 per block
   force_weight: 0.09       # r: weight of (u / u_max)^2 per block
-  rate_weight: 0.0         # r_d: weight of ((u_j - u_j-1) / u_max)^2
   terminal_weight: 0.75    # w_T: factor on the terminal cost, the LQR cost-to-go (1: that LQR, unconstrained)
   velocity_weight: 3.266   # q_v: weight of (v_roof / (w_1 1 cm))^2 per block
-  energy_weight: 0.0       # w_E: weight of the building's energy (per m w_1^2 (1 cm)^2) per block
   stroke_weight: 11.0      # w_s: weight of (stroke / 1.5 m)^2 per block, like q's (x_roof / 1 cm)^2
-  peak_weight: 0.0         # w_p: weight of the predicted peak |roof| (cm) over the horizon and the past (0: off)
   excess_weight: 150.0     # w_x: weight of (the roof's predicted excess over the peak measured so far / 1 cm)^2 per block
   excess_fraction: 0.7     # beta: the excess counted over beta times that peak (the fading forecast falls short
                            # of the real cycle; measured: 0.5 costs El Centro 12 %, 1.0 is search 12's point)
@@ -34,11 +33,8 @@ parameters:
   stroke_rho: 1.0e-6       # its penalty s^2 / (2 rho), s the excess in m
   guard_blocks: 20         # the stroke guard's cap as soft rows over the first 20 blocks (0.2 s; 0: none), linearised
                            # at each solve about the last plan: the plan keeps clear of the guard it commands through
-  guard_margin: 0.0        # with this many h_zone of the guard's headroom to spare
-  disturbance: autoregressive  # the future ground acceleration: zero | kanai-tajimi | persistent | mixed |
-                           # autoregressive
+  disturbance: autoregressive  # the future ground acceleration: zero | kanai-tajimi | persistent | autoregressive
   persistence_s: 0.3387    # s, the persistent model's fading time (and the autoregressive forecast's)
-  mix: [0.0, 1.0]          # mixed: the weights of the Kanai-Tajimi and the persistent forecasts
   ar_order: 7              # the autoregressive model: its order (one sample per solve period: 70 ms of past)
   ar_forgetting: 0.9843    # and its forgetting factor per sample (a memory of about 0.6 s)
   kanai_tajimi: [15.6, 0.6]  # omega_g (rad/s), zeta_g: the firm-soil values commonly used with the Kanai-Tajimi model
@@ -64,10 +60,9 @@ parameters:
   replan_min_s: 0.1        # but not sooner than this after the last such re-solve
   lp_grid_s: 0.02          # its grid (the bound's)
   lp_stroke_limit_m: 1.40  # its stroke limit (with the guard cuts the plan keeps below ~1.25 m: 1.44 measured 14.39
-                           # cm on Kobe against 14.46)
-  lp_guard_margin: 0.0     # on a guarded device the plan keeps the stroke guard from acting (GuardCuts in
-                           # atmd_mujoco/lp.py) with this many h_zone of headroom to spare: Kobe whole record
-                           # 19.31 -> 14.46 cm, guard 2.14 -> 0.15 s
+                           # cm on Kobe against 14.46). On a guarded device the plan keeps the stroke guard from
+                           # acting (GuardCuts in atmd_mujoco/lp.py): Kobe whole record 19.31 -> 14.46 cm, guard
+                           # 2.14 -> 0.15 s
   lp_iterations: [1000, 20000]  # HiGHS iterations per attempt at one re-solve (interior point with its simplex
                            # clean-up; dual simplex), then the next method; all failing, the last plan is kept
                            # (counted in solver.solve_failures). A count, not a wall time, so that a re-solve fails
