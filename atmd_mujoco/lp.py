@@ -1,7 +1,7 @@
 """The building's peak LP on a grid, and the stroke guard's cutting planes: the least peak roof displacement any
 force history within the device's limits reaches over a record known in advance, exact at the grid points. Used
 by the clairvoyant bound (atmd_mujoco/bound.py: from rest, the whole record) and by the whole-record follower
-(controllers/whole_record.py: from the estimated state and the actuator's force, the rest of the record).
+(controllers/mpc_follower.py: from the estimated state and the actuator's force, the rest of the record).
 
 The response is the free response (the record and any initial state, zero force) plus the force-induced
 response, exact at a grid of m_c control periods in the real modal basis of A (w = T^-1 y, 2x2 blocks, so the
@@ -177,10 +177,10 @@ def peak_lp(ss, dt: float, m_c: int, roof_free: np.ndarray, stroke_free: np.ndar
     motion and any initial state); c_roof, c_stroke: those outputs' rows on the state (atmd_mujoco/outputs.py).
     The force starts from a0 (N; the actuator's present force, 0 for the bound) and, when `shaped`, is linear
     between nodes within the rate limit r_step and the lag alpha (units of u_max per control period). The
-    shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc.py) restarts it from the estimated state and the
-    actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from acting at the grid points
-    guard_at (cutting planes, see there); presolve and iterations: see _solve_lp. Raises ArithmeticError when
-    HiGHS fails."""
+    shrinking-horizon LP of `mpc-preview:whole` (controllers/mpc_follower.py) restarts it from the estimated state
+    and the actuator's force. With `guard` (GuardCuts) the plan also keeps the stroke guard from acting at the grid
+    points guard_at (cutting planes, see there); presolve and iterations: see _solve_lp. Raises ArithmeticError
+    when HiGHS fails."""
     if guard is not None and guard_at is None:
         raise ValueError("peak_lp: guard cuts need guard_at, the grid points where the guard reads the plan")
     nf_roof = np.abs(roof_free).max() if len(roof_free) else 0.0

@@ -17,7 +17,9 @@ from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import NAMED_PLANTS, Plant, load_spec, make_plant
 from controllers.base import ControlContext, GroundPreview, lookup
 from controllers.lqr import lqr_gain, nominal_design
-from controllers.mpc import MPC, PARAMS, block_model
+from controllers.mpc import MPC, PARAMS, linearisation_plan, solve_due
+from controllers.mpc_forecast import AutoRegressive, kanai_tajimi
+from controllers.mpc_qp import block_model, shifted
 from controllers.params import load_params
 
 
@@ -33,6 +35,7 @@ def test_unconstrained_qp_is_the_block_lqr(spec, stroke):
     p = load_params("mpc", PARAMS) | {"velocity_weight": 0.5, "stroke_weight": stroke, "terminal_weight": 1.0}
     m = MPC(p)
     m.reset(_context(spec))
+    m = m.qp
     rng = np.random.default_rng(3)
     xi = np.concatenate([rng.normal(0, 0.01, 12), rng.normal(0, 0.05, 12), [0.0]])
     v = -np.linalg.solve(m.Hqp, m.F0 @ xi)
@@ -50,6 +53,7 @@ def test_qp_is_the_cost_of_the_plan(spec):
     p = load_params("mpc", PARAMS) | {"velocity_weight": 0.5, "stroke_weight": 10.0, "terminal_weight": 1.5}
     m = MPC(p)
     m.reset(_context(spec))
+    m = m.qp
     rng = np.random.default_rng(5)
     xi0 = np.concatenate([rng.normal(0, 0.01, 12), rng.normal(0, 0.05, 12), [1e5]])
     a = rng.normal(0, 1.0, m.H * m.N)
@@ -64,7 +68,7 @@ def test_qp_is_the_cost_of_the_plan(spec):
                 J += q * (m.c_roof @ xi) ** 2 + p["velocity_weight"] / 0.01**2 * (m.c_vel @ xi) ** 2 + xi @ m.Q_x @ xi
         return J + xi @ m.P @ xi
 
-    f = m.F0 @ xi0 + m._ground_terms(a)[:H]
+    f = m.F0 @ xi0 + m.ground_terms(a)[:H]
     for _ in range(3):
         v = rng.uniform(-1, 1, H)
         qp = 0.5 * v @ m.Hqp @ v + f @ v
@@ -80,17 +84,16 @@ def test_excess_rows_are_the_excess_term(spec):
     w_x, beta, peak = 80.0, 0.9, 0.05
     plans = {}
     for w in (0.0, w_x):
-        m = MPC(load_params("mpc", PARAMS) | {"excess_weight": w, "excess_fraction": beta, "disturbance": "zero"})
-        m.reset(_context(spec))
+        ctl = MPC(load_params("mpc", PARAMS) | {"excess_weight": w, "excess_fraction": beta, "disturbance": "zero"})
+        ctl.reset(_context(spec))
+        m = ctl.qp
         z = np.zeros(24)
         z[:12] = 0.08 * np.sin(np.linspace(0.3, 1.2, 12))  # floors up to 7.5 cm, the damper with its floor
         z[11] = z[10]
         z[12:] = 0.1
-        m.peak = peak
-        m._solve_qp(z)
-        plans[w] = m.v_plan.copy()
+        xi0 = np.append(z, 0.0)  # the actuator at rest
+        plans[w] = m.solve(xi0, None, peak, np.zeros(m.H)).v
     H, X = m.H, 0.01
-    xi0 = np.append(z, m.f)
     roof_free, stroke = m.Or @ xi0 / X, m.A[H:2 * H, :H] @ plans[w_x] + m.Os @ xi0
     assert np.abs(stroke).max() < m.s_lim  # the stroke's soft rows inactive: they are not written out below
     mr = m.A[2 * H:3 * H, :H]              # the excess rows: the roof at the blocks' ends, per X_REF
@@ -120,20 +123,15 @@ def test_near_peak_solves_follow_the_plans_roof(spec):
     z[11] = z[10]
     z[12:] = 0.1
     for peak, near in ((0.05, True), (1.0, False)):
-        m.peak = peak
-        m._solve_qp(z)
-        assert m.near is near
+        assert m.qp.solve(np.append(z, 0.0), None, peak, np.zeros(m.qp.H)).near is near
     m = MPC(p)
     m.reset(_context(spec))
     for _ in range(20):  # at rest: the plan's roof is 0, never within a fraction of the peak 0
         m.update(np.zeros(5))
-    assert m.solves == 2 and not m.near
-    m.near = True         # as after a solve near the peak: the next solve 5 periods on
-    calls = []
-    m._solve = lambda z_hat: calls.append(m.k) or 0.0
-    for _ in range(10):
-        m.update(np.zeros(5))
-    assert calls == [20, 25]
+    assert m.stats()["solves"] == 2 and not m.near
+    # as after a solve near the peak: the next solve 5 periods on; else 10
+    assert [k for k in range(20, 40) if solve_due(k, 10, 5, True)] == [20, 25, 30, 35]
+    assert [k for k in range(20, 40) if solve_due(k, 10, 5, False)] == [20, 30]
     with pytest.raises(UserError, match="near_peak_solve_every"):
         MPC(p | {"near_peak_solve_every": 3}).reset(_context(spec))
 
@@ -145,7 +143,7 @@ def test_terminal_weight_scales_the_cost_to_go(spec):
     for w in (0.5, 1.0, 2.0):
         m = MPC(load_params("mpc", PARAMS) | {"terminal_weight": w})
         m.reset(_context(spec))
-        parts[w] = (m.Hqp, m.F0)
+        parts[w] = (m.qp.Hqp, m.qp.F0)
     for i in range(2):
         step = parts[2.0][i] - parts[1.0][i]
         np.testing.assert_allclose(step, 2 * (parts[1.0][i] - parts[0.5][i]), rtol=1e-9,
@@ -154,31 +152,54 @@ def test_terminal_weight_scales_the_cost_to_go(spec):
 
 
 def test_fixed_shape_forecasts_computed_once_equal_the_forecast_itself(spec):
-    """The QP's share of a persistent or Kanai-Tajimi forecast, from the terms computed at reset, equals that of
+    """A persistent forecast is the last ground acceleration read, fading; a Kanai-Tajimi one the free response of
+    the filter's state; the QP's share of either, from the shares of its columns computed at reset, equals that of
     the explicit forecast over the horizon (the share is linear in the forecast)."""
+    p = load_params("mpc", PARAMS)
+    readings = [0.4, -0.9, 1.3]
     for kind in ("persistent", "kanai-tajimi"):
-        m = MPC(load_params("mpc", PARAMS) | {"disturbance": kind})
+        m = MPC(p | {"disturbance": kind})
         m.reset(_context(spec))
-        m.a_prev, m.kt_hat = 1.3, np.array([0.02, -0.4])
-        a = m.kt_rows @ m.kt_hat if kind == "kanai-tajimi" else m.a_prev * m.decay
-        g = m._ground_share()
-        assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
+        fc, qp = m.forecast, m.qp
+        for k, a_g in enumerate(readings):
+            fc.observe(a_g, k)
+        t = np.arange(qp.H * qp.N) * m.dt
+        if kind == "persistent":
+            a = readings[-1] * np.exp(-t / p["persistence_s"])
+        else:
+            Af, cf, _ = kanai_tajimi(*p["kanai_tajimi"], m.dt)
+            x, a = fc.weights(), []
+            for _ in t:
+                a.append(cf @ x)
+                x = Af @ x
+            a = np.array(a)
+            assert np.abs(fc.weights()).max() > 1e-3  # the filter has seen the readings
+        np.testing.assert_allclose(fc.series(), a, rtol=1e-9, atol=1e-12)
+        g = qp.forecast_terms(fc.weights())
+        assert np.allclose(g, qp.ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 
 def test_autoregressive_forecast_terms_computed_once_equal_the_forecast_itself(spec):
-    """The AR forecast is its H block values, each held over its block and fading: its share of the QP from the
-    matrix computed at reset equals that of the explicit forecast; and the model fitted to a sampled sine
-    (an AR(2) process exactly) forecasts it."""
-    m = MPC(load_params("mpc", PARAMS) | {"disturbance": "autoregressive", "ar_order": 2, "ar_forgetting": 0.99})
+    """The AR model fitted to a sampled sine (an AR(2) process exactly) forecasts it; the forecast fits one sample
+    per block, the block's mean, and is its H block values, each held over its block and fading; its share of the
+    QP from the matrix computed at reset equals that of the explicit forecast."""
+    p = load_params("mpc", PARAMS) | {"disturbance": "autoregressive", "ar_order": 2, "ar_forgetting": 0.99}
+    m = MPC(p)
     m.reset(_context(spec))
-    w, dt = 2 * np.pi * 1.3, m.N * m.dt
+    fc, qp = m.forecast, m.qp
+    w, dt = 2 * np.pi * 1.3, qp.N * m.dt
+    ar = AutoRegressive(2, 0.99, window=qp.H)
     for j in range(1000):
-        m.ar.add(np.sin(w * j * dt))
-    ahead = m.ar.forecast(m.H)  # over the whole horizon: not clipped near the wave's zero crossings
-    assert np.allclose(ahead, np.sin(w * (1000 + np.arange(m.H)) * dt), atol=1e-3)
-    g = m._ground_share()
-    a = np.repeat(ahead, m.N) * m.decay
-    assert np.allclose(g, m._ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
+        ar.add(np.sin(w * j * dt))
+        for i in range(qp.N):  # the block's samples, whose mean is the sine's value
+            fc.observe(np.sin(w * j * dt) + (0.1 if i % 2 else -0.1), j * qp.N + i)
+    truth = np.sin(w * (1000 + np.arange(qp.H)) * dt)
+    assert np.allclose(ar.forecast(qp.H), truth, atol=1e-3)  # over the whole horizon: not clipped near the zeros
+    assert np.allclose(fc.weights(), truth, atol=1e-3)
+    a = np.repeat(fc.weights(), qp.N) * np.exp(-np.arange(qp.H * qp.N) * m.dt / p["persistence_s"])
+    np.testing.assert_allclose(fc.series(), a, rtol=1e-12, atol=1e-12)
+    g = qp.forecast_terms(fc.weights())
+    assert np.allclose(g, qp.ground_terms(a), rtol=1e-9, atol=1e-9 * np.abs(g).max())
 
 
 def test_block_model_is_n_steps_of_the_period_model():
@@ -214,13 +235,18 @@ def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
     assert steps.max() <= spec.actuator_rate_limit_N_per_s * st.control_dt * (1 + 1e-6)
 
 
-def _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin):
+def _assert_rows_are_the_cut(qp, rows, b, q_lin, v_lin):
     """Each used guard row (+ side) at its linearisation point (q_lin, v_lin) equals StrokeGuard.cut's g there;
     returns which rows are used."""
-    g, _ = m.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], m.u_max * v_lin[:m.Hg])
-    used = b[:m.Hg] < 1e29
-    np.testing.assert_allclose((rows @ v_lin - b)[:m.Hg][used], g[used], rtol=1e-9, atol=1e-9)
+    g, _ = qp.guard.cut(1.0, *q_lin.T[[0, 1, 3, 2]], qp.u_max * v_lin[:qp.Hg])
+    used = b[:qp.Hg] < 1e29
+    np.testing.assert_allclose((rows @ v_lin - b)[:qp.Hg][used], g[used], rtol=1e-9, atol=1e-9)
     return used
+
+
+def _guarded(spec):
+    return ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=spec.actuator_lag_s,
+                          actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s, stroke_guard=True)
 
 
 def test_guard_rows_predict_the_guards_readings(spec):
@@ -228,39 +254,39 @@ def test_guard_rows_predict_the_guards_readings(spec):
     acceleration and the actuator's force that the control-period model (with the lag) reaches under the held
     commands and the forecast; and each row, at its linearisation point, is StrokeGuard.cut's g."""
     p = load_params("mpc", PARAMS)
-    ctx = ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=spec.actuator_lag_s,
-                         actuator_rate_limit_N_per_s=spec.actuator_rate_limit_N_per_s, stroke_guard=True)
-    m = MPC(p)
-    m.reset(ctx)
+    ctx = _guarded(spec)
+    ctl = MPC(p)
+    ctl.reset(ctx)
+    m = ctl.qp
     assert m.guard is not None and m.Hg == p["guard_blocks"] > 0
+    out = spec.outputs()
+    c_stroke, c_rate = out.row("stroke"), out.row("stroke_rate")
     rng = np.random.default_rng(5)
-    n2 = len(m.c_stroke_z)
+    n2 = len(c_stroke)
     xi0 = np.concatenate([rng.normal(0, 0.1, n2), [0.3 * m.u_max]])
     v, a = rng.uniform(-1, 1, m.H), rng.normal(0, 3.0, m.H * m.N)
     q = m.guard_O @ xi0 + m.guard_M @ v
-    q[:, :3] += m._ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
+    q[:, :3] += m.ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
     d = nominal_design(ctx)
-    c_rate = m.c_rate_z
     xi, seen = xi0.copy(), []
     for k in range(m.Hg * m.N):
         if k % m.N == 0:
             z, f = xi[:n2], xi[-1]
-            seen.append([m.c_stroke_z @ z, c_rate @ z, c_rate @ (d.ss.A @ z + d.ss.B * f + d.ss.H * a[k]), f])
+            seen.append([c_stroke @ z, c_rate @ z, c_rate @ (d.ss.A @ z + d.ss.B * f + d.ss.H * a[k]), f])
         xi = d.Phi @ xi + d.Gu * m.u_max * v[k // m.N] + d.Ga * a[k]
     seen = np.array(seen)
     assert np.all(np.abs(q - seen) <= 1e-9 * np.abs(seen).max(axis=0)), np.abs(q - seen).max(axis=0)
-    # about the last plan (shifted a block) each row's excess is the cut's g there
-    m.v_plan = v
-    rows, b = m._guard_rows(xi0, m._ground_terms(a))
-    v_lin = np.append(v[1:], v[-1])
+    # about a plan each row's excess is the cut's g there
+    v_lin = shifted(v, 1)
+    rows, b = m.guard_rows(xi0, m.ground_terms(a), v_lin)
     q_lin = m.guard_O @ xi0 + m.guard_M @ v_lin
-    q_lin[:, :3] += m._ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
-    _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin)
+    q_lin[:, :3] += m.ground_terms(a)[4 * m.H:].reshape(m.Hg, 3)
+    assert _assert_rows_are_the_cut(m, rows, b, q_lin, v_lin).any()
 
 
 def test_solves_between_block_boundaries(spec, records):
     """solve_every below block_periods: the plan keeps its 10 ms blocks and is re-optimised every 5 ms, the command
-    held until the next solve; the guard rows are linearised about the plan shifted by the block boundaries
+    held until the next solve; the guard rows are linearised about the last plan shifted by the block boundaries
     passed (none between them); a block length that solve_every does not divide is refused."""
     p = load_params("mpc", PARAMS) | {"solve_every": 5, "block_periods": 10, "near_peak_solve_every": 0}
     commands = []
@@ -272,20 +298,16 @@ def test_solves_between_block_boundaries(spec, records):
 
     ctl = Logged(p)
     run_case(spec, records["kobe"], "mpc", Plant(), SimSettings(duration=2.0), controller_object=ctl)
-    assert ctl.N == 10 and ctl.solves == 2000 // 5  # 2000 control periods
+    assert ctl.stats()["solves"] == 2000 // 5  # 2000 control periods
     u = np.reshape(commands, (-1, 5))
     assert np.all(u == u[:, :1]) and np.count_nonzero(np.diff(u[:, 0])) > 0.9 * len(u)  # held 5 ms, then new
-    assert ctl.H == round(p["horizon_s"] / 0.01)
-    rng = np.random.default_rng(7)
-    n2 = len(ctl.c_stroke_z)
-    xi0 = np.concatenate([rng.normal(0, 0.3, n2), [0.5 * ctl.u_max]])
-    v = rng.uniform(-1, 1, ctl.H)
-    ctl.v_plan, ctl.plan_block = v, ctl.k // ctl.N
-    for shift, k in ((0, ctl.plan_block * ctl.N + 5), (1, (ctl.plan_block + 1) * ctl.N)):
-        ctl.k = k
-        rows, b = ctl._guard_rows(xi0, None)
-        v_lin = np.append(v[shift:], [v[-1]] * shift)
-        assert _assert_rows_are_the_cut(ctl, rows, b, ctl.guard_O @ xi0 + ctl.guard_M @ v_lin, v_lin).any()
+    qp = ctl.qp
+    assert qp.H == round(p["horizon_s"] / 0.01)
+    v = np.random.default_rng(7).uniform(-1, 1, qp.H)
+    planned = 3  # the plan made in block 3 (periods 30-39)
+    assert np.array_equal(linearisation_plan(v, planned, 35, 10), v)  # between boundaries: as planned
+    assert np.array_equal(linearisation_plan(v, planned, 40, 10), np.append(v[1:], v[-1]))  # a block on
+    assert np.array_equal(linearisation_plan(v, planned, 60, 10), np.append(v[3:], [v[-1]] * 3))
     with pytest.raises(UserError, match="block_periods .10. must be a multiple of solve_every .3."):
         MPC(p | {"solve_every": 3}).reset(_context(spec))
 
@@ -362,19 +384,18 @@ def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     assert run["stroke_guard_active_s"] <= 0.05
 
 
-def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
+def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec, monkeypatch):
     """The whole-record follower re-solves its LP as soon as the applied force (the load cell) leaves the plan by
     more than replan_off_plan_N (the stroke guard cut it), but not again within replan_min_s."""
-    from dataclasses import replace
     p = load_params("mpc", PARAMS) | {"replan_off_plan_N": 5000.0, "replan_min_s": 0.1}
     m = MPC(p, preview_s=math.inf)
     m.reset(replace(_context(spec), ground_preview=GroundPreview(np.zeros(3000), 1e-3, math.inf)))
-    starts = []
+    follower, starts = m.follower, []
 
-    def replan(z_hat):
-        starts.append(m.k)
-        m.plan_start, m.plan = m.k, np.zeros(3000 - m.k)
-    m._replan = replan
+    def replan(k, z_hat, f):  # a plan of zero force over the rest of the record
+        starts.append(k)
+        follower.plan_start, follower.plan = k, np.zeros(3000 - k)
+    monkeypatch.setattr(follower, "replan", replan)
     for k in range(400):
         off = 1e4 if 100 <= k < 400 else 0.0  # the force held 10 kN off a zero plan from period 100 on
         m.update(np.array([0.0, 0.0, 0.0, 0.0, off]))
@@ -382,19 +403,24 @@ def test_whole_record_preview_replans_when_the_force_leaves_the_plan(spec):
 
 
 def test_whole_record_follower_keeps_its_last_plan_when_the_lp_fails(spec, monkeypatch):
-    """A re-solve that fails (HiGHS out of iterations or in error) keeps what the last plan has ahead, and counts it."""
-    import atmd_mujoco.lp
-    from dataclasses import replace
+    """A re-solve that fails (HiGHS out of iterations or in error) keeps what the last plan has ahead, and counts it;
+    before it, the plan from rest is the LP's force, within the force limit."""
+    import controllers.mpc_follower
+    accel = 2.0 * np.sin(2 * np.pi * 1.05 * np.arange(3000) * 1e-3)  # 3 s near the building's first mode
     m = MPC(preview_s=math.inf)
-    m.reset(replace(_context(spec), ground_preview=GroundPreview(np.zeros(3000), 1e-3, math.inf)))
-    m.plan, m.plan_start, m.k = np.linspace(0.0, 1.0, 3000), 0, 100
+    m.reset(replace(_context(spec), ground_preview=GroundPreview(accel, 1e-3, math.inf)))
+    follower, z = m.follower, np.zeros(len(spec.outputs().row("stroke")))
+    follower.replan(0, z, 0.0)
+    first = follower.plan.copy()
+    assert follower.stats()["solve_failures"] == 0 and follower.first_plan_peak > 0
+    assert 0 < np.abs(first).max() <= spec.force_limit_N * (1 + 1e-9)
 
     def fail(*args, **kwargs):
         raise ArithmeticError("iteration limit reached")
-    monkeypatch.setattr(atmd_mujoco.lp, "peak_lp", fail)
-    m._replan(np.zeros(len(m.c_roof_z)))
-    assert m.solve_failures == 1 and m.plan_start == 100
-    assert np.array_equal(m.plan, np.linspace(0.0, 1.0, 3000)[100:])
+    monkeypatch.setattr(controllers.mpc_follower, "peak_lp", fail)
+    follower.replan(100, z, 1e4)
+    assert follower.stats()["solve_failures"] == 1 and follower.plan_start == 100
+    assert np.array_equal(follower.plan, first[100:])  # not the present force held (1e4 N)
 
 
 def _preview_runs():
@@ -501,10 +527,10 @@ def test_residual_drift_is_estimated_on_a_yielding_building(spec):
         m.reset(_context(s))
         commands[name] = np.array([m.update(at_rest) for _ in range(10000)])  # 10 s
         if name == "yielding":
-            assert m.d_hat == pytest.approx(-0.01, rel=0.01)
+            assert m.filter.d_hat == pytest.approx(-0.01, rel=0.01)
             assert m.signals()["roof_estimate_m"] == pytest.approx(-0.01, rel=0.01)
         else:
-            assert m.L_drift is None and m.d_hat == 0.0
+            assert m.filter.L_drift is None and m.filter.d_hat == 0.0
     # measured: about 1 N against 7.1 kN (228 kN with the filter's first design noise, 1 mm, 1 cm/s, 1 mm)
     assert np.abs(commands["yielding"][-1000:]).max() < 1e-4 * spec.force_limit_N
     assert np.abs(commands["elastic"][-1000:]).min() > 5e-3 * spec.force_limit_N
@@ -585,7 +611,7 @@ def test_redesign_carries_the_estimate_over(spec, records):
         res = run_case(spec, rec, name, NAMED_PLANTS["model3"], st, controller_object=ctl)
         n = spec.n_floors
         true_roof = res.hist.disp[-2, n - 1]  # the estimate of the last update is the state at its step
-        estimate = float(ctl.z_hat[ctl.C[0].argmax()])
+        estimate = ctl.signals()["roof_estimate_m"]  # no offset on an elastic building
         errors[name] = abs(estimate - true_roof) / np.abs(res.hist.disp[:, n - 1]).max()
     assert errors["mpc-id"] < 0.01 and errors["mpc"] > 0.05, errors
 
