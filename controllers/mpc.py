@@ -108,8 +108,8 @@ def linearisation_plan(v_plan: np.ndarray, plan_block: int, k: int, N: int) -> n
 
 class MPC:
     """The parts of the module docstring, designed at reset on the nominal model (and again on an updated one):
-    `filter`, `forecast` (None with a preview, or for `zero`: no forecast), `qp` (None for the whole record) or
-    `follower` (the whole record only), `updater` (mpc-id only)."""
+    `filter`, `forecast` (None with a preview), `qp` (None for the whole record) or `follower` (the whole record
+    only), `updater` (mpc-id only)."""
     name = "mpc"
 
     def __init__(self, params: dict | None = None, preview_s: float | None = None, identify: bool = False):
