@@ -54,6 +54,7 @@ nav:
   - Learning a controller: learning.md
   - The model: model.md
   - Layout: layout.md
+  - Workspace and variables: workspace.md
   - API reference:
       - Commands: api/commands.md
       - Simulation and results: api/simulation.md

@@ -1,16 +1,16 @@
-"""The clairvoyant bound's disk cache: one .npz per record, plant, building, device, stepping and grid in
-$ATMD_CACHE_DIR/bound (default logs/cache/bound), so that a table's bound is solved once (its LP takes seconds to
-minutes) and read back, to the bit, by every later run."""
+"""The clairvoyant bound's disk cache: one .npz per record, plant, building, device, stepping and grid in the cache
+root's bound/ (workspace.py: $ATMD_CACHE_DIR, else ~/.cache/atmd_mujoco), so that a table's bound is solved once (its
+LP takes seconds to minutes) and read back, to the bit, by every later run."""
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from . import workspace
 from .io import atomic_savez
 from .records import Record
 from .spec import BuildingSpec, Plant
@@ -52,5 +52,5 @@ def bound_cache(spec: BuildingSpec, plant: Plant, record: Record, h: float, n_st
                        "n": n_steps, "grid": grid_s, "control_dt": control_dt, "stroke": stroke_limit, "lag": lag,
                        "rate": rate, "v": VERSION}, sort_keys=True, default=str)
     key = hashlib.sha256(blob.encode()).hexdigest()[:24]
-    root = Path(cache_dir or os.environ.get("ATMD_CACHE_DIR", "logs/cache")) / "bound"
+    root = Path(cache_dir) / "bound" if cache_dir else workspace.cache_dir("bound")
     return BoundCache(root / f"{key}.npz")

@@ -1,7 +1,7 @@
 """Compiled C next to MuJoCo: the one way the project builds and loads its C routines.
 
 The source is compiled once with the system's C compiler (`$CC`, else cc or gcc) against the mujoco wheel's
-headers, cached under ~/.cache/atmd_mujoco/native (or $ATMD_CACHE_DIR/native) by a hash of the source, the flags
+headers, cached in the cache root's native/ (workspace.py) by a hash of the source, the flags
 and the mujoco version, and loaded by ctypes; without a compiler `build_library` returns None and the caller runs
 its Python version of the same law (hysteresis.py's Bouc-Wen callback, native.py's loop: sim.py's Python loop).
 """
@@ -19,10 +19,7 @@ from pathlib import Path
 
 import mujoco
 
-
-def _cache_dir() -> Path:
-    base = os.environ.get("ATMD_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "atmd_mujoco")
-    return Path(base) / "native"
+from .workspace import cache_dir
 
 
 def build_library(stem: str, source: str, flags: tuple[str, ...] = ("-O2",), loader=ctypes.CDLL):
@@ -31,7 +28,7 @@ def build_library(stem: str, source: str, flags: tuple[str, ...] = ("-O2",), loa
     cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     include = Path(mujoco.__file__).parent / "include"
     key = hashlib.sha256((source + mujoco.__version__ + sys.platform + " ".join(flags[1:])).encode()).hexdigest()[:16]
-    target = _cache_dir() / f"{stem}_{key}.so"
+    target = cache_dir("native") / f"{stem}_{key}.so"
     if not target.is_file():
         if cc is None or not (include / "mujoco" / "mujoco.h").is_file():
             return None

@@ -86,11 +86,12 @@ def measure_costs(duration_s: float = 10.0, quake: str = "elcentro") -> dict[str
     from .records import load_record
     from .sim import SimSettings
     from .spec import NAMED_PLANTS, load_spec
+    from .workspace import CACHE_ENV
     spec, record = load_spec(), load_record(quake)
     settings = SimSettings.for_building(spec, None, None, "RK4", duration_s)
     costs = {}
     with tempfile.TemporaryDirectory() as cache:
-        os.environ["ATMD_CACHE_DIR"] = cache
+        os.environ[CACHE_ENV] = cache
         for name in ["uncontrolled", "passive"] + [c for c in default_comparison(spec) if c != "passive"] \
                 + list(MEASURED_VARIANTS):
             t0 = time.process_time()

@@ -181,7 +181,8 @@ def main(argv=None) -> int:
     """python -m atmd_mujoco.mjcf: regenerate the shipped XMLs (models/<building>.xml) from the shipped specs."""
     import argparse  # noqa: PLC0415  (a maintainer's command: argparse's own usage line; run's parser would be a cycle)
 
-    from .spec import load_spec, models_dir  # noqa: PLC0415
+    from .spec import load_spec  # noqa: PLC0415
+    from .workspace import models_dir  # noqa: PLC0415
     argparse.ArgumentParser(prog="python -m atmd_mujoco.mjcf", description=main.__doc__).parse_args(argv)
     for yaml_path in sorted(models_dir().glob("*.yaml")):
         target = yaml_path.with_suffix(".xml")

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,8 +31,8 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text
+from .workspace import PAPER_ENV, paper_dirs
 
-PAPER_ENV = "ATMD_PAPER_DIR"
 PAPER_FILE = "sabetahd2022_results.json"
 COLUMNS = ("uncontrolled", "passive", "lqr", "flc", "fopid", "osmc", "osac", "at2nf")
 RECORDS = ("elcentro", "hachinohe", "kobe", "northridge")
@@ -43,11 +42,8 @@ EDGE = 1 + 1e-9  # "within" includes the boundary, whatever the last bit of a de
 
 def paper_path(paper_dir: str | Path | None = None) -> Path:
     """The study's results file, looked up as the module docstring says; a one-line error when it is not found."""
-    checkout = Path(__file__).resolve().parents[1]
-    candidates = [paper_dir] if paper_dir else [os.environ.get(PAPER_ENV), "paper", "../shared/paper",
-                                                checkout.parent / "shared" / "paper"]
-    for c in candidates:
-        if c and (Path(c) / PAPER_FILE).is_file():
+    for c in [Path(paper_dir)] if paper_dir else paper_dirs():
+        if (Path(c) / PAPER_FILE).is_file():
             return Path(c) / PAPER_FILE
     where = str(paper_dir) if paper_dir else f"${PAPER_ENV}, ./paper or ../shared/paper"
     raise UserError(f"the reference study's {PAPER_FILE} is not in {where}; pass its folder with --paper-dir")

@@ -15,23 +15,21 @@ from __future__ import annotations
 import hashlib
 import dataclasses
 import math
-import os
 import re
 from dataclasses import dataclass, field
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from . import UserError
+from .workspace import RECORDS_ENV, packaged_records_dir, user_records_dir
 
 G = 9.80665  # standard gravity: records in g are converted with it
 UNITS = {"g": G, "m/s2": 1.0, "cm/s2": 0.01}
 _UNIT_ALIASES = {"g": "g", "m/s2": "m/s2", "m/s^2": "m/s2", "mps2": "m/s2", "cm/s2": "cm/s2", "cm/s^2": "cm/s2",
                  "gal": "cm/s2", "cm/sec^2": "cm/s2", "cm/sec2": "cm/s2", "m/sec^2": "m/s2"}
 MAX_POINTS = 10_000_000  # a record longer than this is surely not a record
-RECORDS_ENV = "ATMD_RECORDS_DIR"
 
 
 @dataclass(frozen=True)
@@ -147,18 +145,12 @@ def long_enough(rec: Record) -> Record:
     return rec
 
 
-def packaged_records_dir() -> Path:
-    """The records shipped in the package data (`atmd_mujoco.models`, folder records/), with their README."""
-    return Path(str(resources.files("atmd_mujoco.models"))) / "records"
-
-
 def records_dir_candidates(records_dir: str | Path | None = None) -> list[Path]:
     """Where a records folder is looked for: the one given, else $ATMD_RECORDS_DIR, else the package's own
     records (so that a clone or an installed wheel needs nothing beside it)."""
     if records_dir:
         return [Path(records_dir)]
-    env = os.environ.get(RECORDS_ENV)
-    return [Path(c) for c in (env, packaged_records_dir()) if c]
+    return [c for c in (user_records_dir(), packaged_records_dir()) if c]
 
 
 def find_records_dir(records_dir: str | Path | None = None, fname: str | None = None) -> Path | None:

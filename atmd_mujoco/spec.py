@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, replace
 from functools import cached_property
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -28,14 +27,10 @@ from .outputs import OutputMap
 from .structure import (mode_shapes, natural_frequencies, rayleigh_coefficients, story_stiffness_matrix as shear_matrix,
                         yield_drifts_base_shear)
 from .validate import known, mapping, number, positive, positive_list
+from .workspace import models_dir, user_buildings_dir
 
 DEFAULT_BUILDING = "pourzeynali_11story"
 TUNING_RULES = ("ratios", "den_hartog", "given")
-
-
-def models_dir() -> Path:
-    """The shipped `models/` folder (package data `atmd_mujoco.models`; the source tree's `models/` in a checkout)."""
-    return Path(str(resources.files("atmd_mujoco.models")))
 
 
 @dataclass(frozen=True)
@@ -390,9 +385,8 @@ def _is_int(v) -> bool:
 
 def building_dirs() -> list[Path]:
     """Where building names are looked up: $ATMD_BUILDINGS_DIR (a user's folder of YAMLs), then the shipped models/."""
-    import os
-    user = os.environ.get("ATMD_BUILDINGS_DIR")
-    return ([Path(user)] if user else []) + [models_dir()]
+    user = user_buildings_dir()
+    return ([user] if user else []) + [models_dir()]
 
 
 def building_names() -> list[str]:

@@ -27,7 +27,6 @@ import argparse
 import hashlib
 import json
 import math
-import os
 import sys
 import textwrap
 import time
@@ -47,7 +46,8 @@ from .records import FEMA_SETS, fema_set, load_record
 from .events import PlantEvent, event_from_dict
 from .scaling import Scaling, parse_scaling, scale_record
 from .sim import SimSettings, check_step
-from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, models_dir, plant_ranges, story_factors
+from .spec import NAMED_PLANTS, Plant, load_spec, make_plant, plant_ranges, story_factors
+from .workspace import models_dir, params_root, user_params_dir
 
 
 
@@ -273,21 +273,15 @@ def code_fingerprint() -> str:
     return h.hexdigest()
 
 
-def params_root() -> Path:
-    """controllers/params, where the shipped controllers' parameter files are."""
-    from controllers.params import params_path
-    return params_path("x").parent
-
-
 def params_fingerprint(controller: str) -> str:
     """A hash of the parameter files a controller reads: <params>/<name>.yaml and <params>/<building>/<name>.yaml
     (and $ATMD_PARAMS_DIR/<building>/<name>.yaml) for each word of its name (mpc-preview:0.5 reads mpc.yaml), and
     for policy:<file> the file. Editing one controller's parameters changes only its own runs' keys; the
     references (uncontrolled, passive, the bounds) read none."""
     words = set(controller.replace(":", "-").split("-"))
-    user_dir = os.environ.get("ATMD_PARAMS_DIR")
+    user_dir = user_params_dir()
     files = []  # (name in the hash: where the file is relative to its folder, so that a moved checkout agrees)
-    for r in [params_root()] + ([Path(user_dir)] if user_dir else []):
+    for r in [params_root()] + ([user_dir] if user_dir else []):
         if r.is_dir():
             found = sorted(list(r.glob("*.yaml")) + list(r.glob("*/*.yaml")))
             files += [(p.relative_to(r).as_posix(), p) for p in found if p.stem in words]

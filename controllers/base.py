@@ -101,7 +101,6 @@ class Entry:
 
 
 REGISTRY: dict[str, Entry] = {}
-CONTROLLERS_ENV = "ATMD_CONTROLLERS_DIR"  # a folder of the user's controller modules, discovered like ours
 
 
 def register(name: str, factory: Callable[[], Controller], description: str, in_default: bool = True,
@@ -151,12 +150,11 @@ _user_loaded: set = set()
 
 
 def _discover_user_folder() -> None:
-    import os
-    from pathlib import Path
-    folder = os.environ.get(CONTROLLERS_ENV)
-    if not folder:
+    from atmd_mujoco.workspace import CONTROLLERS_ENV, user_controllers_dir
+    path = user_controllers_dir()  # a folder of the user's controller modules, discovered like ours
+    if path is None:
         return
-    path = Path(folder)
+    folder = str(path)
     if not path.is_dir():
         raise UserError(f"${CONTROLLERS_ENV} {folder}: no such folder; point it at a folder of controller modules")
     from atmd_mujoco.io import import_file

@@ -7,13 +7,13 @@ unknown or malformed parameter in one line (a user edits these files) and return
 from __future__ import annotations
 
 import math
-from importlib import resources
 from pathlib import Path
 from typing import Callable
 
 from atmd_mujoco import UserError
 from atmd_mujoco.io import read_yaml
 from atmd_mujoco import validate
+from atmd_mujoco.workspace import params_root, user_params_dir
 
 Checker = Callable[[object, str, str], object]
 TUNED_ON = "pourzeynali_11story"  # the building flc and fopid were tuned on (their parameters in its units)
@@ -66,18 +66,17 @@ def names(value, key, where) -> list[str]:
 
 def params_path(name: str, building: str | None = None) -> Path:
     """controllers/params/<name>.yaml (the building it was tuned on: TUNED_ON), or <building>/<name>.yaml."""
-    root = Path(str(resources.files("controllers.params")))
+    root = params_root()
     return root / building / f"{name}.yaml" if building else root / f"{name}.yaml"
 
 
 def building_params_path(name: str, spec) -> Path | None:
     """The parameter file that fits this building: its own (params/<building>/<name>.yaml, or its family's, the
     building it extends), or the shipped one when the building is TUNED_ON's family; None if none fits."""
-    import os
-    user = os.environ.get("ATMD_PARAMS_DIR")  # a user's folder of <building>/<name>.yaml, searched first
+    user = user_params_dir()  # a user's folder of <building>/<name>.yaml, searched first
     for b in (spec.name, spec.extends):
-        if b and user and (Path(user) / b / f"{name}.yaml").is_file():
-            return Path(user) / b / f"{name}.yaml"
+        if b and user and (user / b / f"{name}.yaml").is_file():
+            return user / b / f"{name}.yaml"
         if b and params_path(name, b).is_file():
             return params_path(name, b)
     return params_path(name) if TUNED_ON in (spec.name, spec.extends) else None
