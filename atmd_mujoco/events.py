@@ -22,6 +22,7 @@ import numpy as np
 
 from . import UserError
 from .spec import Plant
+from .validate import known
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,9 @@ def parse_event(text: str, where: str = "--event") -> PlantEvent:
 
 def event_from_dict(raw, where: str) -> PlantEvent:
     """A study's event: {story: N or all, loss, time_s or drift_ratio}."""
-    if not isinstance(raw, dict) or set(raw) - {"story", "loss", "time_s", "drift_ratio"} or "loss" not in raw:
+    if isinstance(raw, dict):
+        known(raw, {"story", "loss", "time_s", "drift_ratio"}, f"{where}: event")
+    if not isinstance(raw, dict) or "loss" not in raw:
         raise UserError(f"{where}: event must be a mapping {{story: N or all, loss: L, time_s: T or drift_ratio: R}}, "
                         f"got {raw!r}")
     story = raw.get("story", "all")

@@ -64,6 +64,10 @@ def names(value, key, where) -> list[str]:
     return value
 
 
+# a parameter file's keys: its parameters, and the provenance the tuner writes beside them (tune.py --install)
+FILE_KEYS = {"parameters", "controller", "date", "objective", "optimiser", "vector"}
+
+
 def params_path(name: str, building: str | None = None) -> Path:
     """controllers/params/<name>.yaml (the building it was tuned on: TUNED_ON), or <building>/<name>.yaml."""
     root = params_root()
@@ -96,6 +100,7 @@ def load_params(name: str, schema: dict[str, Checker], spec=None) -> dict:
     data = read_yaml(path, f"controller {name!r}: parameter file")
     if not isinstance(data, dict) or not isinstance(data.get("parameters"), dict):
         raise UserError(f"controller {name!r}: {path} has no 'parameters' mapping")
+    validate.known(data, FILE_KEYS, f"controller {name!r}: {path}")
     return check_params(data["parameters"], schema, f"controller {name!r}: {path}")
 
 
