@@ -164,7 +164,7 @@ def opensees_run(spec, record, h: float, n_steps: int) -> tuple[np.ndarray, floa
     """The building in OpenSees (opensees.py: the model the exported script holds): roof displacement relative to
     the ground at t_k, and the analysis' wall time."""
     import openseespy.opensees as ops
-    from .opensees import analysis_commands, apply, excitation, model_commands
+    from .opensees_model import analysis_commands, apply, excitation, model_commands
     n = spec.n_floors
     apply(ops, model_commands(spec))
     apply(ops, analysis_commands(spec, record.dt, excitation(record)))
@@ -538,7 +538,7 @@ def table(res: dict) -> str:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, count
+    from .cli import OneLineParser, count
     p = OneLineParser(prog="python -m atmd_mujoco.bench", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="kobe")
@@ -558,7 +558,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.quick:
         args.repeat, args.skip_study = 1, True
-    from .run import guarded
+    from .cli import guarded
     return guarded(lambda: _main(args))
 
 

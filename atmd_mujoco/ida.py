@@ -483,7 +483,7 @@ def write_outputs(res: IdaResult, study, plan: IdaPlan, out: Path) -> None:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, workers
+    from .cli import OneLineParser, workers
     p = OneLineParser(prog="python -m atmd_mujoco.ida", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", default="ida", help="a shipped IDA study or a YAML path (default ida)")
@@ -492,7 +492,7 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
     args = p.parse_args(argv)
-    from .run import default_out_dir, guarded
+    from .cli import default_out_dir, guarded
 
     def body() -> int:
         study, plan = load_ida(args.study)

@@ -358,7 +358,7 @@ def _figures(cells: list[Cell], checks: dict, figs: Path) -> None:
 
 def main(argv=None) -> int:
     """`python -m atmd_mujoco.paper STUDY_OUT`: (re)write the comparison from a finished study's summary.json."""
-    from .run import OneLineParser, guarded
+    from .cli import OneLineParser, guarded
     p = OneLineParser(prog="python -m atmd_mujoco.paper", description=main.__doc__)
     p.add_argument("study_out", help="a study's output folder (with summary.json), e.g. of `study paper`")
     p.add_argument("--paper-dir", help="folder of sabetahd2022_results.json (default $ATMD_PAPER_DIR, ./paper or "

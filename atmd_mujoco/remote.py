@@ -704,7 +704,7 @@ def _serve_tcp(sock, controller_name, spec, log, idle_timeout_s, stop) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .run import OneLineParser, count, guarded, positive_float
+    from .cli import OneLineParser, count, guarded, positive_float
     p = OneLineParser(prog="python -m atmd_mujoco.remote", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--controller", help="the registered controller to serve (as `run --controller` names it)")

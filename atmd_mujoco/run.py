@@ -17,206 +17,67 @@ import sys
 import textwrap
 import time
 from concurrent.futures import ThreadPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
-from datetime import datetime
 from pathlib import Path
-
 
 from . import UserError
 from .case import run_cases
-from .checks import crosscheck_warnings, examined, negated_roofs, worse_than_passive  # noqa: F401 (study's)
+from .checks import crosscheck_warnings, examined, negated_roofs, worse_than_passive
+from .cli import (OneLineParser, add_building_options, add_device_options, add_imperfection_options, add_output_options,
+                  add_record_options, add_stepping_options, default_out_dir, device_from_args, guarded,
+                  imperfections_from_args, positive_float)
 from .exports import export_histories, formats as export_formats
-from .faults import RunFolder, exit_on_second_interrupt, program
+from .faults import RunFolder, program
 from .header import building_lines
 from .histories import history_arrays
 from .inputs import cap_workers, duration_note
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
-from .records import FEMA_SETS, NAMED_RECORDS, RECORDS_ENV, load_record
-from .sim import INTEGRATORS, ControllerError, SimSettings
-from .spec import NAMED_PLANTS, load_spec, make_plant, story_factors
+from .records import FEMA_SETS, NAMED_RECORDS, load_record
+from .sim import SimSettings
+from .spec import load_spec, make_plant, story_factors
 from .table import WIDTH, comparison_table, floors_table, force_unit, wrapped_at_commas
-
-
-def _float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return v
-
-
-def _floats(text: str) -> tuple[float, ...]:
-    """A comma-separated list of finite numbers."""
-    return tuple(_float(t.strip()) for t in text.split(","))
-
-
-def _story_factors(text: str) -> tuple[float, ...] | dict[int, float]:
-    """--story-dK: one factor per story (K1,K2,...), or STORY:K pairs for some stories (1:-0.3,6:0.1)."""
-    if ":" not in text:
-        return _floats(text)
-    out = {}
-    for item in text.split(","):
-        story, sep, factor = item.partition(":")
-        try:
-            n = int(story)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{item.strip()!r} is not STORY:K (a story number, a colon, a factor: "
-                                             f"1:-0.3)") from None
-        if not sep or n in out:
-            raise argparse.ArgumentTypeError(f"{item.strip()!r}: give each story once, as STORY:K (1:-0.3)")
-        out[n] = _float(factor.strip())
-    return out
-
-
-def positive_float(text: str) -> float:
-    """An option that is a finite number above zero (a time, a scale)."""
-    v = _float(text)
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"{v}: must be above 0")
-    return v
-
-
-def _whole(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-
-
-def count(text: str, what: str = "") -> int:
-    """An option that counts something (iterations, repeats, a population): a whole number, 1 or more."""
-    v = _whole(text)
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{v}: give 1 or more{what}")
-    return v
-
-
-def seed(text: str) -> int:
-    """--seed: a whole number, 0 or more (what numpy's generators take)."""
-    v = _whole(text)
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{v}: a seed is 0 or more")
-    return v
-
-
-def workers(text: str) -> int:
-    """--workers: a count of processes, 1 or more."""
-    return count(text, " processes")
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line on stderr (and exit 2), like every other error of the command."""
-
-    def error(self, message: str):
-        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
-
-
-def add_common_options(p: argparse.ArgumentParser) -> None:
-    """Options shared by `run` and the study: building, plant, records, stepping, output."""
-    p.add_argument("--building", help="building spec YAML (default: the shipped 11-story building)")
-    p.add_argument("--plant", default="nominal", help=f"named plant: {', '.join(NAMED_PLANTS)} (default nominal)")
-    p.add_argument("--dM", type=_float, help="relative mass change of the building, e.g. 0.15")
-    p.add_argument("--dK", type=_float, help="relative stiffness change of the building")
-    p.add_argument("--dC", type=_float, help="relative damping change of the building")
-    p.add_argument("--story-dK", type=_story_factors, default=(), metavar="K1,K2,... or STORY:K,...",
-                   help="relative stiffness change of each story, the first story first, comma-separated (one per "
-                        "story: a building that departs from its model story by story), or only some stories as "
-                        "STORY:K pairs (1:-0.3: the first story 30%% softer)")
-    p.add_argument("--records-dir", help=f"folder holding kobe_1995_jma.txt and hachinohe_1968_ns.txt to read "
-                                         f"instead of the shipped ones (default ${RECORDS_ENV}, else the package's)")
-    p.add_argument("--duration", type=_float, help="simulated time in s (default: the record; longer = free vibration)")
-    p.add_argument("--physics-dt", type=_float, help="physics step in s (default: the building's, 0.001 s for the "
-                   "full-scale buildings)")
-    p.add_argument("--control-dt", type=_float, help="control period in s (default: the building's, 0.001 s)")
-    p.add_argument("--integrator", default="RK4", choices=list(INTEGRATORS), help="MuJoCo integrator (default RK4)")
-    p.add_argument("--seed", type=seed, default=0, help="seed for anything random (default 0)")
-    p.add_argument("--out", help="output folder (default a new folder under logs/)")
-    p.add_argument("--no-rerun", action="store_true", help="do not write the Rerun recording")
-    p.add_argument("--json", action="store_true", help="print summary.json to standard output (the rest to stderr)")
-    g = p.add_argument_group("the device (default: as built, with the stroke guard, the end stops and the real "
-                             "actuator)")
-    g.add_argument("--stroke-guard", choices=["on", "off"], default="on",
-                   help="the stroke guard around every active controller (default on)")
-    g.add_argument("--no-end-stops", action="store_true", help="no end stops at +-s_max (an ideal damper)")
-    g.add_argument("--ideal-actuator", action="store_true", help="an instantaneous actuator: no lag, no rate limit")
-    g.add_argument("--ideal-device", action="store_true",
-                   help="all three: no guard, no end stops, an ideal actuator (the force limit stays)")
-
-
-def device_from_args(args):
-    """The device of a command's options: as built unless switched off part by part."""
-    from .device import IDEAL, Device
-    if args.ideal_device:
-        return IDEAL
-    return Device(stroke_guard=args.stroke_guard == "on", end_stops=not args.no_end_stops,
-                  actuator="ideal" if args.ideal_actuator else "built")
 
 
 def parser() -> argparse.ArgumentParser:
     from controllers.base import default_comparison, registered
     ctl_help = "; ".join(f"{e.name}: {e.description}" for e in registered().values())
     p = OneLineParser(prog="python -m atmd_mujoco.run", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--quake", default="northridge",
-                   help=f"record name ({', '.join(NAMED_RECORDS)}), fema:<set>:<id>:<a|b>, a record file, or a whole "
-                        f"FEMA P695 set ({', '.join(FEMA_SETS)}: every record, one table of medians; default "
-                        f"northridge)")
-    p.add_argument("--scaling", default="as-recorded",
-                   help="scaling rule of the record: as-recorded (default), p695 (FEMA P695's published "
-                        "normalisation), p695:G (then one factor for the set so that its median Sa(T1, 5 %%) is G g), "
-                        "sa_t1:G (each record to Sa(T1, 5 %%) = G g); T1: the bare building's first period")
-    p.add_argument("--controller", action="append",
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
+    g = p.add_argument_group("the controllers")
+    g.add_argument("--controller", action="append",
                    help=f"controller to run (repeatable; default the comparison: {', '.join(default_comparison())}; "
                         f"uncontrolled is always run, passive too for the comparison). policy:<module:function>, "
                         f"policy:<file.py>:<function> or policy:<file.npz> runs your own (README, 'Your own "
                         f"controller'). {ctl_help}")
-    p.add_argument("--full-histories", action="store_true", help="keep every physics step of the histories in "
-                   "float64 (default: 20 ms envelopes, min and max per bin, float32: the peaks kept)")
-    p.add_argument("--workers", type=workers, help="processes for the runs (default: all cores, and at most that; 1: "
-                                                   "one after another)")
-    p.add_argument("--overwrite", action="store_true", help="replace the earlier run in the --out folder (refused "
-                                                            "without it)")
-    p.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
-                                                          "reduction of every floor)")
-    p.add_argument("--record-dt", type=_float, help="time step of a one-column record file, s")
-    p.add_argument("--units", help="units of a record file: g, m/s2 or cm/s2")
-    p.add_argument("--imperfections", help="YAML of sensor/actuator imperfections and end stops "
-                                           "(see atmd_mujoco/imperfections.py); the options below add to it")
-    p.add_argument("--sensor-noise", type=_float, help="sensor noise std as a fraction of each sensor's ideal peak")
-    p.add_argument("--sensor-delay", type=int, help="sensor sampling delay, control periods")
-    p.add_argument("--actuator-lag", type=_float, help="replaces the actuator's first-order lag time constant, s "
-                                                         "(default: the building spec's, 0.02 s)")
-    p.add_argument("--actuator-delay", type=_float, help="actuator pure delay, s")
-    p.add_argument("--end-stops", action="store_true", help="the damper's end stops at +-s_max (a bumper; on by "
-                                                            "default, this adds them to --ideal-device)")
-    p.add_argument("--scale", type=_float, help="scale the record by this factor")
-    p.add_argument("--time-scale", type=_float, help="run the record at dt x this factor (similitude of a laboratory "
-                   "model; default: the building's record_time_scale, 1 for full-scale buildings)")
-    p.add_argument("--pga", type=_float, help="scale the record to this peak ground acceleration, in g")
-    p.add_argument("--realtime", nargs="?", const=True, type=positive_float, metavar="HZ",
+    g.add_argument("--realtime", nargs="?", const=True, type=positive_float, metavar="HZ",
                    help="pace every closed-loop run against the wall clock, one control period per period (default "
                         "the control rate, 1000 Hz; HZ sets the control period to 1/HZ: 1024); runs one at a time; "
                         "the summary reports jitter and deadline misses (docs/bridge.md)")
-    p.add_argument("--event", metavar="STORY:LOSS@t=T or STORY:LOSS@drift=R",
+    g = add_record_options(p)
+    g.add_argument("--quake", default="northridge",
+                   help=f"record name ({', '.join(NAMED_RECORDS)}), fema:<set>:<id>:<a|b>, a record file, or a whole "
+                        f"FEMA P695 set ({', '.join(FEMA_SETS)}: every record, one table of medians; default "
+                        f"northridge)")
+    g.add_argument("--scaling", default="as-recorded",
+                   help="scaling rule of the record: as-recorded (default), p695 (FEMA P695's published "
+                        "normalisation), p695:G (then one factor for the set so that its median Sa(T1, 5 %%) is G g), "
+                        "sa_t1:G (each record to Sa(T1, 5 %%) = G g); T1: the bare building's first period")
+    g = add_building_options(p)
+    g.add_argument("--event", metavar="STORY:LOSS@t=T or STORY:LOSS@drift=R",
                    help="the building damaged during the record: the story (a number, or all) loses the fraction LOSS "
                         "of its stiffness at time T, or when its drift ratio first passes R (e.g. 1:0.3@drift=0.005)")
-    p.add_argument("--export", type=export_formats, default=(), metavar="csv,mat,h5",
+    add_device_options(p)
+    add_imperfection_options(p)
+    add_stepping_options(p)
+    g = add_output_options(p)
+    g.add_argument("--floors", action="store_true", help="also print the per-floor table (peak displacement and "
+                                                          "reduction of every floor)")
+    g.add_argument("--full-histories", action="store_true", help="keep every physics step of the histories in "
+                   "float64 (default: 20 ms envelopes, min and max per bin, float32: the peaks kept)")
+    g.add_argument("--export", type=export_formats, default=(), metavar="csv,mat,h5",
                    help="also write every run's full histories (every physics step, SI units in the names) as CSV "
                         "(one file per run), MATLAB .mat and/or HDF5 (docs/exports.md)")
-    add_common_options(p)
     return p
-
-
-def default_out_dir(kind: str, label: str) -> Path:
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    base = Path("logs") / f"{kind}-{stamp}-{label}"
-    out, i = base, 1
-    while out.exists():
-        out, i = Path(f"{base}-{i}"), i + 1
-    return out
 
 
 def record_line(record) -> str:
@@ -254,29 +115,6 @@ def device_line(device, spec) -> str:
     parts.append("ideal actuator" if lag == 0 and rate == math.inf else
                  f"actuator lag {lag * 1e3:g} ms, rate limit {rate / force_unit(rate)[1]:.1f} {force_unit(rate)[0]}/s")
     return f"device: {d['label']} ({', '.join(parts)})"
-
-
-def imperfections_from_args(args):
-    from .imperfections import Imperfections
-    raw: dict = {}
-    if args.imperfections:
-        from .io import read_yaml
-        raw = read_yaml(Path(args.imperfections), "--imperfections") or {}
-        if not isinstance(raw, dict):
-            raise UserError(f"--imperfections {args.imperfections}: expected a mapping")
-    sensors, actuator = dict(raw.get("sensors") or {}), dict(raw.get("actuator") or {})
-    if args.sensor_noise is not None:
-        sensors["noise_fraction"] = args.sensor_noise
-    if args.sensor_delay is not None:
-        sensors["delay_periods"] = args.sensor_delay
-    if args.actuator_lag is not None:
-        actuator["lag_s"] = args.actuator_lag
-    if args.actuator_delay is not None:
-        actuator["delay_s"] = args.actuator_delay
-    raw = {**raw, "sensors": sensors or None, "actuator": actuator or None}
-    if args.end_stops:
-        raw["end_stops"] = True
-    return Imperfections.from_dict(raw, where=f"imperfections{' ' + args.imperfections if args.imperfections else ''}")
 
 
 def _import_recording() -> None:
@@ -453,32 +291,6 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     if args.json:
         print(json.dumps(summary, indent=2))
     return summary
-
-
-def guarded(body, interrupted="interrupted: nothing of this command was written as complete") -> int:
-    """Run a command's body: its errors become one line on stderr and an exit code, never a traceback.
-    `interrupted`: the line for a Ctrl-C (or a function that makes it)."""
-    try:
-        return body()
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except ControllerError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 3
-    except KeyboardInterrupt:
-        exit_on_second_interrupt()
-        print(interrupted() if callable(interrupted) else interrupted, file=sys.stderr)
-        return 130
-    except OSError as exc:  # a folder that cannot be made or written, a full disk: the user's to fix, not a bug
-        where = f" ({exc.filename})" if exc.filename else ""
-        print(f"error: {exc.strerror or exc}{where}; check the path, its permissions and the disk's free space",
-              file=sys.stderr)
-        return 2
-    except (BrokenProcessPool, MemoryError):  # a worker killed by the system, most often for its memory
-        print("error: a run ran out of memory or its worker process was killed; run fewer at once (--workers 1) "
-              "or ask for less (a shorter --duration, horizon or preview; no --full-histories)", file=sys.stderr)
-        return 5
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -548,7 +548,7 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, workers
+    from .cli import OneLineParser, workers
     p = OneLineParser(prog="python -m atmd_mujoco.study", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study", nargs="?", help="a shipped study name or a YAML path (none: list the shipped studies, "
@@ -565,7 +565,7 @@ def main(argv=None) -> int:
     p.add_argument("--docs", metavar="DIR", help="also write the study's report and figures as a page of the docs "
                                                  "site: DIR/<study>.md and DIR/<study>/ (e.g. docs/results)")
     args = p.parse_args(argv)
-    from .run import default_out_dir, guarded
+    from .cli import default_out_dir, guarded
     where: dict = {}  # the folder, once known: the resume line names it
     return guarded(lambda: _main(args, default_out_dir, where), lambda: resume_line(args, where.get("out")))
 
@@ -592,7 +592,7 @@ def _main(args, default_out_dir, where: dict) -> int:
                     args.paper_dir)
     s = res["summary"]
     print(res["tables"])
-    from .run import crosscheck_warnings
+    from .checks import crosscheck_warnings
     for w in crosscheck_warnings(s["runs"], res["spec"], study.settings,
                                  lambda r: f"{r['controller']} on {r['record']['name']}, {r['plant']}"):
         print(f"warning: {w}", file=sys.stderr)

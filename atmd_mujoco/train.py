@@ -103,7 +103,7 @@ def evaluate(out: Path, records_dir) -> str:
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, count, positive_float, seed, workers
+    from .cli import OneLineParser, count, positive_float, seed, workers
     p = OneLineParser(prog="python -m atmd_mujoco.train", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="logs/train")
@@ -120,7 +120,7 @@ def main(argv=None) -> int:
         p.error(f"--elite {args.elite} is more than --population {args.population}: the elite is a part of it")
     if args.episode_s < args.control_dt:
         p.error(f"--episode-s {args.episode_s} is shorter than one control period (--control-dt {args.control_dt})")
-    from .run import guarded
+    from .cli import guarded
     return guarded(lambda: _main(args))
 
 

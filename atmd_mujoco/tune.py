@@ -177,7 +177,7 @@ def tune(name: str, out: Path, seed: int, workers: int, budget_scale: float = 1.
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, guarded, positive_float, seed, workers
+    from .cli import OneLineParser, guarded, positive_float, seed, workers
     p = OneLineParser(prog="python -m atmd_mujoco.tune", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("controller", choices=list(PROBLEMS))

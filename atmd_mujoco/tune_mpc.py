@@ -200,7 +200,7 @@ def box_objective(x, keys: list[str], base: dict, best: dict, records_dir, log: 
 
 
 def main(argv=None) -> int:
-    from .run import OneLineParser, count, workers
+    from .cli import OneLineParser, count, workers
     ap = OneLineParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="logs/tune_mpc")

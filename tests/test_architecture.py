@@ -78,7 +78,7 @@ def top_level_imported(name: str, path: Path, mods: dict) -> set[str]:
 # so that splitting them is the way to take them off the list)
 COMMAND_INSIDE = {
     "atmd_mujoco.remote": "the transport of controllers.remote, and the reference client's command (its main() "
-                          "imports run's helpers and the bridge benchmark inside functions)",
+                          "imports the command line's plumbing and the bridge benchmark inside functions)",
 }
 
 
@@ -183,6 +183,30 @@ def test_a_controller_and_a_building_from_a_users_folder(tmp_path, records_dir):
     assert runs["user-damping"]["peak_displacement_m"] != runs["passive"]["peak_displacement_m"]
     assert runs["user-damping"]["crossval_max_rel_error"] < 1e-6
     assert np.isfinite(runs["lqr"]["peak_control_force_N"])
+
+
+# a command that still imports another's library part, named here so that splitting the library out (into a module
+# that is not a command) is the way to take it off the list; any other import between commands fails the test
+COMMAND_LIBRARIES_NOT_YET_APART = {
+    ("atmd_mujoco.bench", "atmd_mujoco.study"): "the benchmark's default study runs through study's planner",
+    ("atmd_mujoco.ida", "atmd_mujoco.study"): "an IDA's runs are a study's tasks (load_study, plan, execute)",
+    ("atmd_mujoco.study", "atmd_mujoco.paper"): "compare_with: the reference study's figures and comparison",
+}
+
+
+def test_no_command_imports_another():
+    """The commands are peers: each imports the library and the command line's plumbing (cli.py), never another
+    command, at the top or inside a function."""
+    from atmd_mujoco.cli import COMMANDS as ATMD_COMMANDS
+    mods = project_modules()
+    commands = {module for module, _ in ATMD_COMMANDS.values()}
+    assert commands <= set(mods)
+    edges = {(c, n) for c in commands for n in imported(c, mods[c], mods) & commands}
+    assert edges - set(COMMAND_LIBRARIES_NOT_YET_APART) == set(), "a command imports another"
+    assert set(COMMAND_LIBRARIES_NOT_YET_APART) - edges == set(), "split apart: take it off the list"
+    library = {"atmd_mujoco.mjcf"}  # the simulator's MJCF writer, with a maintainer's command: argparse's own
+    assert all("atmd_mujoco.cli" in imported(c, mods[c], mods) for c in commands - library)  # the plumbing is cli's
+    assert "atmd_mujoco.run" not in set().union(*(imported(m, p, mods) for m, p in mods.items()))
 
 
 def test_atmd_lists_every_command_and_dispatches_to_it(capsys):
