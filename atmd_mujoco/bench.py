@@ -539,12 +539,13 @@ def table(res: dict) -> str:
 
 def main(argv=None) -> int:
     from .cli import OneLineParser, count
+    from .workspace import OUTPUT_ROOT
     p = OneLineParser(prog="python -m atmd_mujoco.bench", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quake", default="kobe")
     p.add_argument("--records-dir")
     p.add_argument("--repeat", type=count, default=5)
-    p.add_argument("--out", default="logs/bench")
+    p.add_argument("--out", default=str(OUTPUT_ROOT / "bench"))
     p.add_argument("--skip-study", action="store_true")
     p.add_argument("--skip-opensees", action="store_true")
     p.add_argument("--controllers", help="comma-separated controllers to time (default: every registered one; "

@@ -179,7 +179,7 @@ def write_model_xml(spec: BuildingSpec, path: Path) -> None:
 
 def main(argv=None) -> int:
     """python -m atmd_mujoco.mjcf: regenerate the shipped XMLs (models/<building>.xml) from the shipped specs."""
-    import argparse  # noqa: PLC0415  (a maintainer's command: argparse's own usage line; cli's would be a cycle, sim -> mjcf)
+    import argparse  # noqa: PLC0415  (a maintainer's command: argparse's usage line; cli's: a cycle, sim -> mjcf)
 
     from .spec import load_spec  # noqa: PLC0415
     from .workspace import models_dir  # noqa: PLC0415

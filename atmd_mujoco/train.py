@@ -104,9 +104,10 @@ def evaluate(out: Path, records_dir) -> str:
 
 def main(argv=None) -> int:
     from .cli import OneLineParser, count, positive_float, seed, workers
+    from .workspace import OUTPUT_ROOT
     p = OneLineParser(prog="python -m atmd_mujoco.train", description=__doc__,
                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default="logs/train")
+    p.add_argument("--out", default=str(OUTPUT_ROOT / "train"))
     p.add_argument("--iterations", type=count, default=8)
     p.add_argument("--population", type=count, default=12)
     p.add_argument("--elite", type=count, default=3)

@@ -194,7 +194,8 @@ def main(argv=None) -> int:
 
 
 def _main(args) -> int:
-    out = Path(args.out or f"logs/tune-{args.controller}-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
+    from .workspace import OUTPUT_ROOT
+    out = Path(args.out or OUTPUT_ROOT / f"tune-{args.controller}-{datetime.now().strftime('%Y%m%d-%H%M%S')}")
     r = tune(args.controller, out, args.seed, args.workers, args.budget_scale, args.install, not args.from_scratch)
     o = r["optimiser"]
     print(f"{args.controller}: J {r['objective']['sum_of_floor_average_peak_ratio_to_passive']:.5f} "

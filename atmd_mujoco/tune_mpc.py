@@ -201,9 +201,10 @@ def box_objective(x, keys: list[str], base: dict, best: dict, records_dir, log: 
 
 def main(argv=None) -> int:
     from .cli import OneLineParser, count, workers
+    from .workspace import OUTPUT_ROOT
     ap = OneLineParser(prog="python -m atmd_mujoco.tune_mpc", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default="logs/tune_mpc")
+    ap.add_argument("--out", default=str(OUTPUT_ROOT / "tune_mpc"))
     ap.add_argument("--records-dir")
     ap.add_argument("--workers", type=workers, default=2)
     ap.add_argument("--generations", type=count, default=6)
