@@ -62,9 +62,8 @@ def negated_roofs(jobs: list[tuple], workers: int) -> list[float]:
     name, so nothing but the job is sent)."""
     if workers <= 1 or len(jobs) <= 1:
         return [negated_roof_m(job) for job in jobs]
-    from concurrent.futures import ProcessPoolExecutor
-    from .case import one_blas_thread
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=one_blas_thread) as pool:
+    from .faults import worker_pool
+    with worker_pool(min(workers, len(jobs))) as pool:
         return list(pool.map(negated_roof_m, jobs))
 
 

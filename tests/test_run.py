@@ -254,3 +254,19 @@ def test_an_earlier_recording_does_not_pass_for_this_run(tmp_path):
     p = run_cli("--quake", "elcentro", "--duration", "0.5", "--controller", "passive", "--out", str(out), "--no-rerun")
     assert p.returncode == 0, p.stderr
     assert not (out / "recording.rrd").exists() and "removed" in p.stdout
+
+
+def test_the_sign_checks_second_runs_in_worker_processes_give_the_same_roofs():
+    """negated_roofs with two workers (run's default on two cores, where the default comparison has controllers
+    worse than passive) gives the numbers of the same runs one after another."""
+    from atmd_mujoco.checks import negated_roofs
+    from atmd_mujoco.device import Device
+    from atmd_mujoco.records import load_record
+    from atmd_mujoco.sim import SimSettings
+    from atmd_mujoco.spec import load_spec, make_plant
+    spec = load_spec()
+    settings = SimSettings.for_building(spec, duration=0.5)
+    jobs = [(spec, load_record("elcentro"), c, make_plant("nominal"), settings, 0, None, Device(), None, None)
+            for c in ("lqr", "velocity-feedback")]
+    one = negated_roofs(jobs, 1)
+    assert negated_roofs(jobs, 2) == one and all(0 < r < 1 for r in one)
