@@ -24,6 +24,7 @@ COMMANDS = {
     "tune-mpc": ("atmd_mujoco.tune_mpc", "the searches that chose mpc.yaml's weights"),
     "train": ("atmd_mujoco.train", "learn a linear policy on the dm_control environment (cross-entropy method)"),
     "paper": ("atmd_mujoco.paper", "a study side by side with the reference paper's tables, with verdicts"),
+    "publish": ("atmd_mujoco.publish", "a finished study's report and figures as a docs page (--docs DIR)"),
     "mjcf": ("atmd_mujoco.mjcf", "regenerate the shipped MJCF files from the building specs"),
     "remote": ("atmd_mujoco.remote", "the bridge's reference client: a registered controller served over UDP/TCP"),
     "opensees": ("atmd_mujoco.opensees", "write a building as a standalone OpenSeesPy script (docs/exports.md)"),

@@ -68,19 +68,19 @@ def publish_study(out: Path, docs: Path, command: str) -> Path:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m atmd_mujoco.publish", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    from .cli import OneLineParser, guarded
+    p = OneLineParser(prog="python -m atmd_mujoco.publish", description=__doc__,
+                      formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("study_out", help="a finished study's output folder")
     p.add_argument("--docs", required=True, metavar="DIR", help="the docs folder for the page (e.g. docs/results)")
     args = p.parse_args(argv)
-    try:
+
+    def body() -> int:
         page = publish_study(Path(args.study_out), Path(args.docs),
                              f"python -m atmd_mujoco.publish {args.study_out} --docs {args.docs}")
-    except UserError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"wrote {page} and its figures")
-    return 0
+        print(f"wrote {page} and its figures")
+        return 0
+    return guarded(body)
 
 
 if __name__ == "__main__":

@@ -191,6 +191,7 @@ COMMAND_LIBRARIES_NOT_YET_APART = {
     ("atmd_mujoco.bench", "atmd_mujoco.study"): "the benchmark's default study runs through study's planner",
     ("atmd_mujoco.ida", "atmd_mujoco.study"): "an IDA's runs are a study's tasks (load_study, plan, execute)",
     ("atmd_mujoco.study", "atmd_mujoco.paper"): "compare_with: the reference study's figures and comparison",
+    ("atmd_mujoco.study", "atmd_mujoco.publish"): "study --docs: the finished study's page (publish_study)",
 }
 
 
