@@ -270,3 +270,41 @@ def test_the_sign_checks_second_runs_in_worker_processes_give_the_same_roofs():
             for c in ("lqr", "velocity-feedback")]
     one = negated_roofs(jobs, 1)
     assert negated_roofs(jobs, 2) == one and all(0 < r < 1 for r in one)
+
+
+@pytest.mark.parametrize("flags, device, lag, end_stops", [
+    ([], "as built", None, False),
+    (["--stroke-guard", "off"], "custom device", None, False),
+    (["--end-stops", "off"], "custom device", None, False),
+    (["--actuator", "ideal"], "custom device", None, False),
+    (["--actuator", "0.03"], "as built", 0.03, False),  # the lag goes through the imperfections, as it always did
+    (["--ideal-device"], "ideal device", None, False),
+    (["--ideal-device", "--end-stops", "on"], "ideal device", None, True),
+    (["--ideal-device", "--actuator", "0.01"], "ideal device", 0.01, False),
+])
+def test_one_switch_per_device_part(flags, device, lag, end_stops):
+    """--stroke-guard, --end-stops, --actuator: one switch each; --ideal-device all three, labelled."""
+    from atmd_mujoco.cli import device_from_args, imperfections_from_args
+    from atmd_mujoco.run import parser
+    args = parser().parse_args(flags)
+    imp = imperfections_from_args(args)
+    assert device_from_args(args).label == device
+    assert (imp.actuator.lag_s if imp.actuator else None) == lag and imp.end_stops == end_stops
+    parts = device_from_args(args)
+    assert parts.stroke_guard == ("--stroke-guard" not in flags and "--ideal-device" not in flags)
+    assert parts.end_stops == (flags[:2] != ["--end-stops", "off"] and "--ideal-device" not in flags)
+
+
+@pytest.mark.parametrize("flags, said", [(["--ideal-device", "--stroke-guard", "on"], "--stroke-guard on"),
+                                         (["--ideal-device", "--actuator", "built"], "--actuator built"),
+                                         (["--actuator", "slow"], "give built, ideal or a lag"),
+                                         (["--end-stops"], "expected one argument"),
+                                         (["--no-end-stops"], "unrecognized arguments: --no-end-stops")])
+def test_a_device_switch_given_wrong_is_one_line_and_exit_2(flags, said, capsys):
+    from atmd_mujoco.run import main
+    try:
+        code = main(["--quake", "elcentro", "--duration", "0.5", "--no-rerun", *flags])
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and said in err and err.count("\n") == 1, err
