@@ -79,19 +79,27 @@ def test_run_options(tmp_path):
     (["--controller", "policy:nowhere/missing.py:f"], "no such file"),
     (["--controller", "policy:nomodule_xyz:f"], "cannot import nomodule_xyz"),
 ])
-def test_bad_input_is_one_line_and_nonzero(tmp_path, args, message):
+def test_bad_input_is_one_line_and_nonzero(tmp_path, capsys, args, message):
+    """The command's main() in this process (what `python -m atmd_mujoco.run` calls: the interpreter's start-up,
+    2.5 s a case, is the same for every case; test_an_output_folder_that_cannot_be_made_is_one_line runs the
+    command itself); an exception other than the command's own errors would fail the test here."""
+    from atmd_mujoco.run import main
     (tmp_path / "broken.yaml").write_text("floor_mass_kg: [1, 2\n")
     (tmp_path / "bad.txt").write_text("0.1\n0.x2\n")
     if "BADREC" in " ".join(args) or "nowhere" in args:
         args = args + ["--record-dt", "0.01", "--units", "g"]
     args = [a.replace("BROKEN", str(tmp_path / "broken.yaml")).replace("BADREC", str(tmp_path / "bad.txt"))
             for a in args]
-    p = run_cli(*args, "--out", str(tmp_path / "out"))
-    assert p.returncode == 2
-    lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), p.stderr
+    try:
+        code = main([*args, "--out", str(tmp_path / "out")])
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
     assert message in lines[0]
-    assert "Traceback" not in p.stderr
+    assert "Traceback" not in err
     assert not (tmp_path / "out" / "summary.json").exists()
 
 
