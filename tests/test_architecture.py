@@ -1,6 +1,7 @@
 """The project's structure: no import cycle; a controller is one new file and a building one YAML, both found
 from a user's folder ($ATMD_CONTROLLERS_DIR, $ATMD_BUILDINGS_DIR) without touching the project."""
 import ast
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -21,11 +22,17 @@ def project_modules() -> dict[str, Path]:
     return mods
 
 
+@functools.cache
+def parsed(path: Path) -> ast.Module:
+    """A module's syntax tree, parsed once for every rule that reads it."""
+    return ast.parse(path.read_text(encoding="utf-8"))
+
+
 def imported(name: str, path: Path, mods: dict, tree: ast.AST | None = None) -> set[str]:
     """Every project module `name` imports, at the top or inside a function (of `tree`, when given: a part of it)."""
     pkg = name if path.name == "__init__.py" else name.rpartition(".")[0]
     out = set()
-    for node in ast.walk(tree or ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(tree or parsed(path)):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
@@ -55,20 +62,21 @@ def test_no_import_cycle():
     assert "atmd_mujoco.spec" in graph["atmd_mujoco.sim"] and len(graph) > 30  # the walk saw the project
 
 
-def external(path: Path) -> set[str]:
+@functools.cache
+def external(path: Path) -> frozenset[str]:
     """The top-level packages outside the project that a module imports, at the top or inside a function."""
     out = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(parsed(path)):
         if isinstance(node, ast.Import):
             out |= {a.name.partition(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             out.add(node.module.partition(".")[0])
-    return out - set(PACKAGES)
+    return frozenset(out - set(PACKAGES))
 
 
 def top_level_imported(name: str, path: Path, mods: dict) -> set[str]:
     """The project modules `name` imports in its body (not inside a function)."""
-    body = ast.Module(body=[n for n in ast.parse(path.read_text(encoding="utf-8")).body
+    body = ast.Module(body=[n for n in parsed(path).body
                             if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))],
                       type_ignores=[])
     return imported(name, path, mods, body)
@@ -82,10 +90,17 @@ COMMAND_INSIDE = {
 }
 
 
+@functools.cache
+def _imports(name: str, path: Path, top_level_only: bool) -> frozenset[str]:
+    """imported() or top_level_imported() of one module, worked out once (reach() asks for every module's, for
+    every module it starts from)."""
+    mods = project_modules()
+    return frozenset(top_level_imported(name, path, mods) if top_level_only else imported(name, path, mods))
+
+
 def reach(mods: dict, start: str) -> set[str]:
     """Every project module `start` imports, directly or through others."""
-    graph = {m: (top_level_imported(m, p, mods) if m in COMMAND_INSIDE and m != start else imported(m, p, mods))
-             for m, p in mods.items()}
+    graph = {m: _imports(m, p, m in COMMAND_INSIDE and m != start) for m, p in mods.items()}
     seen, todo = set(), [start]
     while todo:
         for n in graph[todo.pop()] - seen:
