@@ -27,7 +27,7 @@ monte_carlo: {n: 2, seed: 3}
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
-    (d / "tiny.yaml").write_text(STUDY)
+    (d / "tiny.yaml").write_text(STUDY + "settings: {duration: 5.0}\n")  # the tables' arithmetic, not the records'
     out = d / "out"
     res = run_study(load_study(str(d / "tiny.yaml")), out, str(packaged_records_dir()), workers=2, scheduler=None)
     return d, out, res
