@@ -17,6 +17,7 @@ def _both(spec, record, name, settings):
     native = run_case(spec, record, name, Plant(), settings)
     with python_loop():
         python = run_case(spec, record, name, Plant(), settings)
+    assert (native.hist.loop, python.hist.loop) == ("native", "python")  # else a loop compared with itself
     return native, python
 
 
