@@ -183,7 +183,8 @@ def test_names_given_twice_count_once(tmp_path):
 
 def test_named_imperfection_scenarios(tmp_path):
     (tmp_path / "r.yaml").write_text(
-        "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nimperfections:\n"
+        "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nsettings: {duration: 4.0}\n"
+        "imperfections:\n"
         "  lag: {actuator: {lag_s: 0.01}}\n  stops: {end_stops: true}\n")
     res = run_study(load_study(str(tmp_path / "r.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=2,
                     scheduler=None, recordings=False)
@@ -201,6 +202,7 @@ def test_plant_wrong_story_by_story(tmp_path):
     refused before any run."""
     story = "[-0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.2]"
     (tmp_path / "s.yaml").write_text(f"records: [elcentro]\ncontrollers: [passive]\nhistories: none\n"
+                                     f"settings: {{duration: 4.0}}\n"
                                      f"plants: [{{name: soft-first-story, story_dK: {story}}}]\n")
     res = run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=1,
                     scheduler=None, recordings=False)
