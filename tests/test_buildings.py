@@ -18,18 +18,18 @@ from atmd_mujoco.structure import structural_matrices
 BUILDINGS = ("spencer_amd_3story", "tower_20story_2dampers")
 
 
-def mujoco_transition(spec, h: float) -> np.ndarray:
+def mujoco_transition(spec, h: float, with_dampers: bool = True) -> np.ndarray:
     """MuJoCo's discrete transition (mjd_transitionFD, which has no RK4: the semi-implicit Euler step, its
     implicit joint damping off) restricted to the building's DOFs: z_k+1 = A z_k on z = [x; x'] relative to the
     table (the table's DOF and the drive's activation left out)."""
-    m = mujoco.MjModel.from_xml_string(mjcf_xml(spec, None, True, h, "Euler"))
+    m = mujoco.MjModel.from_xml_string(mjcf_xml(spec, None, with_dampers, h, "Euler"))
     m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
     nx = 2 * m.nv + m.na
     A = np.zeros((nx, nx))
     mujoco.mjd_transitionFD(m, d, 1e-6, True, A, None, None, None)
-    names = spec.outputs().dof_names
+    names = spec.outputs(with_dampers).dof_names
     q = [m.jnt_qposadr[m.joint(n).id] for n in names]
     v = [m.nv + m.jnt_dofadr[m.joint(n).id] for n in names]  # qvel block follows the nv positions' tangent
     idx = q + v
@@ -58,7 +58,12 @@ def test_mujoco_linearisation_is_the_descriptions_model(name):
     w_an = np.sort(np.sqrt(np.maximum(np.linalg.eigvals(-ss.A[len(A_mj) // 2:, :len(A_mj) // 2]).real, 0.0)))
     keep = w_an > 1.0  # an active mass driver's rigid-body mode (w = 0) is not a frequency
     np.testing.assert_allclose(w_mj[keep], w_an[keep], rtol=1e-6)
-    np.testing.assert_allclose(w_an[keep][:len(spec.frequencies_rad_s)], np.sort(w_an[keep])[:len(spec.frequencies_rad_s)])
+    # the bare building's (no damper), from MuJoCo's model of it, are the description's frequencies_rad_s
+    A_bare = mujoco_transition(spec, h, with_dampers=False)
+    n = len(A_bare) // 2
+    w_bare = np.sort(np.sqrt(np.linalg.eigvals(-(A_bare[:n, :n] - np.eye(n)) / h**2).real))
+    assert n == spec.n_floors
+    np.testing.assert_allclose(w_bare, spec.frequencies_rad_s, rtol=1e-6)
 
 
 def test_laboratory_model_has_the_benchmarks_frequencies():
@@ -140,8 +145,10 @@ def test_a_study_on_the_laboratory_model(tmp_path, records_dir):
     import json
     import subprocess
     import sys
+    # 4 s: the runs of test_runs_cross_check_and_respect_the_bound, where lqr is below passive too
     (tmp_path / "lab.yaml").write_text("name: lab\nbuilding: spencer_amd_3story\nrecords: [elcentro]\n"
-                                       "controllers: [passive, lqr, bound]\nplants: [nominal]\nhistories: none\n")
+                                       "controllers: [passive, lqr, bound]\nplants: [nominal]\nhistories: none\n"
+                                       "settings: {duration: 4.0}\n")
     res = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "lab.yaml"), "--out",
                           str(tmp_path / "out"), "--records-dir", str(records_dir)],
                          capture_output=True, text=True, timeout=600,
