@@ -14,6 +14,24 @@ def run_cli(*args, cwd=ROOT):
                           cwd=cwd, timeout=300)
 
 
+@pytest.fixture
+def run_main(capsys):
+    """The command's main() in this process, its exit code and output as run_cli gives them (what
+    `python -m atmd_mujoco.run` runs, without a new interpreter's 2.5 s; the tests that need the command itself
+    call run_cli)."""
+    from atmd_mujoco.run import main
+
+    def call(*args):
+        capsys.readouterr()
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse's usage errors
+            code = exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(args, code, out.out, out.err)
+    return call
+
+
 def test_run_writes_summary_histories_and_recording(tmp_path):
     out = tmp_path / "run"
     p = run_cli("--quake", "elcentro", "--duration", "3", "--out", str(out), "--json")
@@ -79,32 +97,26 @@ def test_run_options(tmp_path):
     (["--controller", "policy:nowhere/missing.py:f"], "no such file"),
     (["--controller", "policy:nomodule_xyz:f"], "cannot import nomodule_xyz"),
 ])
-def test_bad_input_is_one_line_and_nonzero(tmp_path, capsys, args, message):
-    """The command's main() in this process (what `python -m atmd_mujoco.run` calls: the interpreter's start-up,
-    2.5 s a case, is the same for every case; test_an_output_folder_that_cannot_be_made_is_one_line runs the
-    command itself); an exception other than the command's own errors would fail the test here."""
-    from atmd_mujoco.run import main
+def test_bad_input_is_one_line_and_nonzero(tmp_path, run_main, args, message):
+    """In this process (test_an_output_folder_that_cannot_be_made_is_one_line runs the command itself): an
+    exception other than the command's own errors would fail the test here."""
     (tmp_path / "broken.yaml").write_text("floor_mass_kg: [1, 2\n")
     (tmp_path / "bad.txt").write_text("0.1\n0.x2\n")
     if "BADREC" in " ".join(args) or "nowhere" in args:
         args = args + ["--record-dt", "0.01", "--units", "g"]
     args = [a.replace("BROKEN", str(tmp_path / "broken.yaml")).replace("BADREC", str(tmp_path / "bad.txt"))
             for a in args]
-    try:
-        code = main([*args, "--out", str(tmp_path / "out")])
-    except SystemExit as exc:  # argparse's usage errors
-        code = exc.code
-    err = capsys.readouterr().err
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    p = run_main(*args, "--out", str(tmp_path / "out"))
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), p.stderr
     assert message in lines[0]
-    assert "Traceback" not in err
+    assert "Traceback" not in p.stderr
     assert not (tmp_path / "out" / "summary.json").exists()
 
 
-def test_table_fits_120_columns_and_names_units(tmp_path):
-    p = run_cli("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun")
+def test_table_fits_120_columns_and_names_units(tmp_path, run_main):
+    p = run_main("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun")
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()
     assert max(len(line) for line in lines) <= 120, max(lines, key=len)
@@ -116,15 +128,15 @@ def test_table_fits_120_columns_and_names_units(tmp_path):
     assert "-0.0" not in p.stdout and "{'dM'" not in p.stdout and "plant nominal" in p.stdout
 
 
-def test_floors_table_on_request(tmp_path):
-    p = run_cli("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun",
-                "--controller", "passive", "--floors")
+def test_floors_table_on_request(tmp_path, run_main):
+    p = run_main("--quake", "elcentro", "--duration", "2", "--out", str(tmp_path / "o"), "--no-rerun",
+                 "--controller", "passive", "--floors")
     assert p.returncode == 0, p.stderr
     assert "Peak floor displacement" in p.stdout and max(len(x) for x in p.stdout.splitlines()) <= 120
 
 
 @pytest.mark.parametrize("form", ["make", "make_plain", "policy", "make_context_flag"])
-def test_policy_forms_from_a_file_anywhere(tmp_path, form):
+def test_policy_forms_from_a_file_anywhere(tmp_path, monkeypatch, run_main, form):
     """A policy file outside the checkout, run from another directory, in each form the README names."""
     f = tmp_path / "myctl.py"
     f.write_text("""
@@ -140,8 +152,9 @@ def make_context_flag(ctx):
     return policy
 make_context_flag.wants_context = True
 """)
-    p = run_cli("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
-                "--controller", f"policy:{f}:{form}", cwd=tmp_path)
+    monkeypatch.chdir(tmp_path)
+    p = run_main("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
+                 "--controller", f"policy:{f}:{form}")
     assert p.returncode == 0, p.stderr
     runs = json.loads(p.stdout)["runs"]
     assert [r["controller"] for r in runs] == ["uncontrolled", f"policy:{f}:{form}"]  # passive ran, not reported
@@ -149,9 +162,9 @@ make_context_flag.wants_context = True
     assert json.loads(p.stdout)["warnings"] == []
 
 
-def test_wrong_sign_is_warned(tmp_path):
-    p = run_cli("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
-                "--controller", f"policy:{ROOT / 'examples' / 'roof_pd.py'}:wrong_sign")
+def test_wrong_sign_is_warned(tmp_path, run_main):
+    p = run_main("--quake", "elcentro", "--duration", "6", "--out", str(tmp_path / "o"), "--no-rerun", "--json",
+                 "--controller", f"policy:{ROOT / 'examples' / 'roof_pd.py'}:wrong_sign")
     assert p.returncode == 0, p.stderr
     s = json.loads(p.stdout)
     assert len(s["warnings"]) == 1 and "worse than the passive TMD" in s["warnings"][0]
@@ -248,17 +261,17 @@ def test_table_keeps_overlong_values_apart():
                            "1.0e-08"]
 
 
-def test_a_controller_named_twice_runs_once(tmp_path):
-    p = run_cli("--quake", "elcentro", "--duration", "0.5", "--controller", "lqr", "--controller", "lqr",
-                "--out", str(tmp_path / "o"), "--no-rerun", "--json")
+def test_a_controller_named_twice_runs_once(tmp_path, run_main):
+    p = run_main("--quake", "elcentro", "--duration", "0.5", "--controller", "lqr", "--controller", "lqr",
+                 "--out", str(tmp_path / "o"), "--no-rerun", "--json")
     assert p.returncode == 0, p.stderr
     assert [r["controller"] for r in json.loads(p.stdout)["runs"]] == ["uncontrolled", "lqr"]
 
 
-def test_an_earlier_recording_does_not_pass_for_this_run(tmp_path):
+def test_an_earlier_recording_does_not_pass_for_this_run(tmp_path, run_main):
     out = tmp_path / "o"
     out.mkdir()
     (out / "recording.rrd").write_bytes(b"an earlier run's")
-    p = run_cli("--quake", "elcentro", "--duration", "0.5", "--controller", "passive", "--out", str(out), "--no-rerun")
+    p = run_main("--quake", "elcentro", "--duration", "0.5", "--controller", "passive", "--out", str(out), "--no-rerun")
     assert p.returncode == 0, p.stderr
     assert not (out / "recording.rrd").exists() and "removed" in p.stdout
