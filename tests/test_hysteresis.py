@@ -107,8 +107,10 @@ def test_a_study_on_the_yielding_building_reports_damage(tmp_path, records_dir):
     import json
     import subprocess
     import sys
+    # 15 s of El Centro: its strong motion, where the peaks are (lqr's ductility 1.329 as over the default 51.2 s)
     (tmp_path / "ie.yaml").write_text("name: ie\nbuilding: pourzeynali_11story_inelastic\nrecords: [elcentro]\n"
-                                      "controllers: [passive, lqr]\nplants: [nominal]\nhistories: none\n")
+                                      "controllers: [passive, lqr]\nplants: [nominal]\nhistories: none\n"
+                                      "settings: {duration: 15.0}\n")
     res = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "ie.yaml"), "--out",
                           str(tmp_path / "out"), "--records-dir", str(records_dir)], capture_output=True, text=True,
                          timeout=600, env={"PATH": "/usr/bin:/bin", "ATMD_CACHE_DIR": str(tmp_path / "cache")})
