@@ -47,3 +47,15 @@ def small_spec(tmp_path_factory):
     path = tmp_path_factory.mktemp("small") / "small3.yaml"
     path.write_text(SMALL_BUILDING)
     return load_spec(path)
+
+
+# module fixtures that run many simulations (or start a Dask cluster): under `-n 2` every test that uses one goes to
+# the same worker process (xdist's loadgroup, pyproject's addopts), so each is built once, not once per worker
+SHARED_FIXTURES = ("nominal_runs", "ideal_device_runs", "tiny", "cluster")
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        shared = [name for name in SHARED_FIXTURES if name in item.fixturenames]
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))
