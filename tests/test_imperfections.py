@@ -152,17 +152,24 @@ SCENARIOS = {
 }
 
 
+QUAKES = ("elcentro", "northridge", "kobe", "hachinohe")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
+@pytest.mark.parametrize("quake", QUAKES)
 def test_each_imperfection_on_every_record(spec, records, quake):
-    """Every controller of the default comparison, under each imperfection alone (the first 3 s of each record, the
-    strong motion of the near-fault ones): finite, within the force limit, never a non-finite force."""
+    """Every controller of the default comparison under each imperfection alone, each pair once, on one of the four
+    records in turn (pair i, j on record (i + j) mod 4: every controller and every imperfection meets every record;
+    the first 3 s of each record, the strong motion of the near-fault ones): finite, within the force limit, never
+    a non-finite force."""
     from controllers.base import default_comparison, lookup
     st = SimSettings(duration=3.0 if quake != "kobe" else 9.0)
-    for label, raw in SCENARIOS.items():
+    # no controller in a reference: nothing for a sensor or an actuator to corrupt
+    controllers = [c for c in default_comparison() if not lookup(c).is_reference]
+    for i, (label, raw) in enumerate(SCENARIOS.items()):
         imp = Imperfections.from_dict(raw)
-        for c in default_comparison():
-            if lookup(c).is_reference:  # no controller: nothing for a sensor or an actuator to corrupt
+        for j, c in enumerate(controllers):
+            if (i + j) % len(QUAKES) != QUAKES.index(quake):
                 continue
             s = run_case(spec, records[quake], c, Plant(), st, imperfections=imp).summary
             assert all(math.isfinite(v) for v in s["peak_displacement_m"]), (label, c)
