@@ -67,6 +67,7 @@ def stored(out: Path) -> dict:
             for f in (out / "runs").glob("*.json")}
 
 
+@pytest.mark.slow  # a scheduler and two workers started, a study through them
 def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_path):
     addr, _ = cluster
     (tmp_path / "s.yaml").write_text(STUDY)
@@ -83,6 +84,7 @@ def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_p
     assert usage["slots"] == 2 and usage["runs"] == 6
 
 
+@pytest.mark.slow  # a scheduler and two workers started, a study through them
 def test_killed_client_resumes_with_only_the_missing_runs(cluster, tmp_path):
     addr, _ = cluster
     (tmp_path / "s.yaml").write_text(STUDY.replace("duration: 3.0", "duration: 4.0"))

@@ -120,6 +120,7 @@ def study_args(yaml, out):
     return ["-m", "atmd_mujoco.study", str(yaml), "--out", str(out), "--workers", "2", "--no-rerun"]
 
 
+@pytest.mark.slow  # the command and its workers started, run until they are interrupted
 def test_ctrl_c_stops_a_study_with_the_resume_line(slow_study):
     yaml, out = slow_study
     p, master = spawn(study_args(yaml, out))
@@ -143,6 +144,7 @@ def test_ctrl_c_stops_a_study_with_the_resume_line(slow_study):
         assert json.loads(f.read_text())["key"] == f.stem
 
 
+@pytest.mark.slow  # the command and its workers started, run until they are interrupted
 def test_a_second_ctrl_c_exits_at_once(slow_study):
     yaml, out = slow_study
     p, master = spawn(study_args(yaml, out))
@@ -158,6 +160,7 @@ def test_a_second_ctrl_c_exits_at_once(slow_study):
     assert "Traceback" not in output, output
 
 
+@pytest.mark.slow  # the command and its workers started, run until they are interrupted
 def test_ctrl_c_stops_a_run_and_leaves_no_folder(tmp_path):
     out = tmp_path / "run"
     p, master = spawn(["-m", "atmd_mujoco.run", "--quake", "elcentro", "--controller", "lqr", "--controller",
@@ -173,6 +176,7 @@ def test_ctrl_c_stops_a_run_and_leaves_no_folder(tmp_path):
     assert not out.exists()  # no empty folder, no half run
 
 
+@pytest.mark.slow  # the command and its workers started, run until they are interrupted
 def test_workers_end_when_their_parent_is_killed(slow_study):
     yaml, out = slow_study
     p = subprocess.Popen([sys.executable, *study_args(yaml, out)], cwd=ROOT, stdout=subprocess.DEVNULL,
