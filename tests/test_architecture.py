@@ -226,6 +226,7 @@ def test_the_atmd_console_script_is_declared():
     assert scripts["atmd"] == "atmd_mujoco.cli:main"
 
 
+@pytest.mark.slow  # mkdocs builds the whole site
 def test_the_docs_site_builds_strictly(tmp_path):
     """`mkdocs build --strict` (the `docs` extra): every page in the nav exists, every link between pages resolves,
     and the API reference renders from the docstrings."""

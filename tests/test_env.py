@@ -30,6 +30,7 @@ def rollout(env, policy):
     return np.array(roof), ts
 
 
+@pytest.mark.slow  # a whole record through dm_env's step
 def test_zero_action_equals_the_passive_run(spec, records):
     roof, ts = rollout(load("elcentro", seed=0), lambda obs: np.zeros(1))
     assert ts.discount == 1.0
@@ -37,6 +38,7 @@ def test_zero_action_equals_the_passive_run(spec, records):
     np.testing.assert_allclose(roof, hist.disp[:, 10], atol=1e-12)
 
 
+@pytest.mark.slow  # a whole record through dm_env's step
 def test_lqg_as_a_policy_equals_the_testbed_lqg(spec, records):
     policy = lqg_policy(ControlContext(1e-3, spec.force_limit_N, spec, actuator_lag_s=spec.actuator_lag_s))
     roof, _ = rollout(load("elcentro", seed=0), policy)

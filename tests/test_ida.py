@@ -56,6 +56,7 @@ def write_study(tmp_path, text):
     return load_ida(str(tmp_path / "i.yaml"))
 
 
+@pytest.mark.slow  # a small IDA end to end
 def test_stripes_on_the_yielding_building(tmp_path):
     study, plan = write_study(tmp_path, """name: ida-tiny
 building: pourzeynali_11story_inelastic
@@ -95,6 +96,7 @@ ida: {method: stripes, stripes_g: [0.05, 0.1, 0.2]}
     assert again.computed == 0 and again.reused == 12 and again.points == res.points
 
 
+@pytest.mark.slow  # a small IDA end to end, twice
 def test_hunt_fill_finds_the_drift_limit_of_an_elastic_building(tmp_path):
     """Elastic: drift is in proportion to Sa, so the capacity to a drift limit is limit / (drift per g), exactly."""
     study, plan = write_study(tmp_path, """name: ida-elastic

@@ -114,6 +114,7 @@ def test_native_loop_falls_back_to_passive_as_the_python_loop_does(spec, records
     np.testing.assert_array_equal(native.disp, python.disp)
 
 
+@pytest.mark.slow  # a new interpreter without a compiler
 def test_without_a_compiler_the_python_loop_runs(tmp_path, records_dir):
     """No C compiler ($CC fails, an empty cache): the same command runs lqr in the Python loop."""
     import subprocess

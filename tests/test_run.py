@@ -32,6 +32,7 @@ def run_main(capsys):
     return call
 
 
+@pytest.mark.slow  # the command in a process of its own
 def test_run_writes_summary_histories_and_recording(tmp_path):
     out = tmp_path / "run"
     p = run_cli("--quake", "elcentro", "--duration", "3", "--out", str(out), "--json")
@@ -54,6 +55,7 @@ def test_run_writes_summary_histories_and_recording(tmp_path):
     assert "rerun " in p.stderr and "controller" in p.stderr
 
 
+@pytest.mark.slow  # the command in a process of its own
 def test_run_options(tmp_path):
     p = run_cli("--quake", "hachinohe", "--records-dir", str(packaged_records_dir()), "--duration", "2", "--plant", "model1",
                 "--dC", "0.1", "--controller", "passive", "--pga", "0.3", "--out", str(tmp_path / "o"),
@@ -171,6 +173,7 @@ def test_wrong_sign_is_warned(tmp_path, run_main):
     assert "warning: policy:" in p.stderr and "check its sign" in p.stderr
 
 
+@pytest.mark.slow  # the command in a process of its own
 def test_named_records_found_from_any_directory(tmp_path, monkeypatch):
     """kobe from outside the checkout with no records folder configured: the package ships it."""
     env = {k: v for k, v in __import__("os").environ.items() if k != "ATMD_RECORDS_DIR"}
@@ -180,6 +183,7 @@ def test_named_records_found_from_any_directory(tmp_path, monkeypatch):
     assert p.returncode == 0, p.stderr
 
 
+@pytest.mark.slow  # the command twice, with its worker processes
 def test_a_controller_that_raises_is_one_line_from_a_worker_process(tmp_path):
     """The comparison runs in worker processes: a user's controller that raises still ends the command with one
     line and exit code 3, as in a serial run."""
@@ -194,6 +198,7 @@ def test_a_controller_that_raises_is_one_line_from_a_worker_process(tmp_path):
         assert "Traceback" not in p.stderr
 
 
+@pytest.mark.slow  # the command in a process of its own, with its workers
 def test_a_worker_process_killed_is_one_line(tmp_path):
     """A worker that dies (the system kills it, most often for its memory; here it ends itself) ends the command
     with one line and exit code 5, not the process pool's traceback."""

@@ -33,6 +33,7 @@ def tiny(tmp_path_factory):
     return d, out, res
 
 
+@pytest.mark.slow  # the tiny study: 24 runs, its figures and recordings
 def test_study_outputs(tiny):
     d, out, res = tiny
     s = res["summary"]
@@ -48,6 +49,7 @@ def test_study_outputs(tiny):
     assert "Monte Carlo: 2 random plants (dM in [-0.15, 0.15], dK in [-0.25, 0.25]; seed 3)" in md  # what was drawn
 
 
+@pytest.mark.slow  # the tiny study: 24 runs, its figures and recordings
 def test_tables_match_the_run_summaries(tiny):
     d, out, res = tiny
     runs = {(r["quake"], r["plant"], r["controller"]): r for r in res["summary"]["runs"]}
