@@ -114,6 +114,7 @@ def test_killed_client_resumes_with_only_the_missing_runs(cluster, tmp_path):
         assert (out / "runs" / name).stat().st_mtime_ns == mtime
 
 
+@pytest.mark.slow  # a scheduler and three workers started, one killed mid-batch
 def test_killed_worker_loses_only_its_running_batch(cluster, tmp_path):
     """A third worker joins and, the other two paused, takes the first batch (two runs); it is killed (kill -9)
     once it has stored the first of them. Dask gives its batch to the two others, which keep the run already stored
