@@ -27,12 +27,13 @@ monte_carlo: {n: 2, seed: 3}
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("study")
-    (d / "tiny.yaml").write_text(STUDY)
+    (d / "tiny.yaml").write_text(STUDY + "settings: {duration: 5.0}\n")  # the tables' arithmetic, not the records'
     out = d / "out"
     res = run_study(load_study(str(d / "tiny.yaml")), out, str(packaged_records_dir()), workers=2, scheduler=None)
     return d, out, res
 
 
+@pytest.mark.slow  # the tiny study: 24 runs, its figures and recordings
 def test_study_outputs(tiny):
     d, out, res = tiny
     s = res["summary"]
@@ -48,6 +49,7 @@ def test_study_outputs(tiny):
     assert "Monte Carlo: 2 random plants (dM in [-0.15, 0.15], dK in [-0.25, 0.25]; seed 3)" in md  # what was drawn
 
 
+@pytest.mark.slow  # the tiny study: 24 runs, its figures and recordings
 def test_tables_match_the_run_summaries(tiny):
     d, out, res = tiny
     runs = {(r["quake"], r["plant"], r["controller"]): r for r in res["summary"]["runs"]}
@@ -183,7 +185,8 @@ def test_names_given_twice_count_once(tmp_path):
 
 def test_named_imperfection_scenarios(tmp_path):
     (tmp_path / "r.yaml").write_text(
-        "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nimperfections:\n"
+        "records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\nhistories: none\nsettings: {duration: 4.0}\n"
+        "imperfections:\n"
         "  lag: {actuator: {lag_s: 0.01}}\n  stops: {end_stops: true}\n")
     res = run_study(load_study(str(tmp_path / "r.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=2,
                     scheduler=None, recordings=False)
@@ -201,6 +204,7 @@ def test_plant_wrong_story_by_story(tmp_path):
     refused before any run."""
     story = "[-0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.2]"
     (tmp_path / "s.yaml").write_text(f"records: [elcentro]\ncontrollers: [passive]\nhistories: none\n"
+                                     f"settings: {{duration: 4.0}}\n"
                                      f"plants: [{{name: soft-first-story, story_dK: {story}}}]\n")
     res = run_study(load_study(str(tmp_path / "s.yaml")), tmp_path / "out", str(packaged_records_dir()), workers=1,
                     scheduler=None, recordings=False)
