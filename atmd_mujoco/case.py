@@ -3,7 +3,7 @@ repeat."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -36,10 +36,11 @@ REPLAY_SUBSTEPS = 4
 class CaseResult:
     run: RunSummary
     hist: Histories
-    summary: dict = field(init=False)  # run.to_dict(): the on-disk form, which run and the study extend
 
-    def __post_init__(self):
-        self.summary = self.run.to_dict()
+    @property
+    def summary(self) -> dict:
+        """run.to_dict(): the on-disk form (the writers read `run`)."""
+        return self.run.to_dict()
 
 
 def channel(hist: Histories, name: str, outputs) -> np.ndarray:
@@ -147,11 +148,9 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
         stopped_at_s=hist.partial["time_s"] if hist.partial else None,
         end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec),
         solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None,
-        remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None)
-    result = CaseResult(run, hist)
-    if hist.plant_event is not None:
-        result.summary["plant_event"] = hist.plant_event
-    return result
+        remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None,
+        plant_event=hist.plant_event)
+    return CaseResult(run, hist)
 
 
 def every(hist: Histories, m: int) -> Histories:

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from .results import RunSummary
+
 WORSE_THAN_PASSIVE = 0.05  # a controller 5 % worse than the passive TMD on the peak roof is examined
 CROSSCHECK_FLOOR_M = 1e-10  # a deviation below 0.1 nm is rounding on a near-still run (a 1 ms run: 5e-14 m of 5e-10)
 
@@ -45,16 +47,15 @@ def negated_roof_m(job: tuple) -> float:
     args = list(job) + [None] * max(0, 9 - len(job))
     args[8] = Negated(lookup(job[2]).factory())
     res = run_case(*args)
-    return math.inf if res.summary["partial"] else float(res.summary["peak_displacement_m"][-1])
+    return math.inf if res.run.partial else float(res.run.roof_m)
 
 
-def examined(runs: list[dict], passive: dict) -> list[dict]:
+def examined(runs: list[RunSummary], passive: RunSummary) -> list[RunSummary]:
     """The active controllers more than 5 % worse than the passive TMD on the peak roof, those the sign check runs
     again negated (a bound, an unstable run, or a partial passive run: none)."""
-    ref = passive["peak_displacement_m"][-1]
-    return [r for r in runs if r["controller"] not in ("uncontrolled", "passive") and not r.get("bound")
-            and not r["partial"] and not passive["partial"]
-            and r["peak_displacement_m"][-1] > (1 + WORSE_THAN_PASSIVE) * ref]
+    ref = passive.roof_m
+    return [r for r in runs if r.controller not in ("uncontrolled", "passive") and not r.bound
+            and not r.partial and not passive.partial and r.roof_m > (1 + WORSE_THAN_PASSIVE) * ref]
 
 
 def negated_roofs(jobs: list[tuple], workers: int) -> list[float]:
@@ -68,32 +69,33 @@ def negated_roofs(jobs: list[tuple], workers: int) -> list[float]:
         return list(pool.map(negated_roof_m, jobs))
 
 
-def worse_than_passive(runs: list[dict], passive: dict, negated_roof: Callable[[dict], float]) -> list[str]:
+def worse_than_passive(runs: list[RunSummary], passive: RunSummary,
+                       negated_roof: Callable[[RunSummary], float]) -> list[str]:
     """One line per active controller more than 5 % worse than the passive TMD on the peak roof that does more
     than 5 % better negated (module docstring). `negated_roof(run)`: the negated
     controller's peak roof (negated_roof_m), asked only of the runs examined."""
-    ref = passive["peak_displacement_m"][-1]
+    ref = passive.roof_m
     out = []
     for r in examined(runs, passive):  # (an unstable run has its own warning)
-        roof = r["peak_displacement_m"][-1]
+        roof = r.roof_m
         flipped = negated_roof(r)
         if flipped < roof / (1 + WORSE_THAN_PASSIVE):
-            out.append(f"{r['controller']} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "
+            out.append(f"{r.controller} makes the peak roof displacement {100 * (roof / ref - 1):.0f} % worse than "
                        f"the passive TMD ({100 * roof:.2f} cm against {100 * ref:.2f}), and with its force negated "
                        f"{100 * flipped:.2f} cm: check its sign (a positive force pushes the damper towards +x and the "
                        f"roof towards -x)")
     return out
 
 
-def crosscheck_warnings(runs: list[dict], spec, settings, label=lambda r: r["controller"]) -> list[str]:
+def crosscheck_warnings(runs: list[RunSummary], spec, settings, label=lambda r: r.controller) -> list[str]:
     """One line naming the runs whose cross-check exceeds the testbed's tolerance (1e-6 of the peak roof, 1e-5 for
     yielding stories, and more than CROSSCHECK_FLOOR_M; runs with end-stop impacts have their own note): at RK4
     and the building's step that means the run is wrong; with another integrator or a coarser step, it is that
     integration's error."""
     tol = 1e-5 if spec.hysteresis is not None else 1e-6
-    over = [f"{label(r)} ({r['crossval_max_rel_error']:.1e})" for r in runs
-            if not r.get("stroke_impacts") and not r["crossval_max_rel_error"] <= tol
-            and not r.get("crossval_max_abs_error_m", 1.0) <= CROSSCHECK_FLOOR_M]
+    over = [f"{label(r)} ({r.crosscheck.crossval_max_rel_error:.1e})" for r in runs
+            if not (r.end_stops and r.end_stops.stroke_impacts) and not r.crosscheck.crossval_max_rel_error <= tol
+            and not r.crosscheck.crossval_max_abs_error_m <= CROSSCHECK_FLOOR_M]
     if not over:
         return []
     defaults = settings.integrator == "RK4" and settings.physics_dt == spec.physics_dt_s

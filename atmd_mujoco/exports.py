@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from . import UserError
-from .io import _atomic, atomic_write_path
+from .io import atomic_write_file, atomic_write_path
 
 FORMATS = ("csv", "mat", "h5")
 GROUND = {"ground_acc_mps2": "ground_acc", "table_pos_m": "table_pos", "table_acc_mps2": "table_acc"}
@@ -91,7 +91,7 @@ def write_csv(out: Path, runs, spec) -> list[Path]:
         cols = columns(hist, spec)
         data = np.column_stack(list(cols.values()))
         path = out / f"histories-{safe_name(controller)}.csv"
-        _atomic(path, lambda f: np.savetxt(f, data, fmt="%.10g", delimiter=",", header=",".join(cols),
+        atomic_write_file(path, lambda f: np.savetxt(f, data, fmt="%.10g", delimiter=",", header=",".join(cols),
                                            comments=""))
         paths.append(path)
     return paths
@@ -109,7 +109,7 @@ def write_mat(out: Path, runs, spec) -> list[Path]:
                "runs": {safe: {"name": c, "dof_names": np.array(dof_names(spec, h), dtype=object), **run_series(h),
                               **_signals(h)} for safe, (c, h) in zip(names, runs)}}
     path = out / "histories.mat"
-    _atomic(path, lambda f: scipy.io.savemat(f, content, oned_as="column", long_field_names=True))
+    atomic_write_file(path, lambda f: scipy.io.savemat(f, content, oned_as="column", long_field_names=True))
     return [path]
 
 

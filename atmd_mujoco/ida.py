@@ -46,6 +46,7 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text, read_yaml
+from .results import RunSummary
 from .scaling import first_period, record_sa_g
 
 # the damage states (Issue 42; FEMA P-58's residual-drift repairability limit is 0.5 %)
@@ -155,16 +156,18 @@ class Point:
     end_stops: bool = False
 
 
-def point_of(summary: dict, record: str, controller: str, sa_g: float, scale: float, spec, limit: float) -> Point:
-    peak = float(max(summary["peak_drift_ratio"]))
+def point_of(summary: RunSummary, record: str, controller: str, sa_g: float, scale: float, spec,
+             limit: float) -> Point:
+    peak = float(max(summary.response.peak_drift_ratio))
     h = np.asarray(spec.story_height_m, dtype=float)
-    residual = float(np.max(np.abs(np.asarray(summary.get("residual_drift_m", [0.0] * len(h))) / h)))
-    collapsed = summary.get("partial_reason") is not None or peak >= limit
-    force = summary.get("peak_control_force_N") or 0.0
+    residual = float(np.max(np.abs(np.asarray(summary.damage.residual_drift_m if summary.damage else
+                                              [0.0] * len(h)) / h)))
+    collapsed = summary.partial_reason is not None or peak >= limit
+    force = summary.response.peak_control_force_N or 0.0
     return Point(record, controller, sa_g, scale, peak, residual, bool(collapsed),
-                 (summary.get("stroke_guard_active_s") or 0.0) > 0,
-                 controller != "uncontrolled" and force >= 0.999 * summary["force_limit_N"],
-                 (summary.get("stroke_impacts") or 0) > 0)
+                 (summary.stroke_guard_active_s or 0.0) > 0,
+                 controller != "uncontrolled" and force >= 0.999 * summary.force_limit_N,
+                 (summary.end_stops.stroke_impacts if summary.end_stops else 0) > 0)
 
 
 def capacity(points: list[Point], kind: str, limit: float | None, collapse_limit: float) -> tuple[float, bool]:
@@ -242,13 +245,13 @@ class IdaResult:
 def _tasks(study, plan: IdaPlan, wanted: list[tuple[str, str, float]], records_dir, sa_rec: dict):
     """Study tasks of (record, controller, Sa) runs: the record scaled by Sa / its own Sa(T1)."""
     import hashlib
-    from .study import Task, _record, _spec, run_key
-    spec = _spec(study.building)
+    from .study import Task, run_key, study_record, study_spec
+    spec = study_spec(study.building)
     spec_dict, plant = spec.to_dict(), study.plants[0]
     out = []
     for rname, c, sa in wanted:
         factor = sa / sa_rec[rname]
-        rec = _record(rname, records_dir, study.building).scaled(factor)
+        rec = study_record(rname, records_dir, study.building).scaled(factor)
         fp = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
         scaling = {"set": study.record_sets.get(rname), "record": rname, "rule": f"ida sa_t1:{sa:.6g}",
                    "scale_factor": factor, "t1_s": first_period(spec), "sa_t1_before_g": sa_rec[rname],
@@ -264,11 +267,11 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
     trace's next run submitted when its last one is done)."""
     from .cluster import Runner
     from .faults import stored_run_damage
-    from .study import _record, _spec, execute
+    from .study import execute, load_run, study_record, study_spec
     t0 = time.perf_counter()
-    spec = _spec(study.building)
+    spec = study_spec(study.building)
     t1 = first_period(spec)
-    sa_rec = {r: record_sa_g(_record(r, records_dir, study.building), t1) for r in study.records}
+    sa_rec = {r: record_sa_g(study_record(r, records_dir, study.building), t1) for r in study.records}
     for r, sa in sa_rec.items():
         if not sa > 0:
             raise UserError(f"record {r}: Sa(T1) is 0, it cannot be scaled to an intensity")
@@ -279,7 +282,7 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
     pending: dict[str, tuple] = {}
 
     def record(trace, sa, task) -> None:
-        s = json.loads((runs / f"{task.key}.json").read_text())
+        s = load_run(runs / f"{task.key}.json")
         traces[trace].append(point_of(s, trace[0], trace[1], sa, task.scale, spec, plan.collapse_drift_ratio))
 
     def advance(trace) -> list:

@@ -12,7 +12,7 @@ import yaml
 from . import UserError
 
 
-def _atomic(path: Path, write) -> Path:
+def atomic_write_file(path: Path, write) -> Path:
     """write(open binary file) into a temporary file beside path, then rename: whole or not at all."""
     def to_file(tmp: str) -> None:
         with open(tmp, "wb") as f:
@@ -21,8 +21,8 @@ def _atomic(path: Path, write) -> Path:
 
 
 def remove_partials(folder: Path) -> int:
-    """Remove the temporary files _atomic leaves when its process is ended mid-write (a killed worker); returns
-    how many."""
+    """Remove the temporary files atomic_write_file leaves when its process is ended mid-write (a killed worker);
+    returns how many."""
     n = 0
     for tmp in Path(folder).glob(".*.partial"):
         tmp.unlink(missing_ok=True)
@@ -31,7 +31,8 @@ def remove_partials(folder: Path) -> int:
 
 
 def atomic_write_path(path: Path, write) -> Path:
-    """As _atomic, for a writer that takes a path (h5py opens its own file): write(temporary path), then rename."""
+    """As atomic_write_file, for a writer that takes a path (h5py opens its own file): write(temporary path), then
+    rename."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
     os.close(fd)
@@ -46,16 +47,16 @@ def atomic_write_path(path: Path, write) -> Path:
 
 
 def atomic_write_text(path: Path, text: str) -> Path:
-    return _atomic(path, lambda f: f.write(text.encode("utf-8")))
+    return atomic_write_file(path, lambda f: f.write(text.encode("utf-8")))
 
 
 def atomic_savefig(fig, path: Path, dpi: int = 110) -> Path:
     """A matplotlib figure as PNG, written whole or not at all."""
-    return _atomic(path, lambda f: fig.savefig(f, format="png", dpi=dpi))
+    return atomic_write_file(path, lambda f: fig.savefig(f, format="png", dpi=dpi))
 
 
 def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> Path:
-    return _atomic(path, lambda f: np.savez_compressed(f, **arrays))
+    return atomic_write_file(path, lambda f: np.savez_compressed(f, **arrays))
 
 
 def read_yaml(path: Path, what: str):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .results import Damage, ResponseMetrics
+from .results import METRICS, Criteria, Damage, Reductions, ResponseMetrics, RunSummary
 from .histories import Histories
 
 
@@ -72,26 +72,25 @@ def damage_metrics(hist: Histories, spec) -> Damage | None:
     return Damage(mu.tolist(), tail.mean(axis=0).tolist(), energy.tolist(), int(np.count_nonzero(mu > 1.0)))
 
 
-REDUCED = {"peak_displacement_m": "displacement", "peak_drift_m": "drift",
-           "peak_abs_acceleration_mps2": "abs_acceleration", "peak_base_shear_N": "base_shear",
-           "rms_roof_displacement_m": "rms_roof_displacement"}
-
-
-def reductions(run: dict, uncontrolled: dict) -> dict:
-    """Reduction (%) = 100 (1 - controlled / uncontrolled), per floor/story for the profiles, with their mean."""
+def reductions(run: RunSummary, uncontrolled: RunSummary) -> Reductions:
+    """Reduction (%) = 100 (1 - controlled / uncontrolled) of every metric declared `reduced_as` (results.METRICS),
+    per floor/story for the profiles, with their mean."""
     out = {}
-    for key, label in REDUCED.items():
-        c, u = np.asarray(run[key], dtype=float), np.asarray(uncontrolled[key], dtype=float)
+    for m in METRICS:
+        if m.reduced_as is None:
+            continue
+        c = np.asarray(getattr(run.response, m.name), dtype=float)
+        u = np.asarray(getattr(uncontrolled.response, m.name), dtype=float)
         r = 100.0 * (1.0 - c / u)
         if r.ndim:
-            out[label] = r.tolist()
-            out[f"{label}_mean"] = float(r.mean())
+            out[m.reduced_as] = r.tolist()
+            out[f"{m.reduced_as}_mean"] = float(r.mean())
         else:
-            out[label] = float(r)
-    return out
+            out[m.reduced_as] = float(r)
+    return Reductions(**out)
 
 
-def benchmark_criteria(run: dict, uncontrolled: dict, story_height_m, weight_N: float) -> dict:
+def benchmark_criteria(run: RunSummary, uncontrolled: RunSummary, story_height_m, weight_N: float) -> Criteria:
     """Evaluation criteria of the structural-control benchmarks (Ohtori et al. 2004) that apply to a linear
     building, each normalised by the uncontrolled building's response to the same record:
     J1 = max_i peak|d_i|/h_i / (uncontrolled)    J2 = max_i peak|a_i| / (unc.)     J3 = peak|V_b| / (unc.)
@@ -101,19 +100,19 @@ def benchmark_criteria(run: dict, uncontrolled: dict, story_height_m, weight_N: 
     ||s|| = sqrt(mean over time of s^2); W the building's weight; y the stroke, v its rate.
     """
     h = np.asarray(story_height_m, dtype=float)
+    c, u = run.response, uncontrolled.response
 
-    def ratio(key, scale=None):
-        c, u = np.asarray(run[key], dtype=float), np.asarray(uncontrolled[key], dtype=float)
+    def ratio(name, scale=None):
+        a, b = np.asarray(getattr(c, name), dtype=float), np.asarray(getattr(u, name), dtype=float)
         if scale is not None:
-            c, u = c / scale, u / scale
-        return float(np.max(c) / np.max(u))
-    v_max = uncontrolled["peak_roof_velocity_mps"]
-    stroke = run["peak_tmd_stroke_m"]
-    return {
-        "J1": ratio("peak_drift_m", h), "J2": ratio("peak_abs_acceleration_mps2"), "J3": ratio("peak_base_shear_N"),
-        "J4": ratio("rms_drift_m", h), "J5": ratio("rms_abs_acceleration_mps2"), "J6": ratio("rms_base_shear_N"),
-        "J11": run["peak_control_force_N"] / weight_N,
-        "J12": None if stroke is None else stroke / uncontrolled["peak_displacement_m"][-1],
-        "J13": run["peak_power_W"] / (v_max * weight_N),
-        "J14": run["mean_power_W"] / (v_max * weight_N),
-    }
+            a, b = a / scale, b / scale
+        return float(np.max(a) / np.max(b))
+    v_max = u.peak_roof_velocity_mps
+    stroke = c.peak_tmd_stroke_m
+    return Criteria(
+        J1=ratio("peak_drift_m", h), J2=ratio("peak_abs_acceleration_mps2"), J3=ratio("peak_base_shear_N"),
+        J4=ratio("rms_drift_m", h), J5=ratio("rms_abs_acceleration_mps2"), J6=ratio("rms_base_shear_N"),
+        J11=c.peak_control_force_N / weight_N,
+        J12=None if stroke is None else stroke / u.peak_displacement_m[-1],
+        J13=c.peak_power_W / (v_max * weight_N),
+        J14=c.mean_power_W / (v_max * weight_N))

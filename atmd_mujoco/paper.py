@@ -32,6 +32,7 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text
+from .results import RunSummary
 
 PAPER_ENV = "ATMD_PAPER_DIR"
 PAPER_FILE = "sabetahd2022_results.json"
@@ -151,22 +152,22 @@ def compare(ref: dict, built: dict, ideal: dict, records=RECORDS) -> tuple[list[
         disp, reds = table["peak_displacement_m"], table.get("reduction_pct", {})
         printed_avg = table.get("average_row_as_printed", {}).get("reduction_pct", {})
         unc = built.get((q, "uncontrolled"))
-        differ = inputs_differ(disp["uncontrolled"], unc["peak_displacement_m"][:11]) if unc else []
+        differ = inputs_differ(disp["uncontrolled"], unc.response.peak_displacement_m[:11]) if unc else []
         checks[q] = {"stories_differing": differ, "suspect_cells": suspect_cells(table)}
         b = built.get((q, "bound"))
         bi = built.get((q, "bound-ideal"))
-        bound = b["bound"]["certified_peak_roof_displacement_m"] if b else None
-        bound_ideal = bi["bound"]["certified_peak_roof_displacement_m"] if bi else None
+        bound = b.bound["certified_peak_roof_displacement_m"] if b else None
+        bound_ideal = bi.bound["certified_peak_roof_displacement_m"] if bi else None
         for c in COLUMNS:
             s_roof = disp[c][-1]
             prec = max(decimals(v) for v in disp[c])
             a, i = built.get((q, c)), ideal.get((q, c)) or (built.get((q, c)) if c in ("uncontrolled", "passive") else None)
-            t_roof = a["peak_displacement_m"][10] if a else None
+            t_roof = a.response.peak_displacement_m[10] if a else None
             s_red = float(np.mean(reds[c])) if c in reds else None
-            t_red = a["reduction"]["displacement_mean"] if a and c != "uncontrolled" else None
-            i_red = i["reduction"]["displacement_mean"] if i and c != "uncontrolled" else None
+            t_red = a.reduction.displacement_mean if a and c != "uncontrolled" else None
+            i_red = i.reduction.displacement_mean if i and c != "uncontrolled" else None
             bv = bound_verdict(s_roof, bound, bound_ideal) if c != "uncontrolled" else ""
-            cells.append(Cell(q, c, s_roof, t_roof, i["peak_displacement_m"][10] if i else None,
+            cells.append(Cell(q, c, s_roof, t_roof, i.response.peak_displacement_m[10] if i else None,
                               displacement_verdict(s_roof, t_roof, prec) if t_roof is not None else "",
                               bv, s_red, printed_avg.get(c), t_red, i_red,
                               reduction_verdict(s_red, t_red) if s_red is not None and t_red is not None else "",
@@ -181,8 +182,8 @@ def headline_rows(ref: dict, built: dict, ideal: dict, plants: dict) -> list[lis
     rows = []
     fig10 = ref.get("figure_10_total_average_displacement_reduction_pct", {})
     for c, v in fig10.items():
-        t = [built[(q, c)]["reduction"]["displacement_mean"] for q in RECORDS if (q, c) in built]
-        i = [(ideal.get((q, c)) or built[(q, c)])["reduction"]["displacement_mean"] for q in RECORDS if (q, c) in built]
+        t = [built[(q, c)].reduction.displacement_mean for q in RECORDS if (q, c) in built]
+        i = [(ideal.get((q, c)) or built[(q, c)]).reduction.displacement_mean for q in RECORDS if (q, c) in built]
         if len(t) == len(RECORDS):
             rows.append(["Figure 10 total average displacement reduction %", c, v, np.mean(t), np.mean(i),
                          reduction_verdict(v, float(np.mean(t)))])
@@ -195,7 +196,7 @@ def headline_rows(ref: dict, built: dict, ideal: dict, plants: dict) -> list[lis
                 rows.append([f"Table 7 peak abs. acceleration reduction %, {q}", c, s, t, "",
                              reduction_verdict(s, t)])
     for c, v in ref.get("base_shear_total_average_reduction_pct", {}).items():
-        t = [built[(q, c)]["reduction"]["base_shear"] for q in RECORDS if (q, c) in built]
+        t = [built[(q, c)].reduction.base_shear for q in RECORDS if (q, c) in built]
         if len(t) == len(RECORDS):
             rows.append(["base shear total average reduction %", c, v, np.mean(t), "", reduction_verdict(v, np.mean(t))])
     m2 = ref.get("model2_deviation_from_nominal_total_average_pct", {}).get("max_disp", {})
@@ -213,8 +214,8 @@ def headline_rows(ref: dict, built: dict, ideal: dict, plants: dict) -> list[lis
 
 
 def _acc_reduction(built, q, c) -> float:
-    a = max(built[(q, c)]["peak_abs_acceleration_mps2"][:11])
-    u = max(built[(q, "uncontrolled")]["peak_abs_acceleration_mps2"][:11])
+    a = max(built[(q, c)].response.peak_abs_acceleration_mps2[:11])
+    u = max(built[(q, "uncontrolled")].response.peak_abs_acceleration_mps2[:11])
     return 100 * (1 - a / u)
 
 
@@ -222,7 +223,7 @@ def _deviation(plants: dict, plant: str, q: str, c: str) -> float | None:
     nom, per = plants.get("nominal", {}).get((q, c)), plants.get(plant, {}).get((q, c))
     if nom is None or per is None:
         return None
-    return 100 * (per["peak_displacement_m"][10] / nom["peak_displacement_m"][10] - 1)
+    return 100 * (per.response.peak_displacement_m[10] / nom.response.peak_displacement_m[10] - 1)
 
 
 def _cm(x) -> str:
@@ -258,20 +259,19 @@ def mpc_rows(built: dict) -> list[list]:
     for q in RECORDS:
         if (q, "mpc") not in built or (q, "bound") not in built:
             continue
-        others = [(s["peak_displacement_m"][-1], c) for (r, c), s in built.items()
+        others = [(s.roof_m, c) for (r, c), s in built.items()
                   if r == q and c not in CAUSAL_REFERENCES and not c.startswith(("mpc-preview", "policy:"))]
         best, name = min(others) if others else (math.nan, "-")
-        mpc = built[(q, "mpc")]["peak_displacement_m"][-1]
-        bound = built[(q, "bound")]["bound"]["certified_peak_roof_displacement_m"]
+        mpc = built[(q, "mpc")].roof_m
+        bound = built[(q, "bound")].bound["certified_peak_roof_displacement_m"]
         rows.append([q, 100 * mpc, name, 100 * best, 100 * bound, mpc / bound])
     return rows
 
 
-def write_comparison(ref: dict, summaries: list[dict], out: Path) -> str:
+def write_comparison(ref: dict, summaries: list[RunSummary], out: Path) -> str:
     """paper_comparison.md, paper_comparison.csv and figures/paper_<record>.png from a study's summaries."""
     def by(variant, plant="nominal"):
-        return {(s["quake"], s["controller"]): s for s in summaries
-                if s.get("variant", "ideal") == variant and s["plant"] == plant}
+        return {(s.quake, s.controller): s for s in summaries if s.scenario == variant and s.plant == plant}
     built, ideal = by("ideal"), by("ideal-device")
     plants = {p: by("ideal", p) for p in ("nominal", "model2", "stiffness-20")}
     cells, checks = compare(ref, built, ideal)
@@ -322,8 +322,8 @@ def write_comparison(ref: dict, summaries: list[dict], out: Path) -> str:
              c.bound_verdict, c.study_reduction_pct, c.printed_average_pct, c.built_reduction_pct,
              c.ideal_reduction_pct, c.reduction_verdict, c.inputs_differ, checks[c.record]["bound_m"],
              checks[c.record]["bound_ideal_m"]] for c in cells]
-    from .report import _csv
-    atomic_write_text(out / "paper_comparison.csv", _csv(header, rows))
+    from .report import csv_table
+    atomic_write_text(out / "paper_comparison.csv", csv_table(header, rows))
     _figures(cells, checks, out / "figures")
     return text
 
@@ -372,8 +372,8 @@ def main(argv=None) -> int:
     def body() -> int:
         out = Path(args.study_out)
         try:
-            summaries = json.loads((out / "summary.json").read_text())["runs"]
-        except (OSError, ValueError, KeyError) as exc:
+            summaries = [RunSummary.from_dict(r) for r in json.loads((out / "summary.json").read_text())["runs"]]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
             raise UserError(f"{out}/summary.json: not a finished study ({type(exc).__name__}); run "
                             f"python -m atmd_mujoco.study paper --out {out}") from None
         write_comparison(load_reference(args.paper_dir), summaries, out)

@@ -13,6 +13,7 @@ import numpy as np
 
 from .histories import read_series, stored_histories
 from .io import atomic_write_text
+from .results import METRIC, EndStops, RunSummary, in_unit
 
 CRITERIA = ("J1", "J2", "J3", "J4", "J5", "J6", "J11", "J12", "J13", "J14")
 CRITERIA_LEGEND = {  # each criterion in words (atmd_mujoco/metrics.benchmark_criteria has the formulas)
@@ -29,7 +30,8 @@ CRITERIA_LEGEND = {  # each criterion in words (atmd_mujoco/metrics.benchmark_cr
 }
 
 
-def _md(header: list[str], rows: list[list]) -> str:
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    """A Markdown table: None as '-', floats to 3 significant digits below 0.01 and from 1e4, else 2 decimals."""
     def cell(v):
         if v is None:
             return "-"
@@ -41,7 +43,7 @@ def _md(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines)
 
 
-def _csv(header: list[str], rows: list[list]) -> str:
+def csv_table(header: list[str], rows: list[list]) -> str:
     """CSV text of a table (the study's tables and the paper comparison)."""
     buf = io.StringIO()
     w = csv.writer(buf)
@@ -59,12 +61,20 @@ class Tables:
         self.md: list[str] = []
 
     def add(self, name: str, title: str, header: list[str], rows: list[list]) -> None:
-        atomic_write_text(self.dir / f"{name}.csv", _csv(header, rows))
-        self.md.append(f"### {title}\n\n{_md(header, rows)}\n")
+        atomic_write_text(self.dir / f"{name}.csv", csv_table(header, rows))
+        self.md.append(f"### {title}\n\n{markdown_table(header, rows)}\n")
 
 
-def index(summaries: list[dict], variant: str = "ideal") -> dict:
-    return {(s["quake"], s["plant"], s["controller"]): s for s in summaries if s.get("variant", "ideal") == variant}
+Index = dict  # (quake, plant, controller) -> RunSummary
+
+
+def index(summaries: list[RunSummary], variant: str = "ideal") -> Index:
+    return {(s.quake, s.plant, s.controller): s for s in summaries if s.scenario == variant}
+
+
+def quakes_of(summaries: list[RunSummary]) -> list[str]:
+    """The records, in the order of the runs."""
+    return list(dict.fromkeys(s.quake for s in summaries))
 
 
 def against_the_best(peaks: dict, c: str) -> list:
@@ -85,91 +95,141 @@ def against_the_best(peaks: dict, c: str) -> list:
     return [best_in, float(np.median(ratios)), max(ratios)]
 
 
-def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
+def label_of(metric: str) -> str:
+    """A metric's column header in a study's tables: its label and unit (results.METRICS)."""
+    col = METRIC[metric].column
+    return f"{col.label} ({col.unit})"
+
+
+def shown(metric: str, r: RunSummary):
+    """A metric's cell in a study's tables: in its column's unit, a profile's largest value."""
+    m = METRIC[metric]
+    v = m.of(r.response)
+    return None if v is None else in_unit(v, m.column.unit)
+
+
+def displacement_table(t: Tables, q: str, runs: list[RunSummary], n_floors: int) -> None:
+    """Per floor: each controller's peak displacement and its reduction, with the mean reduction."""
+    header = ["story"] + [x for r in runs for x in (f"{r.controller} (cm)", "red. %")]
+    rows = [[i + 1] + [x for r in runs for x in (in_unit(r.response.peak_displacement_m[i], "cm"),
+                                                 r.reduction.displacement[i])] for i in range(n_floors)]
+    rows.append(["average"] + [x for r in runs for x in ("", r.reduction.displacement_mean)])
+    t.add(f"{q}_displacement", f"{q}, nominal plant: peak floor displacement and reduction against the "
+                              f"uncontrolled building", header, rows)
+
+
+def response_table(t: Tables, q: str, runs: list[RunSummary], uncontrolled: RunSummary) -> None:
+    """Per controller: acceleration, base shear, RMS roof (each with its reduction), drift, force, stroke."""
+    header = ["controller", label_of("peak_abs_acceleration_mps2"), "red. %", label_of("peak_base_shear_N"),
+              "red. %", label_of("rms_roof_displacement_m"), "red. %", label_of("peak_drift_m"),
+              label_of("peak_control_force_N"), label_of("peak_tmd_stroke_m"), "stroke > s_max", "fallback"]
+    unc_acc = shown("peak_abs_acceleration_mps2", uncontrolled)
+    rows = [[r.controller, shown("peak_abs_acceleration_mps2", r),
+             100 * (1 - shown("peak_abs_acceleration_mps2", r) / unc_acc),
+             shown("peak_base_shear_N", r), r.reduction.base_shear, shown("rms_roof_displacement_m", r),
+             r.reduction.rms_roof_displacement, shown("peak_drift_m", r), shown("peak_control_force_N", r),
+             shown("peak_tmd_stroke_m", r), r.response.stroke_exceeded, "yes" if r.fallback else ""] for r in runs]
+    t.add(f"{q}_response", f"{q}, nominal plant: acceleration, base shear, RMS, force, stroke", header, rows)
+
+
+def criteria_table(t: Tables, q: str, runs: list[RunSummary]) -> None:
+    """The benchmark criteria J1-J14 of each controlled run."""
+    rows = [[r.controller] + [getattr(r.criteria, j) for j in CRITERIA] for r in runs
+            if r.controller != "uncontrolled"]
+    t.add(f"{q}_criteria", f"{q}, nominal plant: benchmark evaluation criteria (Ohtori et al. 2004; legend "
+                           f"below)", ["controller", *CRITERIA], rows)
+
+
+def deviation_table(t: Tables, q: str, by: Index, ctls: list[str], others: list[str]) -> None:
+    """Each controller's peak roof and peak drift on the other plants, against its own nominal result (%)."""
+    header = ["controller"] + [x for p in others for x in (f"{p} roof %", f"{p} drift %")]
+    rows = []
+    for c in ctls:
+        nom = by.get((q, "nominal", c))
+        if nom is None:
+            continue
+        row = [c]
+        for p in others:
+            r = by.get((q, p, c))
+            row += ["", ""] if r is None else [
+                100 * (r.roof_m / nom.roof_m - 1),
+                100 * (max(r.response.peak_drift_m) / max(nom.response.peak_drift_m) - 1)]
+        rows.append(row)
+    t.add(f"{q}_deviation", f"{q}: deviation (%) of each controller's peak roof displacement and peak drift "
+                            f"from its own nominal result", header, rows)
+
+
+def monte_carlo_table(t: Tables, summaries: list[RunSummary], by: Index, study, ctls: list[str],
+                      quakes: list[str]) -> None:
+    """Over the random plants: each controller's peak roof (mean, percentiles, worst), its average reduction and
+    how it fares against the best of the others."""
+    names = {p.name for p in study.mc_plants}
+    header = ["record", "controller", "runs", "mean roof (cm)", "p5", "p50", "p95", "worst roof (cm)",
+              "mean red. %", "worst red. %", "best in", "vs best other p50", "vs best other worst"]
+    rows = []
+    for q in quakes:
+        peaks = {(p, c): by[(q, p, c)].roof_m for p in names for c in ctls
+                 if c != "uncontrolled" and (q, p, c) in by}
+        for c in ctls:
+            rs = [s for s in summaries if s.quake == q and s.controller == c and s.plant in names]
+            if not rs:
+                continue
+            roof = np.array([in_unit(s.roof_m, "cm") for s in rs])
+            red = np.array([s.reduction.displacement_mean for s in rs])
+            rows.append([q, c, len(rs), roof.mean(), *np.percentile(roof, [5, 50, 95]), roof.max(), red.mean(),
+                         red.min(), *against_the_best(peaks, c)])
+    drawn = ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in study.mc_ranges.items())
+    t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants ({drawn}; seed "
+                         f"{study.monte_carlo.get('seed', 0)}), peak roof displacement and average reduction per "
+                         f"controller; best in: on how many plants its peak roof is the least of the controlled "
+                         f"runs; vs best other: its peak over the least of the others', median and worst over "
+                         f"the plants", header, rows)
+
+
+def degradation_table(t: Tables, summaries: list[RunSummary], by: Index, scenario: str, ctls: list[str],
+                      quakes: list[str]) -> None:
+    """Each controller under a scenario (nominal plant) against its own ideal run."""
+    imp = index(summaries, scenario)
+    header = ["record", "controller", "ideal roof (cm)", f"{scenario} roof (cm)", "change %", "ideal avg red. %",
+              f"{scenario} avg red. %", "peak force (kN)", "peak stroke (m)", "impacts", "bumper (MN)",
+              "fallback", "partial"]
+    rows = []
+    for q in quakes:
+        for c in ctls:
+            a, b = by.get((q, "nominal", c)), imp.get((q, "nominal", c))
+            if a is None or b is None:
+                continue
+            stops = b.end_stops or EndStops(0, 0.0)
+            rows.append([q, c, in_unit(a.roof_m, "cm"), in_unit(b.roof_m, "cm"), 100 * (b.roof_m / a.roof_m - 1),
+                         a.reduction.displacement_mean, b.reduction.displacement_mean,
+                         in_unit(b.response.peak_control_force_N, "kN"), b.response.peak_tmd_stroke_m,
+                         stops.stroke_impacts, in_unit(stops.peak_bumper_force_N, "MN"),
+                         b.fallback["reason"] if b.fallback else "", "yes" if b.partial else ""])
+    t.add(f"degradation_{scenario}", f"Degradation under the scenario '{scenario}' (nominal plant): each "
+                                     f"controller against its own ideal run", header, rows)
+
+
+def write_tables(summaries: list[RunSummary], study, spec, out: Path) -> str:
+    """tables.md and tables/*.csv: per record the displacement, response and criteria tables, then the plants'
+    deviations, the Monte Carlo plants, each scenario's degradation, a yielding building's damage and the price of
+    the device."""
     by = index(summaries)
-    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
-    ctls = [c for c in study.controllers]
-    n = spec.n_floors
+    quakes = quakes_of(summaries)
+    ctls = list(study.controllers)
     t = Tables(out)
     for q in quakes:
         runs = [by[(q, "nominal", c)] for c in ctls if (q, "nominal", c) in by]
-        header = ["story"] + [x for r in runs for x in (f"{r['controller']} (cm)", "red. %")]
-        rows = [[i + 1] + [x for r in runs for x in (100 * r["peak_displacement_m"][i], r["reduction"]["displacement"][i])]
-                for i in range(n)]
-        rows.append(["average"] + [x for r in runs for x in ("", r["reduction"]["displacement_mean"])])
-        t.add(f"{q}_displacement", f"{q}, nominal plant: peak floor displacement and reduction against the "
-                                  f"uncontrolled building", header, rows)
-        header = ["controller", "peak abs. acc. (m/s2)", "red. %", "peak base shear (MN)", "red. %",
-                  "RMS roof disp. (cm)", "red. %", "max drift (cm)", "peak force (kN)", "peak stroke (m)",
-                  "stroke > s_max", "fallback"]
-        rows = [[r["controller"], max(r["peak_abs_acceleration_mps2"]),
-                 100 * (1 - max(r["peak_abs_acceleration_mps2"]) / max(by[(q, "nominal", "uncontrolled")]["peak_abs_acceleration_mps2"])),
-                 r["peak_base_shear_N"] / 1e6, r["reduction"]["base_shear"], 100 * r["rms_roof_displacement_m"],
-                 r["reduction"]["rms_roof_displacement"], 100 * max(r["peak_drift_m"]), r["peak_control_force_N"] / 1e3,
-                 r["peak_tmd_stroke_m"], r["stroke_exceeded"], "yes" if r["fallback"] else ""] for r in runs]
-        t.add(f"{q}_response", f"{q}, nominal plant: acceleration, base shear, RMS, force, stroke", header, rows)
-        rows = [[r["controller"]] + [r["criteria"][j] for j in CRITERIA] for r in runs if r["controller"] != "uncontrolled"]
-        t.add(f"{q}_criteria", f"{q}, nominal plant: benchmark evaluation criteria (Ohtori et al. 2004; legend "
-                               f"below)", ["controller", *CRITERIA], rows)
+        displacement_table(t, q, runs, spec.n_floors)
+        response_table(t, q, runs, by[(q, "nominal", "uncontrolled")])
+        criteria_table(t, q, runs)
     others = [p.name for p in study.plants if p.name != "nominal"]
     if others:
         for q in quakes:
-            header = ["controller"] + [x for p in others for x in (f"{p} roof %", f"{p} drift %")]
-            rows = []
-            for c in ctls:
-                nom = by.get((q, "nominal", c))
-                if nom is None:
-                    continue
-                row = [c]
-                for p in others:
-                    r = by.get((q, p, c))
-                    row += ["", ""] if r is None else [
-                        100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1),
-                        100 * (max(r["peak_drift_m"]) / max(nom["peak_drift_m"]) - 1)]
-                rows.append(row)
-            t.add(f"{q}_deviation", f"{q}: deviation (%) of each controller's peak roof displacement and peak drift "
-                                    f"from its own nominal result", header, rows)
+            deviation_table(t, q, by, ctls, others)
     if study.mc_plants:
-        names = {p.name for p in study.mc_plants}
-        header = ["record", "controller", "runs", "mean roof (cm)", "p5", "p50", "p95", "worst roof (cm)",
-                  "mean red. %", "worst red. %", "best in", "vs best other p50", "vs best other worst"]
-        rows = []
-        for q in quakes:
-            peaks = {(p, c): by[(q, p, c)]["peak_displacement_m"][-1] for p in names for c in ctls
-                     if c != "uncontrolled" and (q, p, c) in by}
-            for c in ctls:
-                rs = [s for s in summaries if s["quake"] == q and s["controller"] == c and s["plant"] in names]
-                if not rs:
-                    continue
-                roof = np.array([100 * s["peak_displacement_m"][-1] for s in rs])
-                red = np.array([s["reduction"]["displacement_mean"] for s in rs])
-                rows.append([q, c, len(rs), roof.mean(), *np.percentile(roof, [5, 50, 95]), roof.max(), red.mean(),
-                             red.min(), *against_the_best(peaks, c)])
-        drawn = ", ".join(f"{k} in [{lo:g}, {hi:g}]" for k, (lo, hi) in study.mc_ranges.items())
-        t.add("monte_carlo", f"Monte Carlo: {len(study.mc_plants)} random plants ({drawn}; seed "
-                             f"{study.monte_carlo.get('seed', 0)}), peak roof displacement and average reduction per "
-                             f"controller; best in: on how many plants its peak roof is the least of the controlled "
-                             f"runs; vs best other: its peak over the least of the others', median and worst over "
-                             f"the plants", header, rows)
+        monte_carlo_table(t, summaries, by, study, ctls, quakes)
     for scenario in study.scenarios:
-        imp = index(summaries, scenario)
-        header = ["record", "controller", "ideal roof (cm)", f"{scenario} roof (cm)", "change %", "ideal avg red. %",
-                  f"{scenario} avg red. %", "peak force (kN)", "peak stroke (m)", "impacts", "bumper (MN)",
-                  "fallback", "partial"]
-        rows = []
-        for q in quakes:
-            for c in ctls:
-                a, b = by.get((q, "nominal", c)), imp.get((q, "nominal", c))
-                if a is None or b is None:
-                    continue
-                rows.append([q, c, 100 * a["peak_displacement_m"][-1], 100 * b["peak_displacement_m"][-1],
-                             100 * (b["peak_displacement_m"][-1] / a["peak_displacement_m"][-1] - 1),
-                             a["reduction"]["displacement_mean"], b["reduction"]["displacement_mean"],
-                             b["peak_control_force_N"] / 1e3, b["peak_tmd_stroke_m"], b.get("stroke_impacts", 0),
-                             b.get("peak_bumper_force_N", 0.0) / 1e6,
-                             b["fallback"]["reason"] if b["fallback"] else "", "yes" if b["partial"] else ""])
-        t.add(f"degradation_{scenario}", f"Degradation under the scenario '{scenario}' (nominal plant): each "
-                                         f"controller against its own ideal run", header, rows)
+        degradation_table(t, summaries, by, scenario, ctls, quakes)
     if spec.hysteresis is not None:
         for name, title, header, rows in damage_tables(summaries, ctls, quakes):
             t.add(name, title, header, rows)
@@ -185,13 +245,13 @@ def write_tables(summaries: list[dict], study, spec, out: Path) -> str:
     return text
 
 
-def controller_label(r: dict) -> str:
+def controller_label(r: RunSummary) -> str:
     """A run's row name; the bound replayed on a yielding building says it is no bound there."""
-    b = r.get("bound") or {}
-    return f"{r['controller']} (elastic reference, not a bound)" if b.get("elastic_reference") else r["controller"]
+    b = r.bound or {}
+    return f"{r.controller} (elastic reference, not a bound)" if b.get("elastic_reference") else r.controller
 
 
-def damage_tables(summaries: list[dict], ctls: list[str], quakes: list[str]) -> list[tuple]:
+def damage_tables(summaries: list[RunSummary], ctls: list[str], quakes: list[str]) -> list[tuple]:
     """A yielding building's damage: per controller and record (nominal plant) the peak roof, the worst story's
     ductility demand, the stories that yielded and the largest residual drift; and over every record and plant,
     in how many cases each controller kept the building elastic (no story past its yield drift)."""
@@ -205,19 +265,18 @@ def damage_tables(summaries: list[dict], ctls: list[str], quakes: list[str]) -> 
             continue
         label = controller_label(next(r for r in runs if r))
         rows.append([label] + [x for r in runs for x in (("", "", "", "") if r is None else (
-            100 * r["peak_displacement_m"][-1], max(r["peak_ductility"]), r["stories_yielded"],
-            100 * max(map(abs, r["residual_drift_m"]))))])
+            in_unit(r.roof_m, "cm"), max(r.damage.peak_ductility), r.damage.stories_yielded,
+            in_unit(max(map(abs, r.damage.residual_drift_m)), "cm")))])
     out = [("damage", "Yielding building, nominal plant: peak roof displacement, peak ductility demand (the worst "
                       "story's drift over its yield drift), stories yielded (ductility > 1) and the largest residual "
                       "story drift", header, rows)]
     rows = []
     for c in ctls:
-        rs = [s for s in summaries if s["controller"] == c and s.get("variant", "ideal") == "ideal"
-              and "stories_yielded" in s]
+        rs = [s for s in summaries if s.controller == c and s.scenario == "ideal" and s.damage is not None]
         if rs:
-            rows.append([controller_label(rs[0]), len(rs), sum(s["stories_yielded"] == 0 for s in rs),
-                         max(max(s["peak_ductility"]) for s in rs),
-                         sum(sum(s["hysteretic_energy_J"]) for s in rs) / len(rs) / 1e3])
+            rows.append([controller_label(rs[0]), len(rs), sum(s.damage.stories_yielded == 0 for s in rs),
+                         max(max(s.damage.peak_ductility) for s in rs),
+                         sum(sum(s.damage.hysteretic_energy_J) for s in rs) / len(rs) / 1e3])
     out.append(("elastic", "Which controllers keep the yielding building elastic: over every record and plant, the "
                            "runs, those with no story yielded, the worst ductility demand and the mean total "
                            "hysteretic energy", ["controller", "runs", "elastic runs", "worst mu", "mean E_h (kJ)"],
@@ -225,16 +284,15 @@ def damage_tables(summaries: list[dict], ctls: list[str], quakes: list[str]) -> 
     return out
 
 
-def device_price_rows(summaries: list[dict], ctls: list[str]) -> tuple[list[str], list[list]]:
+def device_price_rows(summaries: list[RunSummary], ctls: list[str]) -> tuple[list[str], list[list]]:
     """Per record and controller: peak roof on the device as built and on the ideal device, the price of the
     device, the built device's peak stroke and impacts, the guard's intervention time; the bound rows show the
     certified values (`bound` on the built device, `bound-ideal` on the ideal one)."""
     built, ideal = index(summaries), index(summaries, "ideal-device")
-    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
     header = ["record", "controller", "built roof (cm)", "ideal roof (cm)", "price %", "built stroke (m)",
               "impacts", "guard active (s)"]
     rows = []
-    for q in quakes:
+    for q in quakes_of(summaries):
         for c in ctls:
             if c in ("bound", "bound-ideal", "uncontrolled"):
                 continue
@@ -242,24 +300,25 @@ def device_price_rows(summaries: list[dict], ctls: list[str]) -> tuple[list[str]
             if a is None:
                 continue
             b = ideal.get((q, "nominal", c), a if c == "passive" else None)
-            ra = 100 * a["peak_displacement_m"][-1]
-            rb = None if b is None else 100 * b["peak_displacement_m"][-1]
+            ra = in_unit(a.roof_m, "cm")
+            rb = None if b is None else in_unit(b.roof_m, "cm")
             rows.append([q, c, ra, "" if rb is None else rb, "" if rb is None else 100 * (ra / rb - 1),
-                         a["peak_tmd_stroke_m"], a.get("stroke_impacts", ""), a.get("stroke_guard_active_s", 0.0)])
+                         a.response.peak_tmd_stroke_m, a.end_stops.stroke_impacts if a.end_stops else "",
+                         a.stroke_guard_active_s])
         cb, ci = built.get((q, "nominal", "bound")), built.get((q, "nominal", "bound-ideal"))
         if cb or ci:
-            vb = None if cb is None else 100 * cb["bound"]["certified_peak_roof_displacement_m"]
-            vi = None if ci is None else 100 * ci["bound"]["certified_peak_roof_displacement_m"]
-            label = "bound (elastic reference, not a bound)" if (cb or ci)["bound"].get("elastic_reference") else \
+            vb = None if cb is None else in_unit(cb.bound["certified_peak_roof_displacement_m"], "cm")
+            vi = None if ci is None else in_unit(ci.bound["certified_peak_roof_displacement_m"], "cm")
+            label = "bound (elastic reference, not a bound)" if (cb or ci).bound.get("elastic_reference") else \
                 "bound (certified)"
             rows.append([q, label, "" if vb is None else vb, "" if vi is None else vi,
                          "" if vb is None or vi is None else 100 * (vb / vi - 1), "", "", ""])
     return header, rows
 
 
-def _nominal_tasks(tasks, summaries: list[dict], quake: str):
+def _nominal_tasks(tasks, summaries: list[RunSummary], quake: str):
     """The nominal plant's runs on one record that kept their histories, in the study's controller order."""
-    quake_of = {s["key"]: s["quake"] for s in summaries}
+    quake_of = {s.key: s.quake for s in summaries}
     return [t for t in tasks if t.plant.name == "nominal" and t.keep_histories and quake_of.get(t.key) == quake]
 
 
@@ -273,14 +332,14 @@ def _load_hist(out: Path, key: str) -> dict | None:
         return h
 
 
-def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
+def write_figures(summaries: list[RunSummary], tasks, study, spec, out: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figs = out / "figures"
     figs.mkdir(parents=True, exist_ok=True)
     by = index(summaries)
-    quakes = list(dict.fromkeys(s["quake"] for s in summaries))
+    quakes = quakes_of(summaries)
     ctls = study.controllers
     from .colours import HATCHES, hatch_legend, style_of
     stories = np.arange(1, spec.n_floors + 1)
@@ -291,8 +350,8 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
             if r is None:
                 continue
             st = style_of(c, ctls).mpl
-            ax1.plot(100 * np.array(r["peak_displacement_m"]), stories, marker="o", ms=3, label=c, **st)
-            ax2.plot(100 * np.array(r["peak_drift_m"]), stories, marker="o", ms=3, label=c, **st)
+            ax1.plot(100 * np.array(r.response.peak_displacement_m), stories, marker="o", ms=3, label=c, **st)
+            ax2.plot(100 * np.array(r.response.peak_drift_m), stories, marker="o", ms=3, label=c, **st)
         ax1.set(xlabel="peak displacement (cm)", ylabel="floor / story", title=f"{q}: peak displacement")
         ax2.set(xlabel="peak inter-story drift (cm)", title=f"{q}: peak drift")
         for ax in (ax1, ax2):
@@ -321,13 +380,13 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
         plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(11, 5))
-    shown = [c for c in ctls if c != "uncontrolled"]
+    bars = [c for c in ctls if c != "uncontrolled"]
     width = 0.8 / max(1, len(quakes))
     for j, q in enumerate(quakes):
-        vals = [by[(q, "nominal", c)]["reduction"]["displacement_mean"] if (q, "nominal", c) in by else 0 for c in shown]
-        ax.bar(np.arange(len(shown)) + j * width, vals, width, label=q, hatch=HATCHES[j % len(HATCHES)],
-               color=[style_of(c, ctls).hex for c in shown], edgecolor="k", lw=0.4)
-    ax.set_xticks(np.arange(len(shown)) + width * (len(quakes) - 1) / 2, shown, rotation=30)
+        vals = [by[(q, "nominal", c)].reduction.displacement_mean if (q, "nominal", c) in by else 0 for c in bars]
+        ax.bar(np.arange(len(bars)) + j * width, vals, width, label=q, hatch=HATCHES[j % len(HATCHES)],
+               color=[style_of(c, ctls).hex for c in bars], edgecolor="k", lw=0.4)
+    ax.set_xticks(np.arange(len(bars)) + width * (len(quakes) - 1) / 2, bars, rotation=30)
     ax.set(ylabel="reduction of peak displacement, average over floors (%)", title="nominal plant")
     ax.axhline(0, color="k", lw=0.5)
     hatch_legend(ax, quakes, fontsize=8, title="record", loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
@@ -341,13 +400,13 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
         fig, axes = plt.subplots(1, len(quakes), figsize=(4 * len(quakes), 5), sharey=True, squeeze=False)
         for ax, q in zip(axes[0], quakes):
             width = 0.8 / len(others)
-            with_unc = ["uncontrolled"] + shown  # the table's first row: how the bare building itself deviates
+            with_unc = ["uncontrolled"] + bars  # the table's first row: how the bare building itself deviates
             for j, p in enumerate(others):
                 vals = []
                 for c in with_unc:
                     nom, r = by.get((q, "nominal", c)), by.get((q, p, c))
                     vals.append(0 if nom is None or r is None else
-                                100 * (r["peak_displacement_m"][-1] / nom["peak_displacement_m"][-1] - 1))
+                                100 * (r.roof_m / nom.roof_m - 1))
                 ax.bar(np.arange(len(with_unc)) + j * width, vals, width, label=p, hatch=HATCHES[j % len(HATCHES)],
                        color=[style_of(c, ctls).hex for c in with_unc], edgecolor="k", lw=0.4)
             ax.set_xticks(np.arange(len(with_unc)) + width * (len(others) - 1) / 2, with_unc, rotation=60, fontsize=7)
@@ -362,11 +421,11 @@ def write_figures(summaries: list[dict], tasks, study, spec, out: Path) -> None:
         plt.close(fig)
 
 
-def write_recordings(summaries: list[dict], tasks, spec, out: Path) -> None:
+def write_recordings(summaries: list[RunSummary], tasks, spec, out: Path) -> None:
     from .recording import write_recording
     rec_dir = out / "recordings"
     rec_dir.mkdir(parents=True, exist_ok=True)
-    for q in dict.fromkeys(s["quake"] for s in summaries):
+    for q in quakes_of(summaries):
         runs = []
         for t in _nominal_tasks(tasks, summaries, q):
             path = out / "runs" / f"{t.key}.npz"

@@ -16,6 +16,7 @@ import math
 import sys
 import textwrap
 import time
+from dataclasses import replace
 from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from datetime import datetime
@@ -32,6 +33,7 @@ from .histories import history_arrays
 from .inputs import cap_workers, duration_note
 from .io import atomic_write_text, atomic_savez
 from .metrics import reductions
+from .results import RunSummary
 from .records import FEMA_SETS, NAMED_RECORDS, RECORDS_ENV, load_record
 from .sim import INTEGRATORS, ControllerError, SimSettings
 from .spec import NAMED_PLANTS, load_spec, make_plant, story_factors
@@ -236,10 +238,10 @@ def plant_label(plant) -> str:
     return f"plant {plant.name}" + (f" ({', '.join(parts)})" if parts else "")
 
 
-def event_line(event, runs: list[dict]) -> str:
+def event_line(event, runs: list[RunSummary]) -> str:
     """plant event: what it does, and when it fired in each run."""
-    fired = [f"{r['controller']} {r['plant_event']['time_s_fired']:.3f} s" if r["plant_event"]["fired"] else
-             f"{r['controller']} never" for r in runs if r.get("plant_event")]
+    fired = [f"{r.controller} {r.plant_event['time_s_fired']:.3f} s" if r.plant_event["fired"] else
+             f"{r.controller} never" for r in runs if r.plant_event]
     return f"plant event: {event.label()}; fired at: {', '.join(fired)}"
 
 
@@ -354,46 +356,43 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     results = [None] * len(names)
     for i, res in zip(order, done):
         results[i] = res
-    unc = next(r.summary for r in results if r.summary["controller"] == "uncontrolled")  # wherever it was asked
-    runs = []
-    for res in results:
-        res.summary["reduction"] = reductions(res.summary, unc)
-        res.summary["scaling"] = scaled.to_dict()  # the set, the record, its factor, Sa(T1) before and after
-        runs.append(res.summary)
-    passive = next(r for r in runs if r["controller"] == "passive")
+    unc = next(r.run for r in results if r.run.controller == "uncontrolled")  # wherever it was asked
+    # the set, the record, its factor, Sa(T1) before and after; the reductions against the uncontrolled run
+    runs = [replace(res.run, scaling=scaled.to_dict(), reduction=reductions(res.run, unc)) for res in results]
+    passive = next(r for r in runs if r.controller == "passive")
     job_of = {job[2]: job for job in jobs}  # the sign check's second runs, negated, side by side
-    again = [r["controller"] for r in examined(runs, passive)]
+    again = [r.controller for r in examined(runs, passive)]
     negated = dict(zip(again, negated_roofs([job_of[c] for c in again], n_workers)))
-    warnings = worse_than_passive(runs, passive, lambda r: negated[r["controller"]]) + \
+    warnings = worse_than_passive(runs, passive, lambda r: negated[r.controller]) + \
         crosscheck_warnings(runs, spec, settings) + ([scaled.warning()] if scaled.warning() else [])
     if "passive" not in asked:  # run for the comparison only: not reported as a run
-        i = runs.index(passive)
+        i = next(i for i, r in enumerate(runs) if r is passive)
         del runs[i], results[i]
-    summary = {"runs": runs, "building": spec.name, "device": device.to_dict(spec), "out_dir": str(out),
-               "partial": any(r["partial"] for r in runs), "warnings": warnings, "scaling": scaled.to_dict()}
+    summary = {"runs": [r.to_dict() for r in runs], "building": spec.name, "device": device.to_dict(spec),
+               "out_dir": str(out), "partial": any(r.partial for r in runs), "warnings": warnings, "scaling": scaled.to_dict()}
     if event is not None:
         summary["plant_event"] = event.to_dict()
     arrays = {}
     for i, res in enumerate(results):  # one layout with the study's (atmd_mujoco/histories.py)
-        arrays.update(history_arrays(res.hist, f"{res.summary['controller']}/", args.full_histories,
+        arrays.update(history_arrays(res.hist, f"{res.run.controller}/", args.full_histories,
                                      with_time=i == 0))
         if res.hist.realtime is not None:  # the paced run's per-period lateness, work, misses, overruns
-            arrays.update({f"{res.summary['controller']}/{k}": v for k, v in res.hist.realtime.arrays().items()})
+            arrays.update({f"{res.run.controller}/{k}": v for k, v in res.hist.realtime.arrays().items()})
     folder[0].begin_writing()
     # the histories' compression (zlib lets go of the GIL) beside the recording
     saving = background.submit(atomic_savez, out / "histories.npz", arrays)
     try:
         if not args.no_rerun:
             from .recording import write_recording
-            write_recording(out / "recording.rrd", spec, [(r.summary["controller"], r.hist) for r in results],
+            write_recording(out / "recording.rrd", spec, [(r.run.controller, r.hist) for r in results],
                             title=f"{record.name}-{plant.name}")
     finally:
         saving.result()  # its error, if any, raised here
         background.shutdown()
     from .run_figure import write_run_figure
-    write_run_figure(out / "summary.png", [(r.summary, r.hist) for r in results], f"{record.name}, {plant.name} "
+    write_run_figure(out / "summary.png", [(r.run, r.hist) for r in results], f"{record.name}, {plant.name} "
                      f"plant, {spec.name}", spec.n_floors)
-    exported = export_histories(out, spec, [(r.summary["controller"], r.hist) for r in results], args.export)
+    exported = export_histories(out, spec, [(r.run.controller, r.hist) for r in results], args.export)
     wall = time.perf_counter() - t0
     summary["wall_s"] = wall
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
@@ -424,21 +423,21 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
     for w in summary["warnings"]:
         print(f"warning: {w}", file=sys.stderr)
     for r in runs:
-        if r["partial"]:
-            p(f"warning: {r['controller']} stopped at t = {r['stopped_at_s']:.3f} s: {r['partial_reason']}; its "
+        if r.partial:
+            p(f"warning: {r.controller} stopped at t = {r.stopped_at_s:.3f} s: {r.partial_reason}; its "
               f"summary is marked partial")
-        if r.get("stroke_impacts"):
-            p(f"note: {r['controller']} hit the end stops {r['stroke_impacts']} times (peak bumper force "
-              f"{r['peak_bumper_force_N'] / 1e6:.1f} MN); its cross-validation deviation is expected")
-        if r.get("remote"):
+        if r.end_stops and r.end_stops.stroke_impacts:
+            p(f"note: {r.controller} hit the end stops {r.end_stops.stroke_impacts} times (peak bumper force "
+              f"{r.end_stops.peak_bumper_force_N / 1e6:.1f} MN); its cross-validation deviation is expected")
+        if r.remote:
             from .bridge_report import remote_lines
-            p("\n".join(remote_lines(r["controller"], r["remote"])))
-        if r.get("realtime"):
+            p("\n".join(remote_lines(r.controller, r.remote)))
+        if r.realtime:
             from .bridge_report import paced_lines
-            p("\n".join(paced_lines(r["controller"], r["realtime"])))
-        if r["fallback"]:
-            p(f"note: {r['controller']} fell back to passive at t = {r['fallback']['time_s']:.3f} s: "
-              f"{r['fallback']['reason']}")
+            p("\n".join(paced_lines(r.controller, r.realtime)))
+        if r.fallback:
+            p(f"note: {r.controller} fell back to passive at t = {r.fallback['time_s']:.3f} s: "
+              f"{r.fallback['reason']}")
     stale = out / "recording.rrd"
     if args.no_rerun and stale.exists():  # an earlier run's, in this folder: it would pass for this run's
         stale.unlink()

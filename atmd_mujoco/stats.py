@@ -24,25 +24,21 @@ BOOTSTRAP_SEED = 0
 CONFIDENCE = 0.95
 
 
-def _n_floors(run: dict) -> int:
-    return len(run["peak_drift_m"])
-
-
-# (key, label, unit, value of a run's summary in SI, the factor to the unit printed)
+# (key, label, unit, value of a run (a RunSummary) in SI, the factor to the unit printed)
 RESPONSES = [
-    ("roof", "peak roof displacement", "cm", lambda r: r["peak_displacement_m"][-1], 100.0),
-    ("drift_ratio", "peak inter-story drift ratio", "%", lambda r: max(r["peak_drift_ratio"]), 100.0),
-    ("floor_acc", "peak absolute floor acceleration", "m/s2",
-     lambda r: max(r["peak_abs_acceleration_mps2"][:_n_floors(r)]), 1.0),
-    ("base_shear", "peak base shear", "MN", lambda r: r["peak_base_shear_N"], 1e-6),
-    ("force", "peak control force", "kN", lambda r: r["peak_control_force_N"], 1e-3),
-    ("stroke", "peak stroke", "m", lambda r: r["peak_tmd_stroke_m"], 1.0),
-    ("guard", "stroke guard time", "s", lambda r: r.get("stroke_guard_active_s") or 0.0, 1.0),
+    ("roof", "peak roof displacement", "cm", lambda r: r.roof_m, 100.0),
+    ("drift_ratio", "peak inter-story drift ratio", "%", lambda r: max(r.response.peak_drift_ratio), 100.0),
+    ("floor_acc", "peak absolute floor acceleration", "m/s2", lambda r: max(r.response.peak_abs_acceleration_mps2),
+     1.0),
+    ("base_shear", "peak base shear", "MN", lambda r: r.response.peak_base_shear_N, 1e-6),
+    ("force", "peak control force", "kN", lambda r: r.response.peak_control_force_N, 1e-3),
+    ("stroke", "peak stroke", "m", lambda r: r.response.peak_tmd_stroke_m, 1.0),
+    ("guard", "stroke guard time", "s", lambda r: r.stroke_guard_active_s or 0.0, 1.0),
 ]
 RESPONSE = {key: (label, unit, fn, scale) for key, label, unit, fn, scale in RESPONSES}
 
 
-def response(run: dict, key: str) -> float | None:
+def response(run, key: str) -> float | None:
     v = RESPONSE[key][2](run)
     return None if v is None else float(v)
 

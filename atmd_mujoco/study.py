@@ -31,7 +31,7 @@ import os
 import sys
 import textwrap
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache, partial
 from pathlib import Path
 
@@ -43,6 +43,7 @@ from .histories import history_arrays
 from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml, remove_partials
 from .metrics import benchmark_criteria, reductions
+from .results import RunSummary
 from .records import FEMA_SETS, fema_set, load_record
 from .events import PlantEvent, event_from_dict
 from .scaling import Scaling, parse_scaling, scale_record
@@ -124,7 +125,7 @@ def load_study(name_or_path: str, extra_keys: tuple[str, ...] = ()) -> Study:
         else:
             records.append(r)
     ctl = raw.get("controllers", "all")
-    b = _spec(raw.get("building"))  # its default comparison, and its own steps unless the study sets them
+    b = study_spec(raw.get("building"))  # its default comparison, and its own steps unless the study sets them
     controllers = default_comparison(b) if ctl == "all" else list(ctl) if isinstance(ctl, list) else None
     if controllers is None or not all(isinstance(c, str) for c in controllers):
         raise UserError(f"study {path}: controllers must be 'all' or a list of names")
@@ -324,17 +325,19 @@ def run_key(spec_dict: dict, record_fingerprint: str, controller: str, plant: Pl
 
 
 @lru_cache(maxsize=8)
-def _record(name: str, records_dir: str | None, building: str | None = None):
+def study_record(name: str, records_dir: str | None, building: str | None = None):
     """The record as the building runs it (a laboratory model's at its record_time_scale)."""
-    return load_record(name, records_dir).time_scaled(_spec(building).record_time_scale)
+    return load_record(name, records_dir).time_scaled(study_spec(building).record_time_scale)
 
 
 @lru_cache(maxsize=2)
-def _spec(building: str | None):
+def study_spec(building: str | None):
+    """The study's building, loaded once per process (ida.py shares it)."""
     return load_spec(building)
 
 
-def run_task(task: Task, out: str, building: str | None, records_dir: str | None, settings: SimSettings) -> dict:
+def run_task(task: Task, out: str, building: str | None, records_dir: str | None,
+             settings: SimSettings) -> RunSummary:
     """Run one case in this (worker) process and store it atomically; return its summary. A run already stored
     whole is returned as stored: a batch that Dask gives to another worker after its first worker died (the runs
     that worker finished are kept, only the missing ones computed)."""
@@ -342,16 +345,13 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     from .faults import stored_run_damage
     runs = Path(out) / "runs"
     if (runs / f"{task.key}.json").is_file() and stored_run_damage(runs, task.key, task.keep_histories) is None:
-        return json.loads((runs / f"{task.key}.json").read_text())
-    record = _record(task.record, records_dir, building)
+        return load_run(runs / f"{task.key}.json")
+    record = study_record(task.record, records_dir, building)
     record = record if task.scale == 1.0 else record.scaled(task.scale)
-    result = run_case(_spec(building), record, task.controller, task.plant, settings,
+    result = run_case(study_spec(building), record, task.controller, task.plant, settings,
                       imperfections=task.imperfections, device=task.device, event=task.event)
-    summary = result.summary
-    if task.scaling:
-        summary["scaling"] = json.loads(task.scaling)
-    summary["key"] = task.key
-    summary["variant"] = task.scenario
+    summary = replace(result.run, scaling=json.loads(task.scaling) if task.scaling else None, key=task.key,
+                      variant=task.scenario)
     if task.keep_histories:
         h = result.hist
         arrays = history_arrays(h)  # envelopes at 20 ms, float32 (atmd_mujoco/histories.py)
@@ -360,7 +360,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
         if h.signal_t is not None:
             arrays["signal_t"] = h.signal_t
         atomic_savez(runs / f"{task.key}.npz", arrays)
-    atomic_write_text(runs / f"{task.key}.json", json.dumps(summary))  # last: its presence means "done"
+    atomic_write_text(runs / f"{task.key}.json", json.dumps(summary.to_dict()))  # last: its presence means "done"
     return summary
 
 
@@ -369,13 +369,13 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
 def plan(study: Study, records_dir: str | None, keyed: bool = True) -> list[Task]:
     """The study's runs. keyed=False: without their keys (empty), so without reading the records (to count them)."""
     from controllers.base import lookup
-    spec = _spec(study.building)
+    spec = study_spec(study.building)
     spec_dict = spec.to_dict()
     tasks = []
     for rname in study.records:
         sc, key = {}, lambda *a, **k: ""  # noqa: E731  (keyed=False: counting only)
         if keyed:
-            scaled = scale_record(rname, _record(rname, records_dir, study.building), study.scaling, spec,
+            scaled = scale_record(rname, study_record(rname, records_dir, study.building), study.scaling, spec,
                                   study.record_sets.get(rname))
             rec = scaled.record  # as recorded: the record itself, so an unscaled study's keys stay as they were
             fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
@@ -464,11 +464,11 @@ def study_estimate(study, records_dir: str | None) -> tuple[int, float, list[str
     run's cost (inputs.run_cost_s) over its record's length (a yielding building's with the free-vibration tail)."""
     from .case import FREE_VIBRATION_TAIL_S
     from .inputs import ASSUMED_RECORD_S, run_cost_s
-    tail = FREE_VIBRATION_TAIL_S if _spec(study.building).hysteresis is not None else 0.0
+    tail = FREE_VIBRATION_TAIL_S if study_spec(study.building).hysteresis is not None else 0.0
     length, assumed = {}, []
     for name in study.records:
         try:
-            length[name] = _record(name, records_dir, study.building).duration
+            length[name] = study_record(name, records_dir, study.building).duration
         except UserError:
             length[name] = ASSUMED_RECORD_S
             assumed.append(name)
@@ -507,22 +507,23 @@ def list_studies(records_dir: str | None, workers: int) -> str:
 
 # --- results ----------------------------------------------------------------------------------------------------
 
-def collect(tasks: list[Task], out: Path, spec) -> list[dict]:
+def load_run(path: Path) -> RunSummary:
+    """A stored run (<out>/runs/<key>.json), typed."""
+    return RunSummary.from_dict(json.loads(path.read_text()))
+
+
+def collect(tasks: list[Task], out: Path, spec) -> list[RunSummary]:
     """Summaries of all tasks with reductions and J criteria against the uncontrolled run of the same record/plant."""
-    summaries = [json.loads((out / "runs" / f"{t.key}.json").read_text()) for t in tasks]
-    unc = {(s["quake"], s["plant"]): s for s in summaries
-           if s["controller"] == "uncontrolled" and s["variant"] == "ideal"}
-    for s in summaries:
-        ref = unc[(s["quake"], s["plant"])]
-        s["reduction"] = reductions(s, ref)
-        s["criteria"] = benchmark_criteria(s, ref, spec.story_height_m, spec.weight_N)
-    return summaries
+    summaries = [load_run(out / "runs" / f"{t.key}.json") for t in tasks]
+    unc = {(s.quake, s.plant): s for s in summaries if s.controller == "uncontrolled" and s.variant == "ideal"}
+    return [replace(s, reduction=reductions(s, ref := unc[(s.quake, s.plant)]),
+                    criteria=benchmark_criteria(s, ref, spec.story_height_m, spec.weight_N)) for s in summaries]
 
 
 def run_study(study: Study, out: Path, records_dir: str | None, workers: int, scheduler: str | None,
               recordings: bool = True, paper_dir: str | None = None) -> dict:
     t0 = time.perf_counter()
-    spec = _spec(study.building)
+    spec = study_spec(study.building)
     reference = None
     if study.compare_with:  # found before the runs: a missing file is an error now, not after an hour
         from .paper import load_reference
@@ -537,7 +538,7 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     write_figures(summaries, tasks, study, spec, out)
     if study.record_sets:  # record sets: medians, dispersions, paired ratios, the verdict (suites.py)
         from .suites import write_suite_report
-        scalings = list({s["scaling"]["record"]: s["scaling"] for s in summaries if "scaling" in s}.values())
+        scalings = list({s.scaling["record"]: s.scaling for s in summaries if s.scaling is not None}.values())
         tables += "\n\n" + write_suite_report(summaries, out, scalings)
     if recordings:
         write_recordings(summaries, tasks, spec, out)
@@ -547,10 +548,10 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     from .preview import write_preview
     write_preview(summaries, out)
     wall = time.perf_counter() - t0
-    summary = {"study": study.name, "runs": summaries, "computed": computed, "reused": reused, "wall_s": wall,
+    summary = {"study": study.name, "runs": [s.to_dict() for s in summaries], "computed": computed, "reused": reused, "wall_s": wall,
                "execution": runner.usage.to_dict()}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
-    return {"summary": summary, "tables": tables, "spec": spec}
+    return {"summary": summary, "runs": summaries, "tables": tables, "spec": spec}
 
 
 def main(argv=None) -> int:
@@ -598,9 +599,9 @@ def _main(args, default_out_dir, where: dict) -> int:
                     args.paper_dir)
     s = res["summary"]
     print(res["tables"])
-    from .run import crosscheck_warnings
-    for w in crosscheck_warnings(s["runs"], res["spec"], study.settings,
-                                 lambda r: f"{r['controller']} on {r['record']['name']}, {r['plant']}"):
+    from .checks import crosscheck_warnings
+    for w in crosscheck_warnings(res["runs"], res["spec"], study.settings,
+                                 lambda r: f"{r.controller} on {r.record['name']}, {r.plant}"):
         print(f"warning: {w}", file=sys.stderr)
     print(f"\nstudy {study.name}: {len(s['runs'])} runs ({s['computed']} computed, {s['reused']} reused) in "
           f"{s['wall_s']:.1f} s; wrote {out}/tables.md, tables/*.csv, figures/*.png, summary.json"

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text
+from .results import RunSummary
 from .records import FEMA_SETS, fema_set
 from .scaling import Scaling, ScaledRecord, first_period, parse_scaling, scale_record
 from .stats import RESPONSE, RESPONSES, median_beta, paired, response, verdict
@@ -39,9 +40,9 @@ def run_scaling(args, record, spec) -> ScaledRecord:
     return scale_record(args.quake, record, scaling, spec, getattr(args, "record_set", None))
 
 
-def record_set_name(summary: dict) -> str:
+def record_set_name(summary: RunSummary) -> str:
     """The set a run's record belongs to ('single' for a record outside the sets)."""
-    return (summary.get("scaling") or {}).get("set") or "single"
+    return (summary.scaling or {}).get("set") or "single"
 
 
 # --- run --quake <set> ----------------------------------------------------------------------------------------------
@@ -57,7 +58,7 @@ def run_set(args, run, default_out_dir) -> dict:
     out = Path(args.out) if args.out else default_out_dir("run", args.quake)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    per_record, warnings = [], []
+    per_record, warnings, runs = [], [], []
     for i, name in enumerate(names, 1):
         sub = copy.copy(args)
         sub.quake, sub.out, sub.record_set = name, str(out / name.replace(":", "-")), args.quake
@@ -65,15 +66,16 @@ def run_set(args, run, default_out_dir) -> dict:
         s = run(sub, quiet=True)
         per_record.append(s)
         warnings += [f"{name}: {w}" for w in s["warnings"]]
-        roofs = ", ".join(f"{r['controller']} {100 * r['peak_displacement_m'][-1]:.2f}" for r in s["runs"])
+        these = [RunSummary.from_dict(r) for r in s["runs"]]  # run's summary.json, typed
+        runs += these
+        roofs = ", ".join(f"{r.controller} {100 * r.roof_m:.2f}" for r in these)
         print(f"[{i}/{len(names)}] {name} x{s['scaling']['scale_factor']:.3g}: peak roof (cm) {roofs} "
               f"({time.perf_counter() - t:.0f} s)", file=sys.stderr, flush=True)
-    runs = [r for s in per_record for r in s["runs"]]
     sc = per_record[0]["scaling"]
     summary = {"record_set": args.quake, "scaling": sc["rule"], "t1_s": sc["t1_s"], "n_records": len(names),
                "records": [s["scaling"] for s in per_record], "medians": group_table_rows(runs),
                "paired": paired_rows(runs), "warnings": warnings, "partial": any(s["partial"] for s in per_record),
-               "out_dir": str(out), "runs": runs, "wall_s": time.perf_counter() - t0}
+               "out_dir": str(out), "runs": [r.to_dict() for r in runs], "wall_s": time.perf_counter() - t0}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=1))
     stream = sys.stderr if args.json else sys.stdout
     print(f"set {args.quake}: {len(names)} records, scaling {sc['rule']}, T1 = {sc['t1_s']:.3f} s; "
@@ -90,14 +92,14 @@ def run_set(args, run, default_out_dir) -> dict:
 
 # --- statistics of a set's runs -------------------------------------------------------------------------------------
 
-def _groups(runs: list[dict]) -> dict[tuple, list[dict]]:
-    out: dict[tuple, list[dict]] = {}
+def _groups(runs: list[RunSummary]) -> dict[tuple, list[RunSummary]]:
+    out: dict[tuple, list[RunSummary]] = {}
     for r in runs:
-        out.setdefault((r["controller"], record_set_name(r), r["plant"], r.get("variant", "ideal")), []).append(r)
+        out.setdefault((r.controller, record_set_name(r), r.plant, r.scenario), []).append(r)
     return out
 
 
-def group_table_rows(runs: list[dict]) -> list[dict]:
+def group_table_rows(runs: list[RunSummary]) -> list[dict]:
     """Per controller, set, plant and variant: the median and beta of every response."""
     rows = []
     for (ctl, set_name, plant, variant), group in _groups(runs).items():
@@ -110,12 +112,12 @@ def group_table_rows(runs: list[dict]) -> list[dict]:
     return rows
 
 
-def _pairs(runs: list[dict], a: str, b: str, set_name: str, plant: str, variant: str, key: str):
+def _pairs(runs: list[RunSummary], a: str, b: str, set_name: str, plant: str, variant: str, key: str):
     """Values of a and b on the records both ran (same set, plant, variant), in record order."""
     by = {}
     for r in runs:
-        if record_set_name(r) == set_name and r["plant"] == plant and r.get("variant", "ideal") == variant:
-            by.setdefault(r["controller"], {})[r["quake"]] = r
+        if record_set_name(r) == set_name and r.plant == plant and r.scenario == variant:
+            by.setdefault(r.controller, {})[r.quake] = r
     common = sorted(set(by.get(a, {})) & set(by.get(b, {})))
     va = [response(by[a][q], key) for q in common]
     vb = [response(by[b][q], key) for q in common]
@@ -126,7 +128,7 @@ def _pairs(runs: list[dict], a: str, b: str, set_name: str, plant: str, variant:
 PAIRED_RESPONSES = ("roof", "drift_ratio", "floor_acc", "base_shear")  # the structure's: a passive TMD has them too
 
 
-def paired_rows(runs: list[dict], reference: str = REFERENCE) -> list[dict]:
+def paired_rows(runs: list[RunSummary], reference: str = REFERENCE) -> list[dict]:
     """Every controller against the reference on the same records: the paired statistics of each response."""
     rows = []
     for (ctl, set_name, plant, variant) in _groups(runs):
@@ -141,7 +143,7 @@ def paired_rows(runs: list[dict], reference: str = REFERENCE) -> list[dict]:
     return rows
 
 
-def medians_table(runs: list[dict]) -> str:
+def medians_table(runs: list[RunSummary]) -> str:
     """Per set and plant, one row per controller: the median (beta) of each response over the records and the median
     peak roof over the passive TMD's with its 95 % paired bootstrap interval (fits 120 columns)."""
     rows = sorted(group_table_rows(runs), key=lambda r: (r["set"], r["plant"] != "nominal", r["plant"], r["variant"]))
@@ -184,12 +186,12 @@ CLAIM = ("at2nf", "osac")  # the reference study: AT2NF beats OSAC far- and near
 CLAIM_PLANTS = ("nominal", "stiffness-20")
 
 
-def claim_verdicts(runs: list[dict], key: str = "roof") -> list[str]:
+def claim_verdicts(runs: list[RunSummary], key: str = "roof") -> list[str]:
     """The reference study's claim, per set and plant, as sentences from the paired numbers."""
     a, b = CLAIM
     out = []
     sets = sorted({record_set_name(r) for r in runs})
-    plants = sorted({r["plant"] for r in runs}, key=lambda p: (p not in CLAIM_PLANTS, p))
+    plants = sorted({r.plant for r in runs}, key=lambda p: (p not in CLAIM_PLANTS, p))
     for set_name in sets:
         for plant in plants:
             va, vb = _pairs(runs, a, b, set_name, plant, "ideal", key)
@@ -199,7 +201,7 @@ def claim_verdicts(runs: list[dict], key: str = "roof") -> list[str]:
     return out
 
 
-def _csv(rows: list[dict]) -> str:
+def _csv(rows: list[RunSummary]) -> str:
     if not rows:
         return ""
     buf = io.StringIO()
@@ -209,7 +211,7 @@ def _csv(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
-def suite_tables_md(runs: list[dict], scalings: list[dict] | None = None) -> str:
+def suite_tables_md(runs: list[RunSummary], scalings: list[dict] | None = None) -> str:
     """The markdown of a set study: scaling, the medians and betas, the paired ratios, the verdict."""
     lines = []
     if scalings:
@@ -248,16 +250,16 @@ def suite_tables_md(runs: list[dict], scalings: list[dict] | None = None) -> str
         lines.append(f"| {p['controller']} | {p['set']} | {p['plant']} | {p['response']} | {p['n']} | "
                      f"{p['median_ratio']:.3f} [{p['ci_low']:.3f}, {p['ci_high']:.3f}] | {p['better']}/{p['n']} | "
                      f"{p['p_value']:.2g} |")
-    fired = [r for r in runs if r.get("plant_event")]
+    fired = [r for r in runs if r.plant_event]
     if fired:
-        ev = fired[0]["plant_event"]
+        ev = fired[0].plant_event
         where = "every story" if ev["story"] == "all" else f"story {ev['story']}"
         when = f"at t = {ev['time_s']:g} s" if ev["time_s"] is not None else \
             f"when its drift ratio first passed {100 * ev['drift_ratio']:g} %"
         lines += ["", "### The plant event", "", f"{where} lost {100 * ev['loss']:g} % of its stiffness {when}.", "",
                   "| controller | set | plant | fired on | median time fired (s) |", "|---|---|---|---|---|"]
         for (ctl, set_name, plant, variant), group in _groups(fired).items():
-            times = [r["plant_event"]["time_s_fired"] for r in group if r["plant_event"]["fired"]]
+            times = [r.plant_event["time_s_fired"] for r in group if r.plant_event["fired"]]
             lines.append(f"| {ctl} | {set_name} | {plant} | {len(times)}/{len(group)} | "
                          f"{np.median(times) if times else math.nan:.2f} |")
     verdicts = claim_verdicts(runs)
@@ -266,7 +268,7 @@ def suite_tables_md(runs: list[dict], scalings: list[dict] | None = None) -> str
     return "\n".join(lines) + "\n"
 
 
-def write_suite_report(runs: list[dict], out: Path, scalings: list[dict] | None = None) -> str:
+def write_suite_report(runs: list[RunSummary], out: Path, scalings: list[dict] | None = None) -> str:
     """tables/suites_medians.csv, tables/suites_paired.csv, suites.md, figures/forest.png, figures/strip_<r>.png."""
     (out / "tables").mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "tables" / "suites_medians.csv", _csv(group_table_rows(runs)))
@@ -277,7 +279,7 @@ def write_suite_report(runs: list[dict], out: Path, scalings: list[dict] | None 
     return md
 
 
-def write_suite_figures(runs: list[dict], folder: Path) -> None:
+def write_suite_figures(runs: list[RunSummary], folder: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -310,7 +312,7 @@ def write_suite_figures(runs: list[dict], folder: Path) -> None:
         atomic_savefig(fig, folder / "forest.png")
         plt.close(fig)
     for key, label, unit, _, scale in RESPONSES:
-        groups = _groups([r for r in runs if r.get("variant", "ideal") == "ideal"])
+        groups = _groups([r for r in runs if r.scenario == "ideal"])
         ctls = sorted({c for c, *_ in groups})
         fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(ctls) + 2), 4))
         keys = sorted({(s, p) for _, s, p, _ in groups})

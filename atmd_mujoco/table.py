@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import textwrap
 
+from .results import METRIC, RunSummary, in_unit
+
 WIDTH = 120  # what the printed report fits
 NAME_WIDTH = 22  # the controller column: mpc-preview-id:whole and the best mark fit
 REFERENCES = ("uncontrolled", "passive", "bound", "bound-ideal")
@@ -46,27 +48,28 @@ def force_unit(newtons: float) -> tuple[str, float]:
     return ("MN", 1e6) if newtons >= 1e7 else (("kN", 1e3) if newtons >= 1e4 else ("N", 1.0))
 
 
-def is_bound(r: dict) -> bool:
+def is_bound(r: RunSummary) -> bool:
     """A row whose roof is a certified lower bound (the bound LP on the building it ran on)."""
-    return "bound" in r and bool(r["bound"]) and not r["bound"].get("elastic_reference")
+    return bool(r.bound) and not r.bound.get("elastic_reference")
 
 
-def roof_m(r: dict) -> float:
+def roof_m(r: RunSummary) -> float:
     """The row's peak roof: the certified value for a bound, the run's own otherwise."""
-    return r["bound"]["certified_peak_roof_displacement_m"] if is_bound(r) else r["peak_displacement_m"][-1]
+    return r.bound["certified_peak_roof_displacement_m"] if is_bound(r) else r.roof_m
 
 
-def stroke_cell(r: dict) -> str:
+def stroke_cell(r: RunSummary) -> str:
     """The peak stroke, marked when beyond s_max: `u` on a device whose stroke is unlimited (no end stops, no
     guard: the ideal device; no violation), `g` for a bound's replay past s_max between the LP's grid points (the
     LP holds the stroke at its grid only), `!` otherwise (a device whose damper would hit its end stops)."""
-    s = r["peak_tmd_stroke_m"]
+    s = r.response.peak_tmd_stroke_m
     if s is None:
         return "-"
-    text = fit(s, 3, 5)
-    if not r["stroke_exceeded"]:
+    col = METRIC["peak_tmd_stroke_m"].column
+    text = fit(s, col.digits, col.width - 2)  # room for the mark
+    if not r.response.stroke_exceeded:
         return text
-    b, device = r.get("bound") or {}, r.get("device") or {}
+    b, device = r.bound or {}, r.device or {}
     if b and b.get("stroke_limited"):
         return text + "g"
     if b or not (device.get("end_stops") or device.get("stroke_guard")):
@@ -74,48 +77,59 @@ def stroke_cell(r: dict) -> str:
     return text + "!"
 
 
-def summary_columns(spec=None) -> list:
+def metric_column(name: str, spec=None) -> tuple:
+    """(header, unit, width, cell of a row) of a metric's declared column (results.METRICS): its largest value
+    over the floors or stories for a profile, a force in the unit its building's size reads best in."""
+    m = METRIC[name]
+    col, unit = m.column, m.column.unit
+    if col.size is not None and spec is not None:
+        unit = force_unit(10 * spec.weight_N if col.size == "weight" else spec.force_limit_N)[0]  # V_b: up to ~W
+    return col.head, unit, col.width, lambda r: fit(in_unit(m.of(r.response), unit), col.digits, col.width - 1)
+
+
+def summary_columns(spec=None, uncontrolled_roof_m: float = 0.0) -> list:
     """(header, unit, width, cell of a row) of every column; force units from the building's size (kN and MN full
-    scale, N for a lab model), the yielding building's damage after the drift. A width counts the space before."""
-    (fu, fs), (vu, vs) = ((("kN", 1e3), ("MN", 1e6)) if spec is None else
-                          (force_unit(spec.force_limit_N), force_unit(10 * spec.weight_N)))  # V_b: up to ~W
+    scale, N for a lab model), the yielding building's damage after the drift. A width counts the space before.
+    `red.` is the reduction of the row's roof against the uncontrolled building's (its own when there is none)."""
+    def roof_reduction(r: RunSummary) -> float:
+        return (100 * (1 - roof_m(r) / uncontrolled_roof_m) if uncontrolled_roof_m > 0 else
+                r.reduction.displacement[-1])
     cols = [
         ("roof", "cm", 8, lambda r: fit(100 * roof_m(r), 2, 7)),
-        ("red.", "%", 7, lambda r: fit(r["_roof_reduction"], 1, 6)),
-        ("floors", "mean %", 7, lambda r: fit(r["reduction"]["displacement_mean"], 1, 6)),
-        ("drift", "cm", 7, lambda r: fit(100 * max(r["peak_drift_m"]), 2, 6)),
-        ("V_b", vu, 7, lambda r: fit(r["peak_base_shear_N"] / vs, 2, 6)),
-        ("acc", "m/s2", 6, lambda r: fit(max(r["peak_abs_acceleration_mps2"][:len(r["peak_drift_m"])]), 1, 5)),
-        ("force", fu, 6, lambda r: fit(r["peak_control_force_N"] / fs, 0, 5)),
+        ("red.", "%", 7, lambda r: fit(roof_reduction(r), 1, 6)),
+        ("floors", "mean %", 7, lambda r: fit(r.reduction.displacement_mean, 1, 6)),
+        metric_column("peak_drift_m", spec),
+        metric_column("peak_base_shear_N", spec),
+        metric_column("peak_abs_acceleration_mps2", spec),
+        metric_column("peak_control_force_N", spec),
         ("stroke", "m", 7, stroke_cell),
-        ("guard", "s", 6, lambda r: fit(r.get("stroke_guard_active_s") or 0.0, 2, 5)),
-        ("xval", "rel.", 8, lambda r: f"{r['crossval_max_rel_error']:.1e}"),
+        ("guard", "s", 6, lambda r: fit(r.stroke_guard_active_s or 0.0, 2, 5)),
+        ("xval", "rel.", 8, lambda r: f"{r.crosscheck.crossval_max_rel_error:.1e}"),
     ]
     if spec is not None and spec.hysteresis is not None:  # a yielding building: its damage after the drift
         i = next(i for i, c in enumerate(cols) if c[0] == "drift") + 1
-        cols[i:i] = [("mu", "max", 6, lambda r: fit(max(r["peak_ductility"]), 2, 5)),
-                     ("yield", "stories", 8, lambda r: str(r["stories_yielded"])),
-                     ("resid.", "cm", 7, lambda r: fit(100 * max(map(abs, r["residual_drift_m"])), 3, 6))]
+        cols[i:i] = [("mu", "max", 6, lambda r: fit(max(r.damage.peak_ductility), 2, 5)),
+                     ("yield", "stories", 8, lambda r: str(r.damage.stories_yielded)),
+                     ("resid.", "cm", 7, lambda r: fit(100 * max(map(abs, r.damage.residual_drift_m)), 3, 6))]
     return cols
 
 
-REPLAY_COLUMN = ("replay", "cm", 7, lambda r: fit(100 * r["peak_displacement_m"][-1], 2, 6) if is_bound(r) else "-")
+REPLAY_COLUMN = ("replay", "cm", 7, lambda r: fit(100 * r.roof_m, 2, 6) if is_bound(r) else "-")
 
 
-def ordered(runs: list[dict]) -> tuple[list[dict], dict | None]:
+def ordered(runs: list[RunSummary]) -> tuple[list[RunSummary], RunSummary | None]:
     """The table's rows: the references in REFERENCES order, then the controllers by peak roof (unstable runs
     last); and the best controller (the least peak roof of those that ran to the end), or None."""
-    refs = sorted((r for r in runs if r["controller"] in REFERENCES), key=lambda r: REFERENCES.index(r["controller"]))
-    ctls = sorted((r for r in runs if r["controller"] not in REFERENCES),
-                  key=lambda r: (bool(r["partial"]), r["peak_displacement_m"][-1]))
-    best = ctls[0] if ctls and not ctls[0]["partial"] else None
+    refs = sorted((r for r in runs if r.controller in REFERENCES), key=lambda r: REFERENCES.index(r.controller))
+    ctls = sorted((r for r in runs if r.controller not in REFERENCES), key=lambda r: (r.partial, r.roof_m))
+    best = ctls[0] if ctls and not ctls[0].partial else None
     return refs + ctls, best
 
 
-def row_name(r: dict) -> str:
+def row_name(r: RunSummary) -> str:
     """The row's name: the controller's, an elastic reference's on a yielding building."""
-    b = r.get("bound") or {}
-    return ELASTIC_NAMES.get(r["controller"], r["controller"]) if b.get("elastic_reference") else r["controller"]
+    b = r.bound or {}
+    return ELASTIC_NAMES.get(r.controller, r.controller) if b.get("elastic_reference") else r.controller
 
 
 def shortened(name: str, width: int) -> str:
@@ -143,14 +157,14 @@ def wrapped_at_commas(text: str) -> str:
     return "\n".join(lines + [line])
 
 
-def comparison_table(runs: list[dict], spec=None) -> str:
+def comparison_table(runs: list[RunSummary], spec=None) -> str:
     """One row per run (module docstring): peak roof displacement and its reduction against the uncontrolled
     building, the mean reduction over the floors, peak drift (and, yielding, ductility, stories yielded, residual
     drift), base shear, absolute acceleration, force, stroke, the stroke guard's intervention time and the
     cross-check; then the notes. Every line within WIDTH."""
     rows, best = ordered(runs)
-    unc = next((r for r in runs if r["controller"] == "uncontrolled"), None)
-    columns = summary_columns(spec)
+    unc = next((r for r in runs if r.controller == "uncontrolled"), None)
+    columns = summary_columns(spec, unc.roof_m if unc else 0.0)
     if any(is_bound(r) for r in rows):
         columns.insert(1, REPLAY_COLUMN)
     cell = lambda text, w: f" {text:>{w - 1}}"  # noqa: E731  (a space before each: an overlong value stays apart)
@@ -164,16 +178,13 @@ def comparison_table(runs: list[dict], spec=None) -> str:
         shown = shortened(name, NAME_WIDTH - len(BEST))
         if shown != name:
             long_names.append(f"{shown} = {name}")
-        unc_roof = unc["peak_displacement_m"][-1] if unc else 0.0
-        r = r | {"_roof_reduction": 100 * (1 - roof_m(r) / unc_roof) if unc_roof > 0 else
-                 r["reduction"]["displacement"][-1]}
         lines.append(f"{shown + mark:<{NAME_WIDTH}}" + "".join(cell(fn(r), w) for _, _, w, fn in columns))
     notes = ["roof: peak roof displacement; red.: its reduction against the uncontrolled building; floors: the mean "
              "over the floors of each floor's reduction; stroke: ! beyond s_max, u beyond s_max on a device of "
              "unlimited stroke (no violation); guard: time the stroke guard changed the force; xval: MuJoCo "
              "against the analytic model (max rel. error)"]
     if best is not None:
-        notes.append(f"*: the least peak roof of the controllers ({best['controller']}); the references come first, "
+        notes.append(f"*: the least peak roof of the controllers ({best.controller}); the references come first, "
                      f"the controllers by peak roof")
     if spec is not None and spec.hysteresis is not None:
         notes.append("mu: peak ductility demand (drift / yield drift) of the worst story; yield: stories with mu > 1; "
@@ -183,32 +194,32 @@ def comparison_table(runs: list[dict], spec=None) -> str:
     return "\n".join(lines + [wrapped(n) for n in notes])
 
 
-def bound_notes(rows: list[dict]) -> list[str]:
+def bound_notes(rows: list[RunSummary]) -> list[str]:
     out = []
     for r in rows:
-        b = r.get("bound")
+        b = r.bound
         if not b:
             continue
         if b.get("elastic_reference"):
             out.append(f"{row_name(r)} ({b['device']}): elastic reference, not a bound: the force of the elastic "
-                       f"building's bound LP (--controller {r['controller']}) replayed on this yielding building, "
+                       f"building's bound LP (--controller {r.controller}) replayed on this yielding building, "
                        f"which no bound covers; the elastic building's certified peak roof is "
                        f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm")
             continue
         grid = (f"; its replay's stroke passes s_max between the LP's {1e3 * b['grid_s']:g} ms grid points, where the "
-                f"LP holds it (g)" if b.get("stroke_limited") and r["stroke_exceeded"] else "")
+                f"LP holds it (g)" if b.get("stroke_limited") and r.response.stroke_exceeded else "")
         free = "; the ideal device's stroke is unlimited (u)" if not b.get("stroke_limited") else ""
-        out.append(f"{r['controller']} ({b['device']}): roof is the certified peak roof, no force history on this "
+        out.append(f"{r.controller} ({b['device']}): roof is the certified peak roof, no force history on this "
                    f"device does better (LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap "
                    f"{100 * b['gap']:.1f}%); replay and the other columns: the LP force replayed in MuJoCo{grid}{free}")
     return out
 
 
-def floors_table(runs: list[dict]) -> str:
+def floors_table(runs: list[RunSummary]) -> str:
     """Per-floor peak displacement (cm) and reduction (%), in the comparison table's order, controllers in blocks
     that fit WIDTH."""
     rows, _ = ordered(runs)
-    n = len(rows[0]["peak_displacement_m"])
+    n = len(rows[0].response.peak_displacement_m)
     col = 13  # a name of up to 12 characters (uncontrolled); a longer one shortened, its full name under the block
     per_block = (WIDTH - 5) // (col + 6)
     blocks = []
@@ -218,9 +229,9 @@ def floors_table(runs: list[dict]) -> str:
         head = f"{'floor':>5}" + "".join(f"{s:>{col}}{'red.%':>6}" for s in names)
         lines = [head, "-" * len(head)]
         for i in range(n):
-            lines.append(f"{i + 1:>5}" + "".join(f" {fit(100 * r['peak_displacement_m'][i], 2, col - 1):>{col - 1}}"
-                                                  f" {fit(r['reduction']['displacement'][i], 1, 5):>5}" for r in chunk))
-        lines.append(f"{'mean':>5}" + "".join(f"{'':>{col}} {fit(r['reduction']['displacement_mean'], 1, 5):>5}"
+            lines.append(f"{i + 1:>5}" + "".join(f" {fit(100 * r.response.peak_displacement_m[i], 2, col - 1):>{col - 1}}"
+                                                  f" {fit(r.reduction.displacement[i], 1, 5):>5}" for r in chunk))
+        lines.append(f"{'mean':>5}" + "".join(f"{'':>{col}} {fit(r.reduction.displacement_mean, 1, 5):>5}"
                                                for r in chunk))
         lines += [wrapped(f"{s} = {row_name(r)}") for s, r in zip(names, chunk) if s != row_name(r)]
         blocks.append("\n".join(lines))

@@ -89,14 +89,14 @@ def evaluate(out: Path, records_dir) -> str:
             "|---|---|---|---|---|---|---|"]
     for q in ("northridge", "kobe"):
         rec = load_record(q, records_dir)
-        unc = run_case(spec, rec, "uncontrolled", Plant(), st).summary
+        unc = run_case(spec, rec, "uncontrolled", Plant(), st).run
         for c in ("uncontrolled", "passive", f"policy:{out / 'policy.npz'}"):
-            s = run_case(spec, rec, c, Plant(), st).summary
+            s = run_case(spec, rec, c, Plant(), st).run
             r = reductions(s, unc)
-            stroke = "-" if s["peak_tmd_stroke_m"] is None else f"{s['peak_tmd_stroke_m']:.2f}"
+            stroke = s.response.peak_tmd_stroke_m
             rows.append(f"| {q} | {'policy (CEM)' if c.startswith('policy') else c} | "
-                        f"{100 * s['peak_displacement_m'][-1]:.1f} | {r['displacement'][-1]:.1f} | "
-                        f"{r['displacement_mean']:.1f} | {s['peak_control_force_N'] / 1e3:.0f} | {stroke} |")
+                        f"{100 * s.roof_m:.1f} | {r.displacement[-1]:.1f} | {r.displacement_mean:.1f} | "
+                        f"{s.response.peak_control_force_N / 1e3:.0f} | {'-' if stroke is None else f'{stroke:.2f}'} |")
     text = "\n".join(rows)
     atomic_write_text(out / "evaluation.md", text + "\n")
     return text

@@ -46,13 +46,52 @@ def test_drifts_and_base_shear():
 
 
 def test_reductions():
-    unc = {"peak_displacement_m": [0.1, 0.2], "peak_drift_m": [0.1, 0.1], "peak_abs_acceleration_mps2": [1, 2],
-           "peak_base_shear_N": 100.0, "rms_roof_displacement_m": 0.05}
-    run = {"peak_displacement_m": [0.05, 0.15], "peak_drift_m": [0.1, 0.12], "peak_abs_acceleration_mps2": [1, 1],
-           "peak_base_shear_N": 80.0, "rms_roof_displacement_m": 0.04}
+    from summaries import run_of
+    unc = run_of(peak_displacement_m=[0.1, 0.2], peak_drift_m=[0.1, 0.1], peak_abs_acceleration_mps2=[1, 2],
+                 peak_base_shear_N=100.0, rms_roof_displacement_m=0.05)
+    run = run_of(peak_displacement_m=[0.05, 0.15], peak_drift_m=[0.1, 0.12], peak_abs_acceleration_mps2=[1, 1],
+                 peak_base_shear_N=80.0, rms_roof_displacement_m=0.04)
     r = reductions(run, unc)
-    np.testing.assert_allclose(r["displacement"], [50.0, 25.0])
-    assert r["displacement_mean"] == pytest.approx(37.5)
-    np.testing.assert_allclose(r["drift"], [0.0, -20.0])
-    assert r["base_shear"] == pytest.approx(20.0)
-    assert r["rms_roof_displacement"] == pytest.approx(20.0)
+    np.testing.assert_allclose(r.displacement, [50.0, 25.0])
+    assert r.displacement_mean == pytest.approx(37.5)
+    np.testing.assert_allclose(r.drift, [0.0, -20.0])
+    np.testing.assert_allclose(r.abs_acceleration, [0.0, 50.0])
+    assert r.base_shear == pytest.approx(20.0)
+    assert r.rms_roof_displacement == pytest.approx(20.0)
+
+
+def test_the_docs_list_every_declared_response_field_and_the_summary_has_them():
+    """docs/results.md's field list is the declarations' (results.field_list), and ResponseMetrics, the summary's
+    keys and the reductions follow from METRICS."""
+    from dataclasses import fields
+    from pathlib import Path
+    from atmd_mujoco.results import METRICS, Reductions, ResponseMetrics, field_list
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "results.md").read_text()
+    section = docs.split("## The response fields\n", 1)[1]
+    listed = "\n".join(line for line in section.splitlines() if line.startswith(("- ", "  ")))
+    assert listed == field_list()
+    assert [f.name for f in fields(ResponseMetrics)] == [m.name for m in METRICS]
+    assert [f.name for f in fields(Reductions)] == ["displacement", "displacement_mean", "drift", "drift_mean",
+                                                    "abs_acceleration", "abs_acceleration_mean", "base_shear",
+                                                    "rms_roof_displacement"]
+
+
+def test_a_stored_run_reads_back_into_the_typed_summary(spec, records):
+    """A run's on-disk form (summary.json, a study's runs/<key>.json) reads back into the same RunSummary and
+    writes the same JSON, key for key and in order."""
+    import json
+    from dataclasses import replace
+    from atmd_mujoco.case import run_case
+    from atmd_mujoco.metrics import benchmark_criteria
+    from atmd_mujoco.results import RunSummary
+    from atmd_mujoco.sim import SimSettings
+    from atmd_mujoco.spec import Plant
+    st = SimSettings(duration=0.5)
+    u = run_case(spec, records["elcentro"], "uncontrolled", Plant(), st).run
+    r = run_case(spec, records["elcentro"], "lqr", Plant(), st).run
+    r = replace(r, key="k", variant="ideal", reduction=reductions(r, u),
+                criteria=benchmark_criteria(r, u, spec.story_height_m, spec.weight_N))
+    text = json.dumps(r.to_dict())
+    back = RunSummary.from_dict(json.loads(text))
+    assert back == r and json.dumps(back.to_dict()) == text
+    assert back.reduction.displacement_mean == r.reduction.displacement_mean and back.criteria.J1 == r.criteria.J1

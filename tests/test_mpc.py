@@ -424,9 +424,11 @@ def test_whole_record_follower_keeps_its_last_plan_when_the_lp_fails(spec, monke
 
 
 def _preview_runs():
+    from summaries import run_of
+
     def summary(c, roof, **extra):
-        return {"quake": "q", "plant": "nominal", "controller": c, "peak_displacement_m": [roof],
-                "stroke_guard_active_s": 0.0, "stroke_impacts": 0, **extra}
+        return run_of(quake="q", plant="nominal", controller=c, peak_displacement_m=[roof],
+                      stroke_guard_active_s=0.0, stroke_impacts=0, peak_bumper_force_N=0.0, **extra)
     return [summary("mpc", 0.04), summary("mpc-preview:0.5", 0.03),
             summary("mpc-preview:whole", 0.0105, solver={"first_plan_peak_m": 0.0103}),
             summary("bound", 0.0101, bound={"certified_peak_roof_displacement_m": 0.01})]
@@ -444,9 +446,10 @@ def test_preview_report_files(tmp_path):
 def test_preview_report_has_a_table_per_plant(tmp_path):
     """A perturbed plant gets its own table, with its own bound; preview.csv stays the nominal plant's."""
     from atmd_mujoco.preview import write_preview
-    model1 = [{**s, "plant": "model1", "peak_displacement_m": [2 * s["peak_displacement_m"][0]]}
+    from dataclasses import replace
+    model1 = [replace(s, plant="model1", response=replace(s.response, peak_displacement_m=[2 * s.roof_m]))
               for s in _preview_runs()]
-    model1[-1]["bound"] = {"certified_peak_roof_displacement_m": 0.015}
+    model1[-1] = replace(model1[-1], bound={"certified_peak_roof_displacement_m": 0.015})
     text = write_preview(_preview_runs() + model1, tmp_path)
     nominal, plant = text.split("## Plant model1")
     assert "| q | 4.00 | 3.00 | 1.05 | 1.03 | 1.00 | 4.00 | 1.05 | 0 | 0 |" in nominal

@@ -5,6 +5,7 @@ import os
 from pathlib import Path
 
 import pytest
+from dataclasses import replace
 
 from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
@@ -83,9 +84,9 @@ def test_northridge_claims_below_the_force_only_bound(ref, spec, settings, recor
     flagged; cells above the bounds are not."""
     built = {}
     for c in ("uncontrolled", "passive", "bound", "bound-ideal"):
-        s = run_case(spec, records["northridge"], c, Plant(), settings).summary
+        s = run_case(spec, records["northridge"], c, Plant(), settings).run
         if c != "uncontrolled":
-            s["reduction"] = reductions(s, built[("northridge", "uncontrolled")])
+            s = replace(s, reduction=reductions(s, built[("northridge", "uncontrolled")]))
         built[("northridge", c)] = s
     cells, checks = compare(ref, built, {}, records=("northridge",))
     verdict = {c.controller: c.bound_verdict for c in cells}
@@ -108,8 +109,10 @@ def test_study_key_compare_with_is_checked(tmp_path):
 def test_mpc_rows_against_the_bound():
     from atmd_mujoco.paper import mpc_rows
 
+    from summaries import run_of
+
     def s(roof, **extra):
-        return {"peak_displacement_m": [roof], **extra}
+        return run_of(peak_displacement_m=[roof], **extra)
     built = {("kobe", "mpc"): s(0.30), ("kobe", "fopid"): s(0.2984), ("kobe", "lqr"): s(0.33),
              ("kobe", "passive"): s(0.42), ("kobe", "mpc-preview:1"): s(0.10),
              ("kobe", "bound"): s(0.099, bound={"certified_peak_roof_displacement_m": 0.0981})}

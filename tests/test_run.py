@@ -218,10 +218,13 @@ def test_a_cross_check_beyond_its_tolerance_is_a_warning():
     from atmd_mujoco.sim import SimSettings
     from atmd_mujoco.spec import load_spec
     spec = load_spec()
-    runs = [{"controller": "lqr", "crossval_max_rel_error": 3e-2}, {"controller": "osac", "crossval_max_rel_error": 1e-9},
-            {"controller": "hits", "crossval_max_rel_error": 1e-2, "stroke_impacts": 3},
-            {"controller": "nan", "crossval_max_rel_error": float("nan")},
-            {"controller": "still", "crossval_max_rel_error": 1e-4, "crossval_max_abs_error_m": 5e-14}]
+    from summaries import run_of
+    runs = [run_of(controller="lqr", crossval_max_rel_error=3e-2, crossval_max_abs_error_m=1.0),
+            run_of(controller="osac", crossval_max_rel_error=1e-9, crossval_max_abs_error_m=1.0),
+            run_of(controller="hits", crossval_max_rel_error=1e-2, crossval_max_abs_error_m=1.0, stroke_impacts=3,
+                   peak_bumper_force_N=1e5),
+            run_of(controller="nan", crossval_max_rel_error=float("nan"), crossval_max_abs_error_m=1.0),
+            run_of(controller="still", crossval_max_rel_error=1e-4, crossval_max_abs_error_m=5e-14)]
     (w,) = crosscheck_warnings(runs, spec, SimSettings())
     assert "for lqr (3.0e-02), nan (nan): at the default stepping this means the run is wrong" in w
     (w,) = crosscheck_warnings(runs[:1], spec, SimSettings(integrator="implicitfast"))
@@ -231,10 +234,11 @@ def test_a_cross_check_beyond_its_tolerance_is_a_warning():
 
 def test_table_keeps_overlong_values_apart():
     from atmd_mujoco.run import comparison_table
-    r = {"controller": "uncontrolled", "peak_displacement_m": [1.6844], "reduction": {"displacement": [0.0],
-         "displacement_mean": 0.0}, "peak_drift_m": [0.6202], "peak_base_shear_N": 342.15e6,
-         "peak_abs_acceleration_mps2": [437.1], "peak_control_force_N": 0.0, "peak_tmd_stroke_m": None,
-         "stroke_exceeded": False, "crossval_max_rel_error": 1e-8}
+    from summaries import run_of
+    r = run_of(controller="uncontrolled", peak_displacement_m=[1.6844], reduction={"displacement": [0.0],
+               "displacement_mean": 0.0}, peak_drift_m=[0.6202], peak_base_shear_N=342.15e6,
+               peak_abs_acceleration_mps2=[437.1], peak_control_force_N=0.0, peak_tmd_stroke_m=None,
+               stroke_exceeded=False, crossval_max_rel_error=1e-8)
     row = comparison_table([r]).splitlines()[3]
     assert row.split() == ["uncontrolled", "168.44", "0.0", "0.0", "62.02", "342.15", "437.1", "0", "-", "0.00",
                            "1.0e-08"]

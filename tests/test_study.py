@@ -71,13 +71,14 @@ def test_tables_match_the_run_summaries(tiny):
 
 
 def test_criteria_by_hand():
-    unc = {"peak_drift_m": [0.02, 0.03], "peak_abs_acceleration_mps2": [2.0, 4.0], "peak_base_shear_N": 100.0,
-           "rms_drift_m": [0.01, 0.012], "rms_abs_acceleration_mps2": [1.0, 2.0], "rms_base_shear_N": 50.0,
-           "peak_roof_velocity_mps": 0.5, "peak_displacement_m": [0.1, 0.2]}
-    run = {"peak_drift_m": [0.01, 0.015], "peak_abs_acceleration_mps2": [3.0, 1.0], "peak_base_shear_N": 80.0,
-           "rms_drift_m": [0.006, 0.004], "rms_abs_acceleration_mps2": [0.5, 1.5], "rms_base_shear_N": 25.0,
-           "peak_control_force_N": 10.0, "peak_tmd_stroke_m": 0.3, "peak_power_W": 4.0, "mean_power_W": 1.0}
-    J = benchmark_criteria(run, unc, story_height_m=(4.0, 3.0), weight_N=1000.0)
+    from summaries import run_of
+    unc = run_of(peak_drift_m=[0.02, 0.03], peak_abs_acceleration_mps2=[2.0, 4.0], peak_base_shear_N=100.0,
+                 rms_drift_m=[0.01, 0.012], rms_abs_acceleration_mps2=[1.0, 2.0], rms_base_shear_N=50.0,
+                 peak_roof_velocity_mps=0.5, peak_displacement_m=[0.1, 0.2])
+    run = run_of(peak_drift_m=[0.01, 0.015], peak_abs_acceleration_mps2=[3.0, 1.0], peak_base_shear_N=80.0,
+                 rms_drift_m=[0.006, 0.004], rms_abs_acceleration_mps2=[0.5, 1.5], rms_base_shear_N=25.0,
+                 peak_control_force_N=10.0, peak_tmd_stroke_m=0.3, peak_power_W=4.0, mean_power_W=1.0)
+    J = vars(benchmark_criteria(run, unc, story_height_m=(4.0, 3.0), weight_N=1000.0))
     assert J["J1"] == pytest.approx((0.015 / 3) / (0.03 / 3))
     assert J["J2"] == pytest.approx(3.0 / 4.0)
     assert J["J3"] == pytest.approx(0.8)
@@ -98,7 +99,7 @@ def test_criteria_of_a_short_run_by_hand(spec, records):
     st = SimSettings(duration=3.0)
     u = run_case(spec, records["elcentro"], "uncontrolled", Plant(), st)
     c = run_case(spec, records["elcentro"], "lqr", Plant(), st)
-    J = benchmark_criteria(c.summary, u.summary, spec.story_height_m, spec.weight_N)
+    J = vars(benchmark_criteria(c.run, u.run, spec.story_height_m, spec.weight_N))
     drift = lambda x: np.diff(x[:, :11], axis=1, prepend=0.0)  # noqa: E731
     rms = lambda a: np.sqrt(np.mean(a**2, axis=0))  # noqa: E731
     assert J["J4"] == pytest.approx(np.max(rms(drift(c.hist.disp)) / 3.0) / np.max(rms(drift(u.hist.disp)) / 3.0))

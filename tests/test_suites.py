@@ -10,16 +10,17 @@ from scipy import stats
 from atmd_mujoco.run import main as run_main
 from atmd_mujoco.stats import median_beta, paired
 from atmd_mujoco.suites import claim_verdicts, group_table_rows, paired_rows, write_suite_report
+from summaries import run_of
 
 
 def fake_run(controller, quake, roof, set_name="farfield", plant="nominal"):
     """A run summary with the keys the statistics read (a 2-story building: roof, drift, acceleration scale with
     the roof)."""
-    return {"controller": controller, "quake": quake, "plant": plant, "variant": "ideal",
-            "peak_displacement_m": [0.5 * roof, roof], "peak_drift_m": [0.5 * roof, 0.5 * roof],
-            "peak_drift_ratio": [0.5 * roof / 3.0, 0.5 * roof / 3.0], "peak_abs_acceleration_mps2": [10 * roof, 20 * roof, 1.0],
-            "peak_base_shear_N": 1e7 * roof, "peak_control_force_N": 0.0 if controller == "passive" else 1e6,
-            "peak_tmd_stroke_m": 1.0, "stroke_guard_active_s": 0.0, "scaling": {"set": set_name}}
+    return run_of(controller=controller, quake=quake, plant=plant, variant="ideal",
+                  peak_displacement_m=[0.5 * roof, roof], peak_drift_m=[0.5 * roof, 0.5 * roof],
+                  peak_drift_ratio=[0.5 * roof / 3.0, 0.5 * roof / 3.0], peak_abs_acceleration_mps2=[10 * roof, 20 * roof],
+                  peak_base_shear_N=1e7 * roof, peak_control_force_N=0.0 if controller == "passive" else 1e6,
+                  peak_tmd_stroke_m=1.0, stroke_guard_active_s=0.0, scaling={"set": set_name})
 
 
 def synthetic_study(n=12, seed=3):

@@ -3,7 +3,11 @@ lines, the sign warning's decision, and the bound's replay cross-check."""
 import numpy as np
 import pytest
 
+from dataclasses import replace
+
+from atmd_mujoco.results import Damage
 from atmd_mujoco.table import WIDTH, comparison_table, fit, floors_table, wrapped_at_commas
+from summaries import run_of
 
 AS_BUILT = {"label": "as built", "stroke_guard": True, "end_stops": True}
 IDEAL = {"label": "ideal device", "stroke_guard": False, "end_stops": False}
@@ -11,12 +15,12 @@ IDEAL = {"label": "ideal device", "stroke_guard": False, "end_stops": False}
 
 def row(name, roof, stroke=0.5, device=AS_BUILT, bound=None, partial=False, red=None, unc_roof=0.2):
     red = 100 * (1 - roof / unc_roof) if red is None else red
-    return {"controller": name, "peak_displacement_m": [roof / 2, roof], "reduction": {
+    return run_of(**{"controller": name, "peak_displacement_m": [roof / 2, roof], "reduction": {
         "displacement": [red, red], "displacement_mean": red}, "peak_drift_m": [roof / 2, roof / 2],
         "peak_base_shear_N": 5e6, "peak_abs_acceleration_mps2": [3.0, 4.0], "peak_control_force_N": 1.1e6,
         "peak_tmd_stroke_m": stroke, "stroke_exceeded": None if stroke is None else stroke > 1.5,
         "stroke_guard_active_s": 0.1, "crossval_max_rel_error": 1e-9, "partial": partial, "device": device,
-        **({"bound": bound} if bound else {})}
+        **({"bound": bound} if bound else {})})
 
 
 def bound(certified, lp, device="as built", stroke_limited=True, elastic=False):
@@ -96,11 +100,10 @@ def test_fit():
 def test_yielding_building_names_its_elastic_references_and_fits_120_columns():
     from atmd_mujoco.spec import load_spec
     spec = load_spec("pourzeynali_11story_inelastic")
-    runs = comparison()
+    runs = [replace(r, damage=Damage([2.0, 5.1], [0.001, -0.0123], [0.0, 0.0], 11)) for r in comparison()]
     for r in runs:
-        r |= {"peak_ductility": [2.0, 5.1], "stories_yielded": 11, "residual_drift_m": [0.001, -0.0123]}
-        if "bound" in r:
-            r["bound"]["elastic_reference"] = True
+        if r.bound:
+            r.bound["elastic_reference"] = True
     table = comparison_table(runs, spec)
     names = [line[:22].strip() for line in table.splitlines()[3:11]]
     assert names[:4] == ["uncontrolled", "passive", "elastic-ref", "elastic-ref-ideal"]
@@ -141,7 +144,7 @@ def test_sign_warning_only_when_the_negated_controller_does_better():
     runs = [passive, row("wrong", 0.30), row("poor", 0.12), row("fine", 0.09)]
     negated = {"wrong": 0.08, "poor": 0.50, "fine": 0.0}
     asked = []
-    (w,) = worse_than_passive(runs, passive, lambda r: asked.append(r["controller"]) or negated[r["controller"]])
+    (w,) = worse_than_passive(runs, passive, lambda r: asked.append(r.controller) or negated[r.controller])
     assert w.startswith("wrong makes the peak roof displacement 200 % worse") and "negated 8.00 cm" in w
     assert asked == ["wrong", "poor"]  # only the runs more than 5 % worse than passive are re-run
 
@@ -167,8 +170,8 @@ def test_a_wrong_signed_controller_warns_and_osac_on_a_2hz_sine_does_not():
     for record, duration, name, warned in cases:
         settings = SimSettings.for_building(spec, duration=duration)
         job = (spec, record, name, plant, settings, 0, None, Device())
-        runs = [run_case(*job[:2], c, *job[3:]).summary for c in ("passive", name)]
-        assert runs[1]["peak_displacement_m"][-1] > 1.05 * runs[0]["peak_displacement_m"][-1]  # both are examined
+        runs = [run_case(*job[:2], c, *job[3:]).run for c in ("passive", name)]
+        assert runs[1].roof_m > 1.05 * runs[0].roof_m  # both are examined
         out = worse_than_passive(runs, runs[0], lambda r: negated_roof_m(job))
         assert len(out) == warned, out
     # osac on the sine: 9.61 cm against passive's 7.89, negated 50.1 cm: a poor controller there, not a wrong sign
