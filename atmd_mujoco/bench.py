@@ -215,9 +215,9 @@ def inelastic_bench(quake: str, records_dir: str | None, repeat: int, skip_opens
         hysteresis.install_act_dyn()
     out["python_callback_over_native"] = python_5s / native_5s
     from .case import run_case
-    s = run_case(yielding, record, "passive", Plant(), st).summary
-    out["crossval_max_rel_error"] = s["crossval_max_rel_error"]
-    out["peak_ductility"] = max(s["peak_ductility"])
+    s = run_case(yielding, record, "passive", Plant(), st).run
+    out["crossval_max_rel_error"] = s.crosscheck.crossval_max_rel_error
+    out["peak_ductility"] = max(s.damage.peak_ductility)
     # h-convergence of MuJoCo's RK4 on the passive run (no end stops, so the step alone changes), against h / 16
     steps = [2e-3, 1e-3] if quick else [2e-3, 1e-3, 5e-4, 2.5e-4]
     ref_h = 2.5e-4 if quick else 6.25e-5

@@ -69,13 +69,13 @@ def measure(spec, record, controller: str, rate_hz: float, seconds: float) -> di
     from .spec import make_plant
     from .realtime import paced_settings
     settings = paced_settings(SimSettings.for_building(spec, duration=seconds), spec, rate_hz, None, None)
-    s = run_case(spec, record, controller, make_plant("nominal"), settings, device=Device()).summary
-    out = {"rate_hz": rate_hz, **{k: v for k, v in s["realtime"].items() if k != "rate_hz"}}
-    if s.get("remote"):
-        r = s["remote"]
+    s = run_case(spec, record, controller, make_plant("nominal"), settings, device=Device()).run
+    out = {"rate_hz": rate_hz, **{k: v for k, v in s.realtime.items() if k != "rate_hz"}}
+    if s.remote:
+        r = s.remote
         out |= {k: r[k] for k in ("round_trip_p50_s", "round_trip_p99_s", "round_trip_max_s", "misses", "late")}
         out["reply_misses"] = out.pop("misses")
-        out["misses"] = s["realtime"]["misses"]
+        out["misses"] = s.realtime["misses"]
     return out
 
 

@@ -84,8 +84,8 @@ def _cases():
         for rec_name, duration, device in CASES:
             record, settings = load_record(rec_name), SimSettings(duration=duration)
             dev = Device() if device == "built" else IDEAL
-            passive = run_case(spec, record, "passive", Plant(), settings, device=dev).summary
-            cases.append((record, settings, dev, float(np.mean(passive["peak_displacement_m"][:spec.n_floors]))))
+            passive = run_case(spec, record, "passive", Plant(), settings, device=dev).run
+            cases.append((record, settings, dev, float(np.mean(passive.response.peak_displacement_m[:spec.n_floors]))))
         _worker_cache["spec"], _worker_cache["cases"] = spec, cases
     return _worker_cache["spec"], _worker_cache["cases"]
 
@@ -99,12 +99,12 @@ def objective(p, name: str) -> float:
     for record, settings, device, passive in cases:
         try:
             s = run_case(spec, record, "tuning", Plant(), settings, device=device,
-                         controller_object=make_controller(name, p)).summary
+                         controller_object=make_controller(name, p)).run
         except UserError:
             return 1e3  # an unstable candidate
-        if s["fallback"] is not None or s["partial"]:
+        if s.fallback is not None or s.partial:
             return 1e3
-        total += float(np.mean(s["peak_displacement_m"][:spec.n_floors])) / passive
+        total += float(np.mean(s.response.peak_displacement_m[:spec.n_floors])) / passive
     return total
 
 

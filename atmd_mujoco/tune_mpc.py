@@ -105,8 +105,8 @@ def _roof(record: str, controller: str, records_dir, params: dict | None = None)
     if params is not None:
         ctl = MPC(load_params("mpc", PARAMS) | params)
     s = run_case(load_spec(), load_record(record, records_dir), controller, Plant(), SimSettings(),
-                 controller_object=ctl).summary
-    return s["peak_displacement_m"][-1], s.get("stroke_impacts") or 0, s.get("stroke_guard_active_s") or 0.0
+                 controller_object=ctl).run
+    return s.roof_m, s.end_stops.stroke_impacts if s.end_stops else 0, s.stroke_guard_active_s or 0.0
 
 
 def best_others(records_dir) -> dict[str, float]:
