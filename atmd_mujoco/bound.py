@@ -43,7 +43,7 @@ from scipy.optimize import linprog
 
 from . import UserError
 from .bound_cache import CachedBound, bound_cache
-from .device import IDEAL, Device
+from .device import IDEAL, Device, actuator_alpha
 from .lp import peak_lp
 from .records import Record
 from .spec import BuildingSpec, Plant
@@ -87,7 +87,7 @@ def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float
     shaped = lag > 0 or np.isfinite(rate)
     u_max = spec.force_limit_N
     r_step = rate * dt / u_max if np.isfinite(rate) else np.inf  # the actuator per control period, in u_max
-    alpha = 1.0 - np.exp(-dt / lag) if lag > 0 else 1.0
+    alpha = actuator_alpha(dt, lag)
     cache = bound_cache(spec, plant, record, h, n_steps, grid_s, dt, stroke_limit, lag, rate, cache_dir)
     hit = cache.load()
     if hit is not None:

@@ -50,6 +50,13 @@ import numpy as np
 
 from .spec import BuildingSpec
 
+def actuator_alpha(control_dt: float, lag_s: float) -> float:
+    """alpha = 1 - exp(-dt / lag): the share of the gap between the command and the force that the actuator's
+    first-order lag (time constant lag) closes over one control period dt with the command held; 1 without a lag.
+    The one derivation of the discrete actuator: the device, the bound's LP and every design that models it."""
+    return 1.0 - math.exp(-control_dt / lag_s) if lag_s > 0 else 1.0
+
+
 def guard_sensors(spec: BuildingSpec) -> tuple[str, ...]:
     """What the guard reads: the damper's stroke and stroke rate, the accelerometer of the floor it stands on."""
     return ("stroke", "stroke_rate", spec.outputs().damper_floor_acceleration)
@@ -194,7 +201,7 @@ class DeviceForce:
 
     def __init__(self, spec: BuildingSpec, device: Device, control_dt: float):
         lag, rate = device.lag(spec), device.rate_limit(spec)
-        self.alpha = 1.0 - math.exp(-control_dt / lag) if lag > 0 else 1.0
+        self.alpha = actuator_alpha(control_dt, lag)
         self.step = rate * control_dt
         self.u_max = spec.force_limit_N
         self.guard = StrokeGuard(spec, lag, rate) if device.stroke_guard else None

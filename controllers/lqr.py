@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from atmd_mujoco.device import actuator_alpha
 from atmd_mujoco.statespace import discretise, state_space
 from atmd_mujoco.structure import structural_matrices
 
@@ -79,7 +80,7 @@ def nominal_design(context: ControlContext, rho: float = 0.5, stroke_weight: flo
     Q, R = lqr_weights(mats, context, rho, stroke_weight)
     Phi, Gu, Ga, alpha = d.Phi, d.Gu, d.Ga, 1.0
     if context.actuator_lag_s > 0:
-        alpha = 1.0 - np.exp(-context.control_dt / context.actuator_lag_s)
+        alpha = actuator_alpha(context.control_dt, context.actuator_lag_s)
         nz = len(Gu)
         Phi = np.block([[d.Phi, (1 - alpha) * d.Gu[:, None]], [np.zeros((1, nz)), np.array([[1 - alpha]])]])
         Gu = np.append(alpha * d.Gu, alpha)

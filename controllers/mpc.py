@@ -38,7 +38,7 @@ from dataclasses import replace
 import numpy as np
 
 from atmd_mujoco import UserError
-from atmd_mujoco.device import StrokeGuard
+from atmd_mujoco.device import StrokeGuard, actuator_alpha
 
 from .base import ControlContext, register
 from .lqr import nominal_design
@@ -142,7 +142,7 @@ class MPC:
             raise UserError("mpc-preview needs the ground acceleration ahead (run it through run or study)")
         self.whole = math.isinf(self.preview_s)
         lag, rate = context.actuator_lag_s, context.actuator_rate_limit_N_per_s
-        self.alpha = 1.0 - math.exp(-dt / lag) if lag > 0 else 1.0
+        self.alpha = actuator_alpha(dt, lag)
         self.step = rate * dt if math.isfinite(rate) else math.inf
         # the run's state: its time, the peak measured so far, the command held and the last plan
         self.k = 0

@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
+from atmd_mujoco.device import actuator_alpha
 from atmd_mujoco.statespace import state_space
 from atmd_mujoco.structure import structural_matrices
 
@@ -55,7 +56,7 @@ class OSMC:
         Q, R = lqr_weights(mats, context, self.rho)
         A, B = ss.A, ss.B
         tau = context.actuator_lag_s
-        self.alpha = 1.0 - np.exp(-context.control_dt / tau) if tau > 0 else 1.0
+        self.alpha = actuator_alpha(context.control_dt, tau)
         if tau > 0:  # augmented with the applied force f: f' = (u - f) / tau
             nz = len(B)
             A = np.block([[A, B[:, None]], [np.zeros((1, nz)), np.array([[-1.0 / tau]])]])
