@@ -41,7 +41,7 @@ from urllib.parse import parse_qs, urlsplit
 import numpy as np
 
 from . import UserError
-from controllers.base import Diverged
+from controllers.base import Controller, Diverged
 
 VERSION = 1
 HELLO, BYE = -1.0, -2.0          # the sequence field of the control packets (a period's is k >= 0)
@@ -422,7 +422,7 @@ class TcpLink(_Link):
             self.buffer += chunk
 
 
-class RemoteController:
+class RemoteController(Controller):
     """The testbed's controller whose force comes over the link: one SENSOR out and (up to the deadline) one FORCE
     in per period; the last accepted force held when none came; Diverged (the loop's fallback to the passive TMD)
     after `fallback_after` periods in a row without one."""
@@ -433,13 +433,17 @@ class RemoteController:
         self.sensors: tuple[str, ...] = ()
         self.link = None
 
-    def reset(self, context) -> None:
-        ep = self.endpoint
-        out = context.nominal.outputs()
-        names = out.names if ep.sensors is None else tuple(out.resolve(s) for s in ep.sensors)
+    def sensors_for(self, nominal) -> tuple[str, ...]:
+        """The address's sensors (?sensors=a,b), or every output of the building, in its order."""
+        out = nominal.outputs()
+        names = out.names if self.endpoint.sensors is None else tuple(out.resolve(s) for s in self.endpoint.sensors)
         for s in names:
             out[s]  # an unknown name: one line that lists the building's
-        self.sensors = names
+        return names
+
+    def reset(self, context) -> None:
+        ep = self.endpoint
+        self.sensors = names = self.sensors_for(context.nominal)
         self.dt = context.control_dt
         self.deadline = ep.deadline_s if ep.deadline_s is not None else context.control_dt
         self.packet = sensor_packet(len(names))
@@ -557,13 +561,13 @@ class Session:
 
 
 def check_servable(controller_name: str) -> None:
-    from controllers.base import lookup
+    from controllers.base import as_controller, lookup
     entry = lookup(controller_name)
-    if entry.factory is None:
+    if entry.is_reference:
         raise UserError(f"{controller_name!r} is a reference, not a controller: nothing to serve")
     if controller_name.startswith("remote"):
         raise UserError("a remote controller cannot be served: give the controller itself")
-    if getattr(entry.factory(), "preview_s", 0.0) > 0:
+    if as_controller(entry.factory()).preview_s > 0:
         raise UserError(f"{controller_name!r} reads the record ahead (a ground preview), which the protocol does not "
                         f"carry: serve a controller without preview")
 

@@ -58,7 +58,7 @@ import math
 
 import numpy as np
 
-from .base import ControlContext, Diverged, register
+from .base import ControlContext, Controller, Diverged, register
 from .params import flag, integer, load_params, number, numbers
 
 PARAMS = {  # what controllers/params/at2nf.yaml must hold (the values and their meaning are documented there)
@@ -142,7 +142,7 @@ def ekf_step(w: np.ndarray, P: np.ndarray, phi: np.ndarray, y: float, R: float, 
     return w - K * y, P - np.outer(K, Pphi) + Q
 
 
-class AT2NF:
+class AT2NF(Controller):
     name = "at2nf"
 
     def __init__(self, params: dict | None = None, use_pid: bool = True, use_fnn: bool = True):

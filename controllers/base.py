@@ -3,14 +3,15 @@
 A controller knows nothing of MuJoCo. The simulation loop calls `reset(context)` once before a run, then
 `update(y)` once per control period with the readings of the sensors it names in `sensors` (in that order, SI
 units, relative to the ground), and applies the returned force (N, positive pushes the TMD in +x and the roof in
--x), clipped to +-force_limit_N. A controller may expose `signals()` -> {name: float}, its internal state after
-the last update, which is logged with the run.
+-x), clipped to +-force_limit_N. A controller subclasses `Controller`, whose optional abilities have defaults
+(`signals`, `stats`, `report`, `linear_law`, `close`, `preview_s`, `open_loop_force`, `sensors_for`); a user's
+object that does not subclass it gets the same defaults from `as_controller`.
 
 Sensor names are the building's named outputs (atmd_mujoco/outputs.py): disp_<i>, vel_<i>, acc_<i> (absolute),
 drift_<i> per floor, the same of each damper (disp_tmd, ...), stroke and stroke_rate (the active damper's),
 table_pos, table_vel, table_acc, damper_force, and the aliases roof_displacement, roof_velocity, roof_acceleration.
-A controller whose sensors depend on the building (the full state: `context.nominal.outputs().state_names()`)
-names them in `reset`.
+A controller whose sensors depend on the building (the full state: `nominal.outputs().state_names()`) names them
+in `sensors_for(nominal)`, so that they are known before its reset.
 
 Registry: every module of this package (and of the folder $ATMD_CONTROLLERS_DIR) is imported by `registered()`
 and calls `register(name, factory, description)`; the references (uncontrolled, passive, bound, bound-ideal) are
@@ -20,12 +21,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from atmd_mujoco import UserError
 from atmd_mujoco.spec import BuildingSpec
+
+if TYPE_CHECKING:
+    from .linear import LinearLaw
 
 
 class Diverged(ArithmeticError):
@@ -61,13 +66,79 @@ class ControlContext:
     stroke_guard: bool = False  # the device's stroke guard stands between the controller and the actuator
 
 
-class Controller(Protocol):
-    name: str
-    sensors: tuple[str, ...]
+class Controller(ABC):
+    """What the loop calls (the module docstring). `reset` and `update` are a controller's own; every other hook is
+    optional and its default here says what the loop assumes without it."""
+    name: str = "controller"
+    sensors: tuple[str, ...] = ()  # the readings `update` gets, in this order (output names, outputs.py)
+    preview_s: float = 0.0  # > 0: told the ground acceleration this far ahead (context.ground_preview; inf: all)
 
-    def reset(self, context: ControlContext) -> None: ...
+    def sensors_for(self, nominal: BuildingSpec) -> tuple[str, ...]:
+        """The sensors it will read on this building, known before its reset (default: `sensors`)."""
+        return tuple(self.sensors)
 
-    def update(self, y) -> float: ...
+    @abstractmethod
+    def reset(self, context: ControlContext) -> None:
+        """Before a run: design for the nominal model, the control period and the device in `context`."""
+
+    @abstractmethod
+    def update(self, y) -> float:
+        """One control period: the readings y (`sensors`' order) -> the commanded force, N."""
+
+    def signals(self) -> dict[str, float]:
+        """Its internal state after the last update, logged with the run (default: none)."""
+        return {}
+
+    def stats(self) -> dict | None:
+        """What an optimising controller reports of its solves (the summary's `solver`; default: none)."""
+        return None
+
+    def report(self) -> dict | None:
+        """What a remote controller reports of its link (the summary's `remote`; default: none)."""
+        return None
+
+    def linear_law(self) -> "LinearLaw | None":
+        """Its law declared linear (controllers/linear.py: the loop may run it in C), after reset; default: none."""
+        return None
+
+    def open_loop_force(self, n: int) -> np.ndarray | None:
+        """The forces of the first n control periods when they are known in advance (a replay), after reset: the
+        loop then runs open loop; default: None, a closed loop."""
+        return None
+
+    def close(self) -> None:
+        """The end of the run, however it ended (a remote controller closes its link); default: nothing to do."""
+
+
+HOOKS = ("sensors_for", "signals", "stats", "report", "linear_law", "open_loop_force", "close")
+
+
+class _Adapted(Controller):
+    """A controller object that does not subclass Controller (a user's, a test's): its own hooks where it has them,
+    the base's defaults elsewhere. The one place that looks for optional methods."""
+
+    def __init__(self, obj):
+        self.obj = obj
+        self.name = getattr(obj, "name", "controller")
+        self.preview_s = getattr(obj, "preview_s", 0.0)
+        for hook in HOOKS:
+            if callable(getattr(obj, hook, None)):
+                setattr(self, hook, getattr(obj, hook))
+
+    @property
+    def sensors(self) -> tuple[str, ...]:
+        return tuple(self.obj.sensors)
+
+    def reset(self, context: ControlContext) -> None:
+        self.obj.reset(context)
+
+    def update(self, y) -> float:
+        return self.obj.update(y)
+
+
+def as_controller(obj) -> Controller:
+    """`obj` with the base's defaults for the hooks it lacks (itself when it subclasses Controller)."""
+    return obj if isinstance(obj, Controller) else _Adapted(obj)
 
 
 @dataclass(frozen=True)

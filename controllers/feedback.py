@@ -6,11 +6,11 @@ the nominal first frequency, so that it means the same on another building.
 """
 from __future__ import annotations
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .linear import LinearLaw
 
 
-class VelocityFeedback:
+class VelocityFeedback(Controller):
     name = "velocity-feedback"
 
     def __init__(self, gain: float = 1.0):

@@ -13,7 +13,7 @@ evolution on El Centro, device as built and ideal, and Kobe's first 15 s, as bui
 """
 from __future__ import annotations
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .params import load_params, number, numbers
 
 PARAMS = {  # what controllers/params/flc.yaml must hold (written by python -m atmd_mujoco.tune flc --install)
@@ -84,7 +84,7 @@ def params_from_vector(p) -> dict:
             "c": sorted([float(p[11]), float(p[12])])}  # plain floats: they go to YAML
 
 
-class FLC:
+class FLC(Controller):
     name = "flc"
 
     def __init__(self, params: dict | None = None):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .params import load_params, number
 
 PARAMS = {"kp": number(), "ki": number(), "kd": number(), "lambda": number(positive=True), "mu": number(positive=True)}
@@ -49,7 +49,7 @@ class GrunwaldLetnikov:
         return float(self.w_rev @ window)
 
 
-class FOPID:
+class FOPID(Controller):
     name = "fopid"
 
     def __init__(self, kp=None, ki=None, kd=None, lam=None, mu=None):

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .linear import LinearLaw
 from .lqr import nominal_design
 
@@ -68,7 +68,7 @@ def correct(z_pred: np.ndarray, y, C: np.ndarray, L: np.ndarray, L_drift: np.nda
     return z_pred + L @ e, d_hat
 
 
-class LQG:
+class LQG(Controller):
     name = "lqg"
 
     def __init__(self, rho: float = 0.5):

@@ -25,7 +25,7 @@ from atmd_mujoco.device import actuator_alpha
 from atmd_mujoco.statespace import discretise, state_space
 from atmd_mujoco.structure import structural_matrices
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .linear import LinearLaw
 
 
@@ -90,16 +90,20 @@ def nominal_design(context: ControlContext, rho: float = 0.5, stroke_weight: flo
     return NominalDesign(ss, d, K, P, Phi, Gu, Ga, alpha)
 
 
-class LQR:
+class LQR(Controller):
     name = "lqr"
 
     def __init__(self, rho: float = 0.5):
         self.rho = rho
         self.sensors: tuple[str, ...] = ()
 
+    def sensors_for(self, nominal) -> tuple[str, ...]:
+        """The full state: every floor's and damper's displacement and velocity."""
+        return nominal.outputs().state_names()
+
     def reset(self, context: ControlContext) -> None:
         design = nominal_design(context, self.rho)
-        self.sensors = context.nominal.outputs().state_names()
+        self.sensors = self.sensors_for(context.nominal)
         nz = len(self.sensors)
         self.K, self.K_f, self.alpha = design.K[:nz], design.K[nz:], design.alpha
         self.u_max = context.force_limit_N

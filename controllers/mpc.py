@@ -40,7 +40,7 @@ import numpy as np
 from atmd_mujoco import UserError
 from atmd_mujoco.device import StrokeGuard, actuator_alpha
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .lqr import nominal_design
 from .model_update import ModelUpdate, updated
 from .mpc_filter import StateFilter
@@ -106,7 +106,7 @@ def linearisation_plan(v_plan: np.ndarray, plan_block: int, k: int, N: int) -> n
     return shifted(v_plan, min(k // N - plan_block, len(v_plan)))
 
 
-class MPC:
+class MPC(Controller):
     """The parts of the module docstring, designed at reset on the nominal model (and again on an updated one):
     `filter`, `forecast` (None with a preview), `qp` (None for the whole record) or `follower` (the whole record
     only), `updater` (mpc-id only)."""

@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from atmd_mujoco import UserError
-from .base import ControlContext, Diverged, register
+from .base import ControlContext, Controller, Diverged, register
 from .params import load_params, names, number, numbers, params_path
 
 PARAMS = {  # what controllers/params/osac.yaml must hold (documented there)
@@ -46,7 +46,7 @@ PARAMS = {  # what controllers/params/osac.yaml must hold (documented there)
 }
 
 
-class OSAC:
+class OSAC(Controller):
     name = "osac"
 
     def __init__(self, params: dict | None = None, ekf: bool = True):

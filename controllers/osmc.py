@@ -31,7 +31,7 @@ from atmd_mujoco.device import actuator_alpha
 from atmd_mujoco.statespace import state_space
 from atmd_mujoco.structure import structural_matrices
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 from .lqr import lqr_weights
 
 
@@ -41,13 +41,17 @@ def sliding_surface(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: float) -> np
     return B @ P
 
 
-class OSMC:
+class OSMC(Controller):
     name = "osmc"
 
     def __init__(self, eta: float = 1.0, layer_roof_m: float = 0.1, rho: float = 0.5, eq_weight: float = 0.1):
         self.eta, self.layer_roof_m, self.rho, self.eq_weight = eta, layer_roof_m, rho, eq_weight
         self.sensors: tuple[str, ...] = ()
         self.alpha = 1.0  # no actuator model until reset says otherwise
+
+    def sensors_for(self, nominal) -> tuple[str, ...]:
+        """The full state, as lqr's."""
+        return nominal.outputs().state_names()
 
     def reset(self, context: ControlContext) -> None:
         mats = structural_matrices(context.nominal)
@@ -64,7 +68,7 @@ class OSMC:
             Q = np.pad(Q, ((0, 1), (0, 1)))
         self.configure(A, B, sliding_surface(A, B, Q, R), context.force_limit_N,
                        roof_index=out["roof_displacement"].dof)
-        self.sensors = out.state_names()
+        self.sensors = self.sensors_for(context.nominal)
         self.u_max = context.force_limit_N
         self.f = 0.0  # the applied force as the actuator model tracks it
 

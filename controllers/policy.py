@@ -23,7 +23,7 @@ import numpy as np
 from atmd_mujoco import UserError
 from atmd_mujoco.io import import_file
 
-from .base import ControlContext, register
+from .base import ControlContext, Controller, register
 
 OBS_KEYS = ("roof_displacement", "roof_velocity", "stroke", "stroke_rate")
 
@@ -126,7 +126,7 @@ def build_policy(obj, context: ControlContext, target: str):
     return policy
 
 
-class PolicyController:
+class PolicyController(Controller):
     def __init__(self, target: str):
         self.name = f"policy:{target}"
         self.target = target
