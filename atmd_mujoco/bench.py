@@ -35,8 +35,10 @@ from pathlib import Path
 import numpy as np
 from mujoco import rollout
 
+from controllers.base import Controller, as_controller
+
 from . import UserError
-from .device import Device, DeviceController
+from .device import Device, ForcePath
 from .io import atomic_write_text
 from .records import load_record
 from .native import python_loop
@@ -381,24 +383,24 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         bm = bm_tmd if entry.with_tmd else bm_bare
         limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
         engine = limit_tmd if entry.with_tmd else limit_bare  # timed next to each repetition (median_ratio)
-        make = entry.factory
-        if entry.variant is not None:
+        make = None if entry.is_reference else entry.factory
+        if not entry.is_reference and entry.variant is not None:
             continue  # a parametrised family (mpc-preview needs the record ahead): timed in its study, not here
         try:
             inner = Timed(make()) if make else None
         except UserError as exc:
             cases[name] = {"error": str(exc)}
             continue
-        timed = Timed(DeviceController(inner, spec, device)) if inner is not None else None
+        timed = Timed(ForcePath(inner, spec, device)) if inner is not None else None
         hist = simulate(bm, record, st, timed)  # the Python loop (a Timed wrapper declares no linear law)
         row = {}
         if timed is not None:  # before and after: the Python loop, and the native one where the law is linear
-            plain = DeviceController(make(), spec, device)
+            plain = ForcePath(make(), spec, device)
             with python_loop():
                 python_wall, python_ratio = median_ratio(lambda: simulate(bm, record, st, plain), engine, repeat)
             row |= {"python_loop_wall_s": python_wall, "python_loop_ratio_to_engine": python_ratio}
             row["loop"], wall, ratio = "python", python_wall, python_ratio
-            if hasattr(plain.inner, "linear_law"):
+            if type(plain.controller).linear_law is not Controller.linear_law:  # it declares its law linear
                 native = simulate(bm, record, st, plain)
                 row["loop"] = native.loop
                 if native.loop == "native":  # (no compiler: the Python loop again)
@@ -408,14 +410,15 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
             wall, ratio = median_ratio(lambda: simulate(bm, record, st, timed), engine, repeat)
         row |= {"wall_s": wall, "ratio_to_engine": ratio, "steps_per_s": N / wall,
                "real_time_factor": N * st.physics_dt / wall,
-               "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, DeviceController(make(), spec, device)
+               "peak_memory_MB": peak_memory_mb(lambda: simulate(bm, record, st, ForcePath(make(), spec, device)
                                                                  if make else None)),
                # against the analytic model driven by the force this run applied (the cross-validation)
                "peak_roof_rel_error": crossval_peak_error(hist, spec, entry.with_tmd, st.physics_dt)}
         if timed is not None:
             row["controller_us_per_step"] = 1e6 * inner.total / max(1, inner.calls)
-            if hasattr(inner.inner, "stats"):  # an optimising controller: its solves (mpc)
-                row["solver"] = inner.inner.stats()
+            solver = as_controller(inner.inner).stats()
+            if solver is not None:  # an optimising controller: its solves (mpc)
+                row["solver"] = solver
             # guard + actuator: the outer time less the controller's and less the inner timer's own cost
             row["device_us_per_step"] = (1e6 * (timed.total - inner.total) / max(1, timed.calls)
                                          - overhead_us)

@@ -7,16 +7,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from controllers.base import Entry, GroundPreview, lookup
+from controllers.base import Entry, GroundPreview, Reference, as_controller, lookup
 from .bound import GRID_S, clairvoyant_bound
 from .replay import Replay
 from .crossval import cross_validate
-from .device import IDEAL, Device, DeviceController
+from .device import IDEAL, Device, ForcePath
 from .metrics import damage_metrics, response_metrics
 from .records import Record
 from .results import EndStops, RunSummary
-from .imperfections import Imperfections, ImperfectController
-from .sim import Histories, SimSettings, building_model, controller_context, simulate
+from .imperfections import Imperfections
+from .sim import Histories, SimSettings, building_model, simulate
 from . import UserError
 from .spec import BuildingSpec, Plant
 from .structure import structural_matrices
@@ -58,96 +58,126 @@ def channel(hist: Histories, name: str, outputs) -> np.ndarray:
 def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings,
              seed: int = 0, imperfections: Imperfections | None = None, device: Device = Device(),
              controller_object=None, event=None) -> CaseResult:
-    """One run on the device given (default: as built). A controller's force passes the device's stroke guard and
-    actuator (device.py), then the imperfections; references (uncontrolled, passive, the bounds) pass neither.
-    `controller_object`: run this controller (named `controller`) instead of a registered one (the tuner's).
-    `event`: a plant event (events.py), the building damaged during the record."""
+    """One case: the building `spec` as `plant`, the record, the device (default: as built; `imperfections`, given
+    apart as the commands read them, become its own), the controller or reference named, the settings -> the
+    result. A controller's force passes the device's force path (device.ForcePath); a reference passes none (a
+    bound's replay only the device's faults). `controller_object`: run this controller (named `controller`) instead
+    of a registered one (the tuner's). `event`: a plant event (events.py), the building damaged during the record."""
     settings = replace(settings, seed=seed)  # the one seed, passed down through the control context
     if spec.hysteresis is not None and settings.duration is None:  # a yielding building's residual drift needs
         settings = replace(settings, duration=record.npts * record.dt + FREE_VIBRATION_TAIL_S)  # it to come to rest
-    entry = lookup(controller) if controller_object is None else \
-        Entry(controller, lambda: controller_object, True, "a controller object", in_default=False)
-    entry.require(spec)
-    if event is not None and entry.clairvoyant:
-        raise UserError(f"{controller}: the bound's LP is of an unchanging plant; with a plant event it would bound "
-                        f"nothing (leave the bound out)")
-    imp = imperfections or Imperfections()
-    if imp.actuator is not None:
-        device = device.with_actuator(imp.actuator.lag_s, imp.actuator.rate_limit_N_per_s)
-    if entry.clairvoyant:
-        device = IDEAL if entry.name == "bound-ideal" else device
-    end_stops = (device.end_stops or imp.end_stops) and not entry.clairvoyant  # the replay is checked bare
-    bm = building_model(spec, plant, entry.with_tmd, settings, end_stops=end_stops)
-    bound_numbers = None
-
-    def device_controller():
-        """A fresh controller inside the device's force path (seeded by its context at reset)."""
-        inner = entry.factory()
-        preview = None
-        if getattr(inner, "preview_s", 0.0) > 0:  # an early-warning system's view of the record
-            ag = record.ground_acceleration(settings.physics_dt, settings.n_steps(record))
-            preview = GroundPreview(ag[::settings.steps_per_control], settings.control_dt, inner.preview_s)
-        return DeviceController(inner, spec, device, preview)
-
-    ctl = guarded = None
+    if imperfections is not None:
+        device = device.with_imperfections(imperfections)
+    what = lookup(controller) if controller_object is None else \
+        Entry(controller, lambda: controller_object, "a controller object", in_default=False)
+    what.require(spec)
+    if not isinstance(what, Reference):
+        return _controller_case(spec, record, what, plant, settings, device, event)
+    if what.clairvoyant:
+        return _bound_case(spec, record, what, plant, settings, device, event)
+    bm = building_model(spec, plant, what.with_tmd, settings, end_stops=device.has_end_stops)
     t0 = time.perf_counter()
-    if entry.clairvoyant:
-        # a yielding building's reference is the elastic building's LP over the record (the force ends with it)
-        lp_spec, lp_steps = (spec, settings.n_steps(record)) if spec.hysteresis is None else (
-            replace(spec, hysteresis=None), replace(settings, duration=None).n_steps(record))
-        b = clairvoyant_bound(lp_spec, plant, record, settings.physics_dt, lp_steps,
-                              grid_s=GRID_S * spec.record_time_scale,  # a laboratory model's time scale
-                              device=device, control_dt=settings.control_dt)
-        ctl = Replay(b.force, settings.control_dt)
-        bound_numbers = b.summary()
-        if spec.hysteresis is not None:  # the LP is the elastic building's: on a yielding one it bounds nothing
-            bound_numbers |= {"elastic_reference": True, "label": "elastic reference, not a bound"}
-    elif not entry.is_reference:
-        ctl = guarded = device_controller()
-    if ctl is not None and imp.any_signal_model:
-        peaks = None
-        if imp.sensors is not None and imp.sensors.noise_fraction > 0:  # sigma relative to the ideal run's peaks
-            ideal = run_case(spec, record, controller, plant, settings, seed, device=device,
-                             controller_object=controller_object, event=event).hist
-            ctl.reset(controller_context(spec, settings))
-            peaks = np.array([np.max(np.abs(channel(ideal, s, spec.outputs()))) for s in ctl.sensors])
-            if guarded is not None:
-                ctl = guarded = device_controller()
-        ctl = ImperfectController(ctl, imp, peaks)
-    if entry.clairvoyant:  # its replay at a finer step (REPLAY_SUBSTEPS), cross-checked there (never an event)
-        replay_settings = replace(settings, physics_dt=settings.physics_dt / REPLAY_SUBSTEPS,
-                                  duration=settings.n_steps(record) * settings.physics_dt)
-        fine = simulate(building_model(spec, plant, entry.with_tmd, replay_settings, end_stops=end_stops), record,
-                        replay_settings, ctl)
-        crosscheck = cross_validate(fine, spec, plant, entry.with_tmd, replay_settings.physics_dt)
-        hist = every(fine, REPLAY_SUBSTEPS)
-    else:
-        hist = simulate(bm, record, settings, ctl, event)
-        crosscheck = cross_validate(hist, spec, plant, entry.with_tmd, settings.physics_dt, event)
+    hist = simulate(bm, record, settings, None, event)
+    crosscheck = cross_validate(hist, spec, plant, what.with_tmd, settings.physics_dt, event)
+    return _result(spec, record, what, plant, settings, hist, crosscheck, time.perf_counter() - t0,
+                   device.to_dict(spec), device)
+
+
+def force_path(entry: Entry, spec: BuildingSpec, record: Record, settings: SimSettings, device: Device,
+               sensor_peaks: np.ndarray | None = None) -> ForcePath:
+    """A fresh controller on the device's force path (seeded by its context at reset), told the record ahead when
+    it asks for a preview (an early-warning system's view)."""
+    controller = as_controller(entry.factory())
+    preview = None
+    if controller.preview_s > 0:
+        ag = record.ground_acceleration(settings.physics_dt, settings.n_steps(record))
+        preview = GroundPreview(ag[::settings.steps_per_control], settings.control_dt, controller.preview_s)
+    return ForcePath(controller, spec, device, preview, sensor_peaks)
+
+
+def ideal_sensor_peaks(spec: BuildingSpec, record: Record, entry: Entry, plant: Plant, settings: SimSettings,
+                       device: Device, event=None) -> np.ndarray:
+    """Each sensor's peak |y| (the controller's, then the guard's) in the same run without imperfections (the
+    device's own parts, the file's actuator values kept): the scale of a relative sensor noise (noise_fraction)."""
+    bare = device.parts
+    path = force_path(entry, spec, record, settings, bare)
+    hist = simulate(building_model(spec, plant, True, settings, end_stops=bare.end_stops), record, settings, path,
+                    event)
+    return np.array([np.max(np.abs(channel(hist, s, spec.outputs()))) for s in path.sensors])
+
+
+def _controller_case(spec: BuildingSpec, record: Record, entry: Entry, plant: Plant, settings: SimSettings,
+                     device: Device, event) -> CaseResult:
+    sensors = device.imperfections.sensors
+    peaks = (ideal_sensor_peaks(spec, record, entry, plant, settings, device, event)
+             if sensors is not None and sensors.noise_fraction > 0 else None)  # (a separate run, before this one)
+    path = force_path(entry, spec, record, settings, device, peaks)
+    bm = building_model(spec, plant, True, settings, end_stops=device.has_end_stops)
+    t0 = time.perf_counter()
+    hist = simulate(bm, record, settings, path, event)
+    crosscheck = cross_validate(hist, spec, plant, True, settings.physics_dt, event)
     wall = time.perf_counter() - t0
-    remote = guarded.inner.report() if guarded is not None and hasattr(guarded.inner, "report") else None
+    remote = path.report()
     if remote is not None:  # the link's events beside the fallback, in the recording
         hist.events += [(e["time_s"], e["message"]) for e in remote["events"]]
-    masses = np.diag(structural_matrices(spec, plant, entry.with_tmd).M)
+    return _result(spec, record, entry, plant, settings, hist, crosscheck, wall, device.to_dict(spec), device,
+                   path=path, remote=remote)
+
+
+def _bound_case(spec: BuildingSpec, record: Record, ref: Reference, plant: Plant, settings: SimSettings,
+                device: Device, event) -> CaseResult:
+    """The bound's LP on its device (the run's, or the ideal one), its force history replayed through the run's
+    faults at a finer step (REPLAY_SUBSTEPS) on the bare damper, and cross-checked there."""
+    if event is not None:
+        raise UserError(f"{ref.name}: the bound's LP is of an unchanging plant; with a plant event it would bound "
+                        f"nothing (leave the bound out)")
+    lp_device = IDEAL if ref.bound == "ideal" else device.parts
+    # a yielding building's reference is the elastic building's LP over the record (the force ends with it)
+    lp_spec, lp_steps = (spec, settings.n_steps(record)) if spec.hysteresis is None else (
+        replace(spec, hysteresis=None), replace(settings, duration=None).n_steps(record))
+    t0 = time.perf_counter()
+    b = clairvoyant_bound(lp_spec, plant, record, settings.physics_dt, lp_steps,
+                          grid_s=GRID_S * spec.record_time_scale,  # a laboratory model's time scale
+                          device=lp_device, control_dt=settings.control_dt)
+    bound_numbers = b.summary()
+    if spec.hysteresis is not None:  # the LP is the elastic building's: on a yielding one it bounds nothing
+        bound_numbers |= {"elastic_reference": True, "label": "elastic reference, not a bound"}
+    replay = ForcePath(Replay(b.force, settings.control_dt), spec, lp_device.with_imperfections(device.imperfections),
+                       replay=True)
+    fine_settings = replace(settings, physics_dt=settings.physics_dt / REPLAY_SUBSTEPS,
+                            duration=settings.n_steps(record) * settings.physics_dt)
+    fine = simulate(building_model(spec, plant, True, fine_settings, end_stops=False), record, fine_settings, replay)
+    crosscheck = cross_validate(fine, spec, plant, True, fine_settings.physics_dt)
+    wall = time.perf_counter() - t0
+    return _result(spec, record, ref, plant, fine_settings, every(fine, REPLAY_SUBSTEPS), crosscheck, wall,
+                   lp_device.to_dict(spec) | {"end_stops": False}, device, bound=bound_numbers)
+
+
+def _result(spec: BuildingSpec, record: Record, what: Entry | Reference, plant: Plant, settings: SimSettings,
+            hist: Histories, crosscheck, wall: float, device_dict: dict, device: Device, path: ForcePath | None = None,
+            remote: dict | None = None, bound: dict | None = None) -> CaseResult:
+    """The measured run (`settings`: those of the histories' integration, a bound's finer replay's)."""
+    masses = np.diag(structural_matrices(spec, plant, what.with_tmd).M)
+    imp = device.imperfections
     run = RunSummary(
-        quake=record.name, controller=controller, plant=plant.name, plant_params=plant.params(),
-        record=record.provenance(), response=response_metrics(hist, masses, spec, entry.with_tmd),
+        quake=record.name, controller=what.name, plant=plant.name, plant_params=plant.params(),
+        record=record.provenance(), response=response_metrics(hist, masses, spec, what.with_tmd),
         stroke_limit_m=spec.stroke_limit_m, force_limit_N=spec.force_limit_N,
         crosscheck=crosscheck,
         fallback=hist.fallback,
-        settings={"physics_dt": settings.physics_dt / (REPLAY_SUBSTEPS if entry.clairvoyant else 1),
+        settings={"physics_dt": settings.physics_dt,
                   "control_dt": settings.control_dt,
-                  "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": seed},
+                  "integrator": settings.integrator, "duration_s": float(hist.t[-1]), "seed": settings.seed},
         sim_wall_s=wall,
-        device=device.to_dict(spec) | {"end_stops": end_stops} if entry.with_tmd else None,
-        stroke_guard=({"on": guarded.device.stroke_guard, **(guarded.device.guard_params(spec) or {})}
-                      if guarded is not None else None),
-        stroke_guard_active_s=guarded.active_updates * settings.control_dt if guarded is not None else 0.0,
+        device=device_dict if what.with_tmd else None,
+        stroke_guard=({"on": path.device.stroke_guard, **(path.device.guard_params(spec) or {})}
+                      if path is not None else None),
+        stroke_guard_active_s=path.active_updates * settings.control_dt if path is not None else 0.0,
         imperfections=imp.to_dict() if imp != Imperfections() else None,
         partial_reason=hist.partial["reason"] if hist.partial else None,
         stopped_at_s=hist.partial["time_s"] if hist.partial else None,
-        end_stops=end_stop_metrics(hist), bound=bound_numbers, damage=damage_metrics(hist, spec),
-        solver=guarded.inner.stats() if guarded is not None and hasattr(guarded.inner, "stats") else None,
+        end_stops=end_stop_metrics(hist), bound=bound, damage=damage_metrics(hist, spec),
+        solver=path.stats() if path is not None else None,
         remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None,
         plant_event=hist.plant_event)
     return CaseResult(run, hist)

@@ -16,27 +16,44 @@ from __future__ import annotations
 import math
 from typing import Callable
 
+from controllers.base import Controller, as_controller
+
 from .results import RunSummary
 
 WORSE_THAN_PASSIVE = 0.05  # a controller 5 % worse than the passive TMD on the peak roof is examined
 CROSSCHECK_FLOOR_M = 1e-10  # a deviation below 0.1 nm is rounding on a near-still run (a 1 ms run: 5e-14 m of 5e-10)
 
 
-class Negated:
-    """A controller with its force negated (everything else its own)."""
+class Negated(Controller):
+    """A controller with its force negated (its sensors, preview, signals and stats its own; no linear law declared:
+    the declared one would be the controller's, not negated)."""
 
     def __init__(self, inner):
-        self.inner = inner
-        self.name = f"{getattr(inner, 'name', 'controller')} (negated)"
+        self.inner = as_controller(inner)
+        self.name = f"{self.inner.name} (negated)"
+        self.preview_s = self.inner.preview_s
 
-    def __getattr__(self, key):  # sensors, preview_s, signals, stats: the controller's own
-        return getattr(self.inner, key)
+    @property
+    def sensors(self) -> tuple[str, ...]:
+        return self.inner.sensors
+
+    def sensors_for(self, nominal) -> tuple[str, ...]:
+        return self.inner.sensors_for(nominal)
 
     def reset(self, context) -> None:
         self.inner.reset(context)
 
     def update(self, y) -> float:
         return -float(self.inner.update(y))
+
+    def signals(self) -> dict:
+        return self.inner.signals()
+
+    def stats(self) -> dict | None:
+        return self.inner.stats()
+
+    def close(self) -> None:
+        self.inner.close()
 
 
 def negated_roof_m(job: tuple) -> float:

@@ -1,9 +1,13 @@
 """The device as built: every active controller's force passes a stroke guard and a real actuator.
 
-Force path, once per control period (the applied force is then held over the period, so the cross-validation
-replays it exactly):
+Force path (`ForcePath`), once per control period (the applied force is then held over the period, so the
+cross-validation replays it exactly):
 
-    controller -> clip to +-u_max -> stroke guard -> actuator (lag, rate limit) -> imperfections -> MuJoCo
+    sensor models -> controller -> clip to +-u_max -> stroke guard -> actuator (lag, rate limit) -> delay, failure
+    -> MuJoCo
+
+(the sensor models, the delay and the failure: the device's imperfections, imperfections.py; the force is clipped
+once, and every later stage keeps it within +-u_max, as does the actuator's ctrlrange in the MJCF)
 
 and the damper has end stops at +-s_max (a stiff, damped bumper in the MJCF). `Device()` is the device as built
 (all three on); `IDEAL` is the ideal device of the earlier comparisons (no guard, no stops, an instantaneous
@@ -44,10 +48,13 @@ lag of the commanded force, limited in rate, evaluated once per control period.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
+from controllers.base import Controller, as_controller
+from . import UserError
+from .imperfections import ActuatorFaults, Imperfections, SensorReadings
 from .spec import BuildingSpec
 
 def actuator_alpha(control_dt: float, lag_s: float) -> float:
@@ -64,33 +71,55 @@ def guard_sensors(spec: BuildingSpec) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Device:
-    """What a run's damper is: stroke guard on, end stops, the actuator as built (or `lag_s`, `rate_limit` given)."""
+    """What a run's damper is, the one configuration of its force path: stroke guard on, end stops, the actuator as
+    built (or `lag_s`, `rate_limit` given), and its `imperfections` (faults and sensor models, imperfections.py),
+    whose file may replace the actuator's lag and rate limit and add end stops (the values in force: `lag`,
+    `rate_limit`, `has_end_stops`)."""
     stroke_guard: bool = True
     end_stops: bool = True
     actuator: str = "built"                   # "built": the spec's lag and rate limit; "ideal": instantaneous
     lag_s: float | None = None                # overrides of the built actuator (None: the spec's)
     rate_limit_N_per_s: float | None = None
+    imperfections: Imperfections = field(default=Imperfections(), repr=False)  # (a study's key names them apart)
 
     def __post_init__(self):
         if self.actuator not in ("built", "ideal"):
             raise ValueError(f"actuator must be 'built' or 'ideal', got {self.actuator!r}")
 
     @property
+    def parts(self) -> "Device":
+        """The device's own parts with the imperfections' actuator values in force, no signal model and no added
+        end stops (what labels it; the run without imperfections that scales a relative sensor noise)."""
+        a = self.imperfections.actuator
+        if a is None:
+            return replace(self, imperfections=Imperfections())
+        return replace(self, lag_s=self.lag_s if a.lag_s is None else a.lag_s,
+                       rate_limit_N_per_s=self.rate_limit_N_per_s if a.rate_limit_N_per_s is None
+                       else a.rate_limit_N_per_s, imperfections=Imperfections())
+
+    @property
     def label(self) -> str:
-        if self == Device():
+        parts = self.parts
+        if parts == Device():
             return "as built"
-        if self == IDEAL:
+        if parts == IDEAL:
             return "ideal device"
         return "custom device"
 
+    @property
+    def has_end_stops(self) -> bool:
+        return self.end_stops or self.imperfections.end_stops
+
     def lag(self, spec: BuildingSpec) -> float:
-        if self.lag_s is not None:
-            return self.lag_s
+        parts = self.parts
+        if parts.lag_s is not None:
+            return parts.lag_s
         return spec.actuator_lag_s if self.actuator == "built" else 0.0
 
     def rate_limit(self, spec: BuildingSpec) -> float:
-        if self.rate_limit_N_per_s is not None:
-            return self.rate_limit_N_per_s
+        parts = self.parts
+        if parts.rate_limit_N_per_s is not None:
+            return parts.rate_limit_N_per_s
         return spec.actuator_rate_limit_N_per_s if self.actuator == "built" else math.inf
 
     def with_actuator(self, lag_s: float | None = None, rate_limit_N_per_s: float | None = None) -> "Device":
@@ -98,9 +127,13 @@ class Device:
         return replace(self, lag_s=self.lag_s if lag_s is None else lag_s,
                        rate_limit_N_per_s=self.rate_limit_N_per_s if rate_limit_N_per_s is None else rate_limit_N_per_s)
 
+    def with_imperfections(self, imperfections: Imperfections | None) -> "Device":
+        """This device with these imperfections (None: none)."""
+        return replace(self, imperfections=imperfections or Imperfections())
+
     def to_dict(self, spec: BuildingSpec) -> dict:
         """The device as recorded in a summary: its label, its parts and the values in force."""
-        return {"label": self.label, "stroke_guard": self.stroke_guard, "end_stops": self.end_stops,
+        return {"label": self.label, "stroke_guard": self.stroke_guard, "end_stops": self.has_end_stops,
                 "actuator_lag_s": self.lag(spec), "actuator_rate_limit_N_per_s": self.rate_limit(spec),
                 "force_limit_N": spec.force_limit_N, "stroke_limit_m": spec.stroke_limit_m}
 
@@ -224,50 +257,104 @@ class DeviceForce:
         return self.u_a
 
 
-class DeviceController:
-    """Wraps a controller: its force passes the device (`DeviceForce`), as on the device as built.
+class ForcePath(Controller):
+    """A controller on its device: the force path of the module docstring, one ordered pipeline per control period,
 
-    `sensors` are the controller's followed by the guard's (guard_sensors); the controller sees its own only.
-    """
+        readings -> sensor models -> controller -> clip to +-u_max -> stroke guard -> actuator -> delay -> failure
 
-    def __init__(self, inner, spec: BuildingSpec, device: Device, preview=None):
-        self.inner, self.spec, self.device, self.preview = inner, spec, device, preview
-        self.name = getattr(inner, "name", "controller")
+    all configured by the one `Device` (its imperfections: the sensor models, the delay and the failure). The
+    controller reads its own sensors, the guard the three after them (guard_sensors); the sensor models act on all.
+    `replay`: the controller's force already is the device's (the bound's LP history): only the clip and the
+    faults. `sensor_peaks`: each sensor's peak in the run without imperfections (a noise_fraction's scale)."""
+
+    def __init__(self, controller, spec: BuildingSpec, device: Device = Device(), preview=None,
+                 sensor_peaks: np.ndarray | None = None, replay: bool = False):
+        self.controller = as_controller(controller)
+        self.spec, self.device, self.preview, self.sensor_peaks, self.replay = spec, device, preview, sensor_peaks, replay
+        self.name = self.controller.name
+        self.preview_s = self.controller.preview_s
+        self.guarded = device.stroke_guard and not replay
+        self.force: DeviceForce | None = None
+
+    def sensors_for(self, nominal: BuildingSpec) -> tuple[str, ...]:
+        return tuple(self.controller.sensors_for(nominal)) + (guard_sensors(self.spec) if self.guarded else ())
 
     @property
-    def sensors(self):
-        return tuple(self.inner.sensors) + (guard_sensors(self.spec) if self.device.stroke_guard else ())
+    def sensors(self) -> tuple[str, ...]:
+        return tuple(self.controller.sensors) + (guard_sensors(self.spec) if self.guarded else ())
 
     def reset(self, context) -> None:
         # the controller's designer knows the actuator it commands (a model-based design may include it)
-        self.inner.reset(replace(context, actuator_lag_s=self.device.lag(self.spec),
-                                 actuator_rate_limit_N_per_s=self.device.rate_limit(self.spec),
-                                 ground_preview=self.preview, stroke_guard=self.device.stroke_guard))
-        self.n_inner = len(self.inner.sensors)
-        self.force = DeviceForce(self.spec, self.device, context.control_dt)
-        self.has_signals = hasattr(self.inner, "signals")
+        self.controller.reset(replace(context, actuator_lag_s=self.device.lag(self.spec),
+                                      actuator_rate_limit_N_per_s=self.device.rate_limit(self.spec),
+                                      ground_preview=self.preview, stroke_guard=self.device.stroke_guard))
+        self.n_own = len(self.controller.sensors)
+        self.force = None if self.replay else DeviceForce(self.spec, self.device, context.control_dt)
+        self.u_max = context.force_limit_N
+        self.dt, self.k = context.control_dt, 0
+        imp = self.device.imperfections
+        rng = np.random.default_rng(context.seed + imp.seed)  # the run's seed, offset by the file's
+        self.readings = self.faults = None
+        s = imp.sensors
+        if s is not None:
+            n = len(self.sensors)
+            std = np.full(n, s.noise_std)
+            if s.noise_fraction > 0 and n:
+                if self.sensor_peaks is None or len(self.sensor_peaks) != n:
+                    raise UserError(f"imperfections: noise_fraction needs the peak of each of {self.name}'s {n} "
+                                    f"sensors in the run without imperfections (name them in sensors_for)")
+                std = std + s.noise_fraction * self.sensor_peaks
+            self.readings = SensorReadings(s, std, rng)
+        if imp.actuator is not None:
+            self.faults = ActuatorFaults(imp.actuator, self.dt)
 
     @property
     def active_updates(self) -> int:
-        return self.force.active_updates
+        return self.force.active_updates if self.force is not None else 0
 
     def update(self, y) -> float:
-        n = self.n_inner
-        u = float(self.inner.update(y[:n]))
+        t = self.k * self.dt
+        self.k += 1
+        if self.readings is not None:
+            y = self.readings.read(np.asarray(y, dtype=float), t)
+        n = self.n_own
+        u = float(self.controller.update(y[:n]))
         if not math.isfinite(u):
             return u  # the loop falls back to the passive TMD
-        if self.force.guard is not None:
+        if self.force is None:  # a replay: the clip alone
+            u_max = self.u_max
+            u = u_max if u > u_max else (-u_max if u < -u_max else u)
+        elif self.guarded:
             s, v, a = y[n:].tolist()  # plain floats: numpy scalars would slow the guard's arithmetic
-            return self.force.shape(u, s, v, a)
-        return self.force.shape(u, 0.0, 0.0, 0.0)
+            u = self.force.shape(u, s, v, a)
+        else:
+            u = self.force.shape(u, 0.0, 0.0, 0.0)
+        return u if self.faults is None else self.faults.apply(u, t)
+
+    def open_loop_force(self, n: int) -> np.ndarray | None:
+        """A replay's forces when no fault or sensor model acts on them (the loop then runs open loop)."""
+        if not self.replay or self.device.imperfections.any_signal_model:
+            return None
+        return self.controller.open_loop_force(n)
+
+    def linear_law(self):
+        """The controller's linear law when the path is the device alone (the C loop runs clip, guard, actuator)."""
+        if self.replay or self.device.imperfections.any_signal_model:
+            return None
+        return self.controller.linear_law()
+
+    def signals(self) -> dict:
+        out = dict(self.controller.signals())
+        if self.guarded:
+            out["guard_correction_N"] = self.force.correction
+        return out
+
+    def stats(self) -> dict | None:
+        return self.controller.stats()
+
+    def report(self) -> dict | None:
+        return self.controller.report()
 
     def close(self) -> None:
         """The end of the run, passed on (a remote controller says bye and closes its link)."""
-        if hasattr(self.inner, "close"):
-            self.inner.close()
-
-    def signals(self) -> dict:
-        out = dict(self.inner.signals()) if self.has_signals else {}
-        if self.device.stroke_guard:
-            out["guard_correction_N"] = self.force.correction
-        return out
+        self.controller.close()

@@ -24,7 +24,8 @@ guard read; the delay and the failure act on the force the device delivers, once
 MuJoCo applies is still held over each period and the cross-validation still replays it exactly. End stops are
 physics: a tendon limit in the MJCF (solref BUMPER_SOLREF); see crossval.py for how an impact is cross-checked.
 Order: noise, bias, quantisation, then the delay line (a delayed reading carries its own noise), then dropout;
-force: controller, guard, actuator (device.py), then delay, then failure.
+force: controller, guard, actuator (device.py), then delay, then failure. The stages are run in that order by the
+device's force path (device.ForcePath), which these imperfections are a part of (`Device.imperfections`).
 """
 from __future__ import annotations
 
@@ -113,43 +114,16 @@ class Imperfections:
         return cls(s, a, stops, int(number(raw.get("seed", 0), "seed", where, low=0, integer=True)))
 
 
-class ImperfectController:
-    """Wraps a controller: corrupts its readings and shapes its force as configured."""
+class SensorReadings:
+    """The sensor models on every reading of one run (the module docstring's order), one call per control period."""
 
-    def __init__(self, inner, imp: Imperfections, ideal_peaks: np.ndarray | None = None):
-        self.inner, self.imp, self.ideal_peaks = inner, imp, ideal_peaks
-        self.name = getattr(inner, "name", "controller")
+    def __init__(self, model: SensorModel, std: np.ndarray, rng: np.random.Generator):
+        self.model, self.std, self.rng = model, std, rng
+        self.readings = deque(maxlen=model.delay_periods + 1)
+        self.last_good = np.zeros(len(std))
 
-    @property
-    def sensors(self):
-        return self.inner.sensors
-
-    def reset(self, context) -> None:
-        self.inner.reset(context)
-        self.dt = context.control_dt
-        self.rng = np.random.default_rng(context.seed + self.imp.seed)  # the run's seed, offset by the file's
-        s, a = self.imp.sensors, self.imp.actuator
-        n = len(self.inner.sensors)
-        self.std = np.zeros(n)
-        if s is not None:
-            self.std = np.full(n, s.noise_std)
-            if s.noise_fraction > 0:
-                if self.ideal_peaks is None:
-                    raise UserError("imperfections: noise_fraction needs the ideal run's sensor peaks")
-                self.std = self.std + s.noise_fraction * self.ideal_peaks
-            self.readings = deque(maxlen=s.delay_periods + 1)
-        self.last_good = np.zeros(n)
-        self.k = 0
-        self.u = 0.0
-        self.u_max = context.force_limit_N
-        if a is not None:
-            self.delay_n = int(round(a.delay_s / self.dt))
-            self.u_queue = deque([0.0] * self.delay_n)
-
-    def _read(self, y: np.ndarray, t: float) -> np.ndarray:
-        s = self.imp.sensors
-        if s is None:
-            return y
+    def read(self, y: np.ndarray, t: float) -> np.ndarray:
+        s = self.model
         z = y + s.bias
         if s.noise_std > 0 or s.noise_fraction > 0:
             z = z + self.std * self.rng.standard_normal(len(y))
@@ -163,32 +137,25 @@ class ImperfectController:
         self.last_good = z
         return z
 
-    def _shape(self, u_cmd: float, t: float) -> float:
-        a = self.imp.actuator
-        if a is None:
-            return u_cmd
-        u = max(-self.u_max, min(self.u_max, u_cmd))
+
+class ActuatorFaults:
+    """The actuator's pure delay and failure on the force the device delivers, one call per control period."""
+
+    def __init__(self, model: ActuatorModel, control_dt: float):
+        self.model = model
+        self.delay_n = int(round(model.delay_s / control_dt))
+        self.queue = deque([0.0] * self.delay_n)
+        self.u = 0.0  # the last force delivered (a failure in mode hold keeps it)
+
+    def apply(self, u: float, t: float) -> float:
         if self.delay_n:
-            self.u_queue.append(u)
-            u = self.u_queue.popleft()
-        f = a.failure
+            self.queue.append(u)
+            u = self.queue.popleft()
+        f = self.model.failure
         if f is not None and t >= f.t1:
             u = 0.0 if f.mode == "zero" else self.u
         self.u = u
         return u
-
-    def update(self, y) -> float:
-        t = self.k * self.dt
-        self.k += 1
-        u_cmd = self.inner.update(self._read(np.asarray(y, dtype=float), t))
-        return self._shape(float(u_cmd), t)
-
-    def signals(self) -> dict:
-        return self.inner.signals() if hasattr(self.inner, "signals") else {}
-
-    def close(self) -> None:
-        if hasattr(self.inner, "close"):
-            self.inner.close()
 
 
 # --- validation helpers -------------------------------------------------------------------------------------------

@@ -68,7 +68,7 @@ static double guard_limit(const atmd_law* g, double u, double s, double v, doubl
   return u > hi ? hi : (u < lo ? lo : u);
 }
 
-/* mjcb_control: the law and the device once per control period (sim.py _ControlCallback, DeviceController) */
+/* mjcb_control: the law and the device once per control period (sim.py _ControlCallback, device.py ForcePath) */
 void atmd_linear_control(const mjModel* m, mjData* d) {
   atmd_law* w = LAW;
   if (!w || !w->pending) return;
@@ -206,15 +206,12 @@ def python_loop():
 
 
 def native_law(controller, settings):
-    """The linear law of a device-wrapped controller that declares one (after its reset), or None: the run then
-    takes the Python loop (no compiler, a paced run, a controller that is not linear)."""
-    from .device import DeviceController
-    if _python_only or settings.realtime or not isinstance(controller, DeviceController):
+    """The linear law of a controller on its device's force path that declares one (after its reset), or None: the
+    run then takes the Python loop (no compiler, a paced run, a controller that is not linear, imperfections)."""
+    from .device import ForcePath
+    if _python_only or settings.realtime or not isinstance(controller, ForcePath):
         return None
-    declare = getattr(controller.inner, "linear_law", None)
-    if declare is None:
-        return None
-    law = declare()
+    law = controller.linear_law()
     if law is None or loop_library() is None:
         return None
     return law
@@ -222,8 +219,8 @@ def native_law(controller, settings):
 
 def run_linear(bm, law, controller, obs_idx: np.ndarray, slope: np.ndarray, N: int, spc: int, roof_q: int,
                bound: float, sens: np.ndarray) -> NativeRun:
-    """N steps of the closed loop in C (the module docstring); `controller` is the reset DeviceController whose
-    force path (DeviceForce) the C callback runs, `law` its inner controller's LinearLaw, `obs_idx` the sensor
+    """N steps of the closed loop in C (the module docstring); `controller` is the reset ForcePath whose device
+    force (DeviceForce) the C callback runs, `law` its controller's LinearLaw, `obs_idx` the sensor
     addresses (the law's, then the guard's). Fills sens[:N] (or up to the stop)."""
     from .physics import control_callback
     lib, step = loop_library()

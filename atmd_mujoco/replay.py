@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from controllers.base import Controller
+
 from . import UserError
 
 
-class Replay:
+class Replay(Controller):
     """Plays a precomputed force history (one value per control period) through the control callback."""
     name = "bound"
     sensors: tuple[str, ...] = ()

@@ -29,7 +29,7 @@ from .native import native_law, run_linear
 from .realtime import Pacer
 from .records import Record
 from .spec import BuildingSpec, Plant
-from controllers.base import Diverged
+from controllers.base import Diverged, as_controller
 
 SIGNAL_DT = 0.01  # s between logged samples of a controller's internal signals
 
@@ -108,22 +108,21 @@ class _ControlCallback:
     over views of this run's MjData made once (MuJoCo calls it at every RK4 stage, so its idle path must cost
     next to nothing; attribute access on MjData would build a new array view at every call)."""
 
-    def __init__(self, controller, obs_idx: np.ndarray, actuator: int, u_max: float, control_dt: float):
-        self.controller, self.obs_idx, self.actuator, self.u_max = controller, obs_idx, actuator, u_max
+    def __init__(self, controller, obs_idx: np.ndarray, actuator: int, control_dt: float):
+        self.controller, self.obs_idx, self.actuator = controller, obs_idx, actuator
         self.control_dt = control_dt
         self.pending = False
         self.error: BaseException | None = None
         self.fallback: dict | None = None
         self.n_updates = 0
-        self.log_signals = hasattr(controller, "signals")
         self.signal_every = max(1, int(round(SIGNAL_DT / control_dt)))
         self.signal_rows: list[dict] = []
         self.columns: dict[str, np.ndarray] | None = None  # the native loop's signals (take_native)
 
     def function(self, data):
         sensordata, ctrl = data.sensordata, data.ctrl
-        obs_idx, actuator, u_max = self.obs_idx, self.actuator, self.u_max
-        update = self.controller.update
+        obs_idx, actuator = self.obs_idx, self.actuator
+        update, signals = self.controller.update, self.controller.signals
 
         def callback(m, d):
             if not self.pending:
@@ -133,8 +132,8 @@ class _ControlCallback:
                 return  # passive for the rest of the record: the force stays at zero
             try:
                 u = float(update(sensordata[obs_idx]))
-                if self.log_signals and self.n_updates % self.signal_every == 0:
-                    self.signal_rows.append(self.controller.signals())
+                if self.n_updates % self.signal_every == 0:
+                    self.signal_rows.append(signals())
             except Diverged as exc:
                 u, reason = math.nan, str(exc)
             except BaseException as exc:  # surfaces after mj_step returns; MuJoCo must not see a Python exception
@@ -147,7 +146,7 @@ class _ControlCallback:
                 self.fallback = {"time_s": self.n_updates * self.control_dt,
                                  "reason": f"{reason}; passive TMD from here on"}
                 u = 0.0
-            ctrl[actuator] = u_max if u > u_max else (-u_max if u < -u_max else u)
+            ctrl[actuator] = u  # within +-u_max on the device's force path; the actuator's ctrlrange clamps any other
             self.n_updates += 1
         return callback
 
@@ -157,7 +156,7 @@ class _ControlCallback:
         if run.fallback_at is not None:
             self.fallback = {"time_s": run.fallback_at * self.control_dt,
                              "reason": "controller returned a non-finite force (nan); passive TMD from here on"}
-        force = self.controller.force  # the DeviceController's force path, as the Python loop leaves it
+        force = self.controller.force  # the ForcePath's device force, as the Python loop leaves it
         force.active_updates, force.u_a, force.correction = run.active_updates, run.u_a, run.correction
         columns = dict(run.signals)
         if force.guard is not None:
@@ -217,10 +216,21 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
     stop = None  # the step after which the run was stopped, if it became unstable
     fired = None  # the plant event's step k_e: steps k >= k_e integrate the damaged building
 
-    replay = controller is not None and hasattr(controller, "open_loop_force")
+    planned = None
+    if controller is not None:
+        controller = as_controller(controller)
+        if not bm.with_tmd:
+            raise UserError("a controller needs the model with its TMD and actuator")
+        try:
+            controller.reset(controller_context(bm.spec, settings))
+        except (UserError, ControllerError):
+            raise
+        except Exception as exc:  # a design that fails on this building (e.g. a Riccati equation): one line
+            raise ControllerError(controller, 0.0, exc) from exc
+        planned = controller.open_loop_force(-(-N // settings.steps_per_control))
+    replay = planned is not None
     if replay:  # a force history known in advance (the bound's): no callback needed, the same numbers
-        controller.reset(controller_context(bm.spec, settings))
-        u = np.repeat(controller.open_loop_force(-(-N // settings.steps_per_control)), settings.steps_per_control)[:N]
+        u = np.repeat(planned, settings.steps_per_control)[:N]
         u_max = bm.spec.force_limit_N
         force = np.clip(u, -u_max, u_max)
     if controller is None or replay:
@@ -262,20 +272,11 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
                 sens[N] = d.sensordata
         cb = None
     else:
-        if not bm.with_tmd:
-            raise UserError("a controller needs the model with its TMD and actuator")
         slope = table_drive_controls(ag, h)
         mujoco.mj_resetData(m, d)
         d.act[m.actuator_actadr[bm.drive]] = ag[0]
-        ctx = controller_context(bm.spec, settings)
-        try:
-            controller.reset(ctx)
-        except (UserError, ControllerError):
-            raise
-        except Exception as exc:  # a design that fails on this building (e.g. a Riccati equation): one line
-            raise ControllerError(controller, 0.0, exc) from exc
         obs_idx = bm.sensor_index(tuple(controller.sensors))
-        cb = _ControlCallback(controller, obs_idx, bm.damper, bm.spec.force_limit_N, settings.control_dt)
+        cb = _ControlCallback(controller, obs_idx, bm.damper, settings.control_dt)
         spc = settings.steps_per_control
         ctrl, sensordata = d.ctrl, d.sensordata  # views made once: MjData attributes build a new view per access
         drive = bm.drive
@@ -409,9 +410,7 @@ def closing(controller):
     try:
         yield
     finally:
-        close = getattr(controller, "close", None)
-        if close is not None:
-            close()
+        controller.close()
 
 
 def _open_loop_floors(bm: BuildingPhysics, sens: np.ndarray, last_state: np.ndarray, N: int) -> np.ndarray:

@@ -14,8 +14,8 @@ A controller whose sensors depend on the building (the full state: `nominal.outp
 in `sensors_for(nominal)`, so that they are known before its reset.
 
 Registry: every module of this package (and of the folder $ATMD_CONTROLLERS_DIR) is imported by `registered()`
-and calls `register(name, factory, description)`; the references (uncontrolled, passive, bound, bound-ideal) are
-entries of kind "reference", with no factory.
+and calls `register(name, factory, description)` (an `Entry`); the references (uncontrolled, passive, bound,
+bound-ideal) are of their own kind (`Reference`: no controller), listed first.
 """
 from __future__ import annotations
 
@@ -143,21 +143,16 @@ def as_controller(obj) -> Controller:
 
 @dataclass(frozen=True)
 class Entry:
-    """A registered name. A controller's `factory` builds a fresh one; a reference (kind "reference": the bare
-    building, the passive damper, the clairvoyant bounds) has none. `with_tmd`: the building carries its dampers."""
+    """A registered controller: `factory` builds a fresh one (the building carries its dampers)."""
     name: str
-    factory: Callable[[], Controller] | None
-    with_tmd: bool
+    factory: Callable[[], Controller]
     description: str
     in_default: bool = True  # part of the default comparison
-    clairvoyant: bool = False  # a reference whose force history is computed from the whole record (the bound)
     variant: Callable[[str], Controller] | None = None  # "name:arg" builds variant(arg) (mpc-preview:0.5)
-    kind: str = "controller"  # or "reference"
     params: str | None = None  # its parameter file's name when the parameters are in one building's units
-
-    @property
-    def is_reference(self) -> bool:
-        return self.kind == "reference"
+    is_reference = False
+    clairvoyant = False
+    with_tmd = True
 
     def available_on(self, spec: BuildingSpec) -> bool:
         """Designed from the description, or with a parameter file for this building (controllers/params)."""
@@ -171,7 +166,30 @@ class Entry:
             load_params(self.params, {}, spec)  # raises the message
 
 
-REGISTRY: dict[str, Entry] = {}
+@dataclass(frozen=True)
+class Reference:
+    """A reference, not a controller: the bare building (`with_tmd` False), the passive damper, or a clairvoyant
+    bound: the least peak roof any force history could reach on a device with the whole record known, on the run's
+    device (`bound` "run") or on the ideal device ("ideal"); its LP's force history is replayed."""
+    name: str
+    description: str
+    with_tmd: bool = True
+    bound: str | None = None  # None: no force; "run" or "ideal": the device the bound's LP is of
+    in_default = True
+    is_reference = True
+
+    @property
+    def clairvoyant(self) -> bool:
+        return self.bound is not None
+
+    def available_on(self, spec: BuildingSpec) -> bool:
+        return True
+
+    def require(self, spec: BuildingSpec) -> None:
+        """Every reference runs on every building."""
+
+
+REGISTRY: dict[str, Entry | Reference] = {}
 
 
 def register(name: str, factory: Callable[[], Controller], description: str, in_default: bool = True,
@@ -181,20 +199,19 @@ def register(name: str, factory: Callable[[], Controller], description: str, in_
     building it was tuned on, params/<building>/<name>.yaml for another; without one it is refused there)."""
     if not callable(factory):
         raise UserError(f"controller {name!r}: register() needs a factory that builds the controller")
-    REGISTRY[name] = Entry(name, factory, True, description, in_default, False, variant, params=params)
+    REGISTRY[name] = Entry(name, factory, description, in_default, variant, params=params)
 
 
-def _reference(name: str, description: str, with_tmd: bool = True, clairvoyant: bool = False) -> None:
-    REGISTRY[name] = Entry(name, None, with_tmd, description, True, clairvoyant, None, "reference")
-
-
-_reference("uncontrolled", "the bare building, no dampers", with_tmd=False)
-_reference("passive", "the dampers with zero actuator force")
-_reference("bound", "clairvoyant bound on the device as built (force, rate and stroke limits, lag): the least peak "
-           "roof displacement any force history could reach with the whole record known (not a controller)",
-           clairvoyant=True)
-_reference("bound-ideal", "clairvoyant bound on the ideal device (force limit only; not a controller)",
-           clairvoyant=True)
+REFERENCES = (
+    Reference("uncontrolled", "the bare building, no dampers", with_tmd=False),
+    Reference("passive", "the dampers with zero actuator force"),
+    Reference("bound", "clairvoyant bound on the device as built (force, rate and stroke limits, lag): the least peak "
+              "roof displacement any force history could reach with the whole record known (not a controller)",
+              bound="run"),
+    Reference("bound-ideal", "clairvoyant bound on the ideal device (force limit only; not a controller)",
+              bound="ideal"),
+)
+REGISTRY.update({r.name: r for r in REFERENCES})
 
 NOT_CONTROLLERS = {"base", "params", "linear"}  # modules of this package that register nothing
 _discovered = False
@@ -241,13 +258,13 @@ def default_comparison(spec: BuildingSpec | None = None) -> list[str]:
     return [e.name for e in registered().values() if e.in_default and (spec is None or e.available_on(spec))]
 
 
-def lookup(name: str) -> Entry:
+def lookup(name: str) -> Entry | Reference:
     entries = registered()
     base, _, arg = name.partition(":")
-    if arg and base in entries and entries[base].variant is not None:
+    if arg and isinstance(entries.get(base), Entry) and entries[base].variant is not None:
         make = entries[base].variant
         make(arg)  # a malformed argument is refused here, before any run
-        return Entry(name, lambda: make(arg), True, f"{entries[base].description} ({arg})", in_default=False)
+        return Entry(name, lambda: make(arg), f"{entries[base].description} ({arg})", in_default=False)
     if name not in entries:
         raise UserError(f"unknown controller {name!r}; choose from {', '.join(entries)}, or policy:<module:function "
                         f"or file.npz>")

@@ -6,14 +6,14 @@ import pytest
 
 from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
-from atmd_mujoco.device import Device
-from atmd_mujoco.imperfections import Imperfections, ImperfectController
+from atmd_mujoco.device import IDEAL, Device, ForcePath
+from atmd_mujoco.imperfections import Imperfections
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
-from controllers.base import ControlContext
+from controllers.base import ControlContext, Controller
 
 
-class Constant:
+class Constant(Controller):
     """Asks for a fixed force from t = 0 (a step), and records what it read."""
     name = "constant"
 
@@ -29,7 +29,8 @@ class Constant:
 
 
 def wrapped(spec, raw, inner=None, peaks=None):
-    c = ImperfectController(inner or Constant(), Imperfections.from_dict(raw), peaks)
+    """The imperfections alone: the controller on the ideal device that has them."""
+    c = ForcePath(inner or Constant(), spec, IDEAL.with_imperfections(Imperfections.from_dict(raw)), sensor_peaks=peaks)
     c.reset(ControlContext(1e-3, spec.force_limit_N, spec))
     return c
 
@@ -76,8 +77,8 @@ def test_noise_is_seeded_and_scaled_by_the_ideal_peak(spec):
     for _ in range(2000):
         a.update([0.0, 0.0])
         b.update([0.0, 0.0])
-    sa = np.array(a.inner.seen)
-    np.testing.assert_array_equal(sa, np.array(b.inner.seen))
+    sa = np.array(a.controller.seen)
+    np.testing.assert_array_equal(sa, np.array(b.controller.seen))
     assert np.std(sa[:, 0]) == pytest.approx(0.2, rel=0.1)
     assert np.all(sa[:, 1] == 0.0)
 

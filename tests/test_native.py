@@ -101,13 +101,13 @@ class _Diverging:
 
 @needs_cc
 def test_native_loop_falls_back_to_passive_as_the_python_loop_does(spec, records):
-    from atmd_mujoco.device import Device, DeviceController
+    from atmd_mujoco.device import Device, ForcePath
     from atmd_mujoco.sim import building_model, simulate
     st = SimSettings(duration=0.5)
     bm = building_model(spec, Plant(), True, st, end_stops=True)
-    native = simulate(bm, records["elcentro"], st, DeviceController(_Diverging(), spec, Device()))
+    native = simulate(bm, records["elcentro"], st, ForcePath(_Diverging(), spec, Device()))
     with python_loop():
-        python = simulate(bm, records["elcentro"], st, DeviceController(_Diverging(), spec, Device()))
+        python = simulate(bm, records["elcentro"], st, ForcePath(_Diverging(), spec, Device()))
     assert native.loop == "native" and python.fallback is not None
     assert native.fallback["time_s"] == python.fallback["time_s"]
     np.testing.assert_array_equal(native.force, python.force)
