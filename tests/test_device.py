@@ -130,3 +130,21 @@ def test_impact_cross_check_replays_the_bumper(spec, records):
 def sine_record(freq=2.0, pga_g=0.3, duration=10.0, dt=0.005) -> Record:
     t = np.arange(int(duration / dt)) * dt
     return Record("sine2hz", pga_g * 9.81 * np.sin(2 * np.pi * freq * t), dt, "test", "sine", "x", "0")
+
+
+def test_every_controller_names_its_sensors_before_its_reset(spec):
+    """What sensors_for(nominal) says before the reset is what the controller reads after it (a relative sensor
+    noise is scaled by those sensors' peaks before the run), and the force path adds the guard's three."""
+    from atmd_mujoco.device import ForcePath, guard_sensors
+    from controllers.base import ControlContext, Reference, registered
+    checked = 0
+    for name, entry in registered().items():
+        if isinstance(entry, Reference) or entry.variant is not None or not entry.available_on(spec):
+            continue
+        path = ForcePath(entry.factory(), spec, Device())
+        before = path.sensors_for(spec)
+        path.reset(ControlContext(spec.control_dt_s, spec.force_limit_N, spec))
+        assert path.sensors == before, name
+        assert before[-3:] == guard_sensors(spec) and len(before) > 3, name
+        checked += 1
+    assert checked >= 10
