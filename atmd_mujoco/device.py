@@ -122,11 +122,6 @@ class Device:
             return parts.rate_limit_N_per_s
         return spec.actuator_rate_limit_N_per_s if self.actuator == "built" else math.inf
 
-    def with_actuator(self, lag_s: float | None = None, rate_limit_N_per_s: float | None = None) -> "Device":
-        """The same device with the actuator's lag or rate limit changed (None keeps them)."""
-        return replace(self, lag_s=self.lag_s if lag_s is None else lag_s,
-                       rate_limit_N_per_s=self.rate_limit_N_per_s if rate_limit_N_per_s is None else rate_limit_N_per_s)
-
     def with_imperfections(self, imperfections: Imperfections | None) -> "Device":
         """This device with these imperfections (None: none)."""
         return replace(self, imperfections=imperfections or Imperfections())
