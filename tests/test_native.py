@@ -73,7 +73,7 @@ def test_linear_law_is_the_controllers_update(spec, make):
     u, sig = [], []
     for y in Y:
         u.append(c.update(y))
-        sig.append(c.signals()["roof_estimate_m"] if hasattr(c, "signals") else 0.0)
+        sig.append(c.signals().get("roof_estimate_m", 0.0))  # (lqr has none)
     assert np.max(np.abs(np.clip(u_law, -spec.force_limit_N, spec.force_limit_N) - np.asarray(u))) <= (
         1e-12 * np.max(np.abs(u)))
     assert np.max(np.abs(u)) >= spec.force_limit_N  # the law's own clip is exercised
