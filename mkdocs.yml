@@ -51,6 +51,7 @@ nav:
   - The lab's bridge: bridge.md
   - Interrupts, faults, input rules: interrupts.md
   - Benchmark: benchmark.md
+  - The native loop: native_loop.md
   - Learning a controller: learning.md
   - The model: model.md
   - Layout: layout.md

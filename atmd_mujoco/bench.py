@@ -381,7 +381,6 @@ def bench(quake: str, records_dir: str | None, repeat: int, skip_study: bool, sk
         if entry.clairvoyant or (controllers is not None and not entry.is_reference and name not in controllers):
             continue
         bm = bm_tmd if entry.with_tmd else bm_bare
-        limit = out["engine_limit_s"] if entry.with_tmd else out["engine_limit_bare_s"]
         engine = limit_tmd if entry.with_tmd else limit_bare  # timed next to each repetition (median_ratio)
         make = None if entry.is_reference else entry.factory
         if not entry.is_reference and entry.variant is not None:
@@ -466,7 +465,7 @@ def open_loop_batch_bench(bm, record, st: SimSettings, repeat: int) -> dict:
 
 def study_wall(records_dir: str | None) -> dict:
     from controllers.base import lookup
-    from .study import execute, load_study, plan, run_study
+    from .studies import execute, load_study, plan, run_study
     study = load_study("paper")
     with tempfile.TemporaryDirectory() as tmp:
         tasks = plan(study, records_dir)

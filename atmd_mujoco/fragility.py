@@ -119,7 +119,7 @@ def _mle_stripes(x: np.ndarray, reached: np.ndarray) -> tuple[float, float]:
 
 
 def fit_stripes(sa_g, reached, seed: int = BOOTSTRAP_SEED, interval: bool = True) -> Fragility:
-    """The binomial-likelihood fit of stripe data: reached[i][j] True if record i reached the state at sa_g[j]."""
+    """The binomial-likelihood fit of stripe data: `reached[i][j]` True if record i reached the state at `sa_g[j]`."""
     x, r = np.asarray(sa_g, dtype=float), np.asarray(reached, dtype=bool)
     if r.ndim != 2 or r.shape[1] != len(x):
         raise ValueError(f"fit_stripes: reached must be records x {len(x)} stripes, got shape {r.shape}")

@@ -16,7 +16,7 @@ The intensities, per (record, controller), by the study's `ida.method`:
   runs per record in all. The next intensity depends only on the runs so far, so a resumed IDA repeats the same
   sequence and reuses every stored run.
 
-A study YAML is a study's (study.py: records, controllers, building, settings, device keys; one plant, nominal)
+A study YAML is a study's (studies.py: records, controllers, building, settings, device keys; one plant, nominal)
 with an `ida` block: method, stripes_g or first_g / step_g / step_growth_g / max_g / budget /
 capacity_tolerance, collapse_drift_ratio, reference_sa_g (`mce`: FEMA P695's SDC D_max MCE Sa(T1), or a number in
 g: the collapse margin ratio's denominator). Runs are the study's (study.run_task, stored in <out>/runs keyed by
@@ -218,7 +218,7 @@ def fractile_curves(points: list[Point], grid: np.ndarray, collapse_limit: float
 
 def load_ida(name_or_path: str):
     """(the study, its IdaPlan): study.load_study's keys and an `ida` block."""
-    from .study import load_study, study_path
+    from .studies import load_study, study_path
     path = study_path(name_or_path)
     raw = read_yaml(path, "study")
     if not isinstance(raw, dict) or "ida" not in raw:
@@ -245,7 +245,7 @@ class IdaResult:
 def _tasks(study, plan: IdaPlan, wanted: list[tuple[str, str, float]], records_dir, sa_rec: dict):
     """Study tasks of (record, controller, Sa) runs: the record scaled by Sa / its own Sa(T1)."""
     import hashlib
-    from .study import Task, run_key, study_record, study_spec
+    from .studies import Task, run_key, study_record, study_spec
     spec = study_spec(study.building)
     spec_dict, plant = spec.to_dict(), study.plants[0]
     out = []
@@ -267,7 +267,7 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
     trace's next run submitted when its last one is done)."""
     from .cluster import Runner
     from .faults import stored_run_damage
-    from .study import execute, load_run, study_record, study_spec
+    from .studies import execute, load_run, study_record, study_spec
     t0 = time.perf_counter()
     spec = study_spec(study.building)
     t1 = first_period(spec)
@@ -304,7 +304,7 @@ def run_ida(study, plan: IdaPlan, out: Path, records_dir: str | None, workers: i
         counts["computed"] += 1
         return advance(trace)
 
-    from .study import run_task
+    from .studies import run_task
     with Runner(workers, scheduler) as runner:
         if plan.method == "stripes":  # every run known in advance: one round, in batches
             wanted = [(r, c, s) for (r, c) in traces for s in plan.stripes_g]

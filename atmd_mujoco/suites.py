@@ -21,7 +21,7 @@ from . import UserError
 from .io import atomic_write_text
 from .results import RunSummary
 from .records import FEMA_SETS, fema_set
-from .scaling import Scaling, ScaledRecord, first_period, parse_scaling, scale_record
+from .scaling import ScaledRecord, parse_scaling, scale_record
 from .stats import RESPONSE, RESPONSES, median_beta, paired, response, verdict
 
 REFERENCE = "passive"

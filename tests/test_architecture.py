@@ -110,7 +110,8 @@ def reach(mods: dict, start: str) -> set[str]:
 
 
 ENGINE = {"mujoco", "dm_control", "rerun"}  # the simulator and its viewers
-COMMANDS = {f"atmd_mujoco.{c}" for c in ("run", "study", "bench", "tune", "tune_mpc", "train", "paper", "cli")}
+COMMANDS = {f"atmd_mujoco.{c}" for c in ("run", "study", "ida", "bench", "tune", "tune_mpc", "train", "paper", "publish",
+                                         "opensees", "cli")}
 # who may not import what, directly or through other modules: (modules, project modules, outside packages)
 LAYERS = [
     # a controller sees only what a real controller would see: the nominal model and its sensors, never the engine
@@ -200,14 +201,9 @@ def test_a_controller_and_a_building_from_a_users_folder(tmp_path, records_dir):
     assert np.isfinite(runs["lqr"]["peak_control_force_N"])
 
 
-# a command that still imports another's library part, named here so that splitting the library out (into a module
-# that is not a command) is the way to take it off the list; any other import between commands fails the test
-COMMAND_LIBRARIES_NOT_YET_APART = {
-    ("atmd_mujoco.bench", "atmd_mujoco.study"): "the benchmark's default study runs through study's planner",
-    ("atmd_mujoco.ida", "atmd_mujoco.study"): "an IDA's runs are a study's tasks (load_study, plan, execute)",
-    ("atmd_mujoco.study", "atmd_mujoco.paper"): "compare_with: the reference study's figures and comparison",
-    ("atmd_mujoco.study", "atmd_mujoco.publish"): "study --docs: the finished study's page (publish_study)",
-}
+# library modules that also have a command of their own: the MJCF writer (a maintainer's regeneration) and the
+# bridge's protocol (its reference client); every other command is a command only
+LIBRARY_WITH_A_COMMAND = {"atmd_mujoco.mjcf", "atmd_mujoco.remote"}
 
 
 def test_no_command_imports_another():
@@ -218,11 +214,21 @@ def test_no_command_imports_another():
     commands = {module for module, _ in ATMD_COMMANDS.values()}
     assert commands <= set(mods)
     edges = {(c, n) for c in commands for n in imported(c, mods[c], mods) & commands}
-    assert edges - set(COMMAND_LIBRARIES_NOT_YET_APART) == set(), "a command imports another"
-    assert set(COMMAND_LIBRARIES_NOT_YET_APART) - edges == set(), "split apart: take it off the list"
-    library = {"atmd_mujoco.mjcf"}  # the simulator's MJCF writer, with a maintainer's command: argparse's own
-    assert all("atmd_mujoco.cli" in imported(c, mods[c], mods) for c in commands - library)  # the plumbing is cli's
+    assert edges == set(), "a command imports another: move what they share into a library module"
+    assert all("atmd_mujoco.cli" in imported(c, mods[c], mods) for c in commands - {"atmd_mujoco.mjcf"})
     assert "atmd_mujoco.run" not in set().union(*(imported(m, p, mods) for m, p in mods.items()))
+
+
+def test_the_library_imports_no_command():
+    """A module that is not a command never reaches one, directly or through others: what two commands share is
+    library (studies.py, paper_comparison.py, pages.py), and the commands sit on top of it."""
+    from atmd_mujoco.cli import COMMANDS as ATMD_COMMANDS
+    mods = project_modules()
+    commands = {module for module, _ in ATMD_COMMANDS.values()} - LIBRARY_WITH_A_COMMAND
+    library = set(mods) - commands - {"atmd_mujoco.cli"}
+    assert {"atmd_mujoco.studies", "atmd_mujoco.sim", "controllers.base"} <= library
+    reached = {m: sorted(reach(mods, m) & commands) for m in library}
+    assert {m: r for m, r in reached.items() if r} == {}
 
 
 def test_atmd_lists_every_command_and_dispatches_to_it(capsys):

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from atmd_mujoco.cluster import MAX_BATCH, Usage, batches
-from atmd_mujoco.study import load_study, run_study
+from atmd_mujoco.studies import load_study, run_study
 from atmd_mujoco.records import packaged_records_dir
 from tests.conftest import ROOT
 

@@ -10,7 +10,7 @@ from atmd_mujoco import study as study_cmd
 from atmd_mujoco.inputs import COST_S_PER_SIMULATED_S, usable_cores
 from atmd_mujoco.records import MIN_DURATION_S, MIN_POINTS
 from atmd_mujoco.spec import MAX_MASS_RATIO, BuildingSpec, load_spec
-from atmd_mujoco.study import load_study, plan, study_estimate
+from atmd_mujoco.studies import load_study, plan, study_estimate
 
 
 def record_file(folder: Path, n: int, dt: float = 0.01, name: str = "rec") -> Path:

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from atmd_mujoco import study as study_mod
+from atmd_mujoco import studies as study_mod
 from atmd_mujoco.faults import stored_run_damage
-from atmd_mujoco.study import load_study, plan, run_study
+from atmd_mujoco.studies import load_study, plan, run_study
 from tests.conftest import ROOT
 
 # one record (El Centro ships with a package: no records folder needed), many runs of it: still running seconds in

@@ -10,7 +10,7 @@ from dataclasses import replace
 from atmd_mujoco import UserError
 from atmd_mujoco.case import run_case
 from atmd_mujoco.metrics import reductions
-from atmd_mujoco.paper import (COLUMNS, PAPER_FILE, RECORDS, bound_verdict, compare, decimals, deviation_verdict,
+from atmd_mujoco.paper_comparison import (COLUMNS, PAPER_FILE, RECORDS, bound_verdict, compare, decimals, deviation_verdict,
                                displacement_verdict,
                                inputs_differ, load_reference, reduction_verdict, suspect_cells)
 from atmd_mujoco.spec import Plant
@@ -97,7 +97,7 @@ def test_northridge_claims_below_the_force_only_bound(ref, spec, settings, recor
 
 
 def test_study_key_compare_with_is_checked(tmp_path):
-    from atmd_mujoco.study import load_study
+    from atmd_mujoco.studies import load_study
     path = tmp_path / "s.yaml"
     path.write_text("records: [elcentro]\ncontrollers: [lqr]\nplants: [nominal]\ncompare_with: someone2020\n")
     with pytest.raises(UserError, match="compare_with"):
@@ -107,7 +107,7 @@ def test_study_key_compare_with_is_checked(tmp_path):
 
 
 def test_mpc_rows_against_the_bound():
-    from atmd_mujoco.paper import mpc_rows
+    from atmd_mujoco.paper_comparison import mpc_rows
 
     from summaries import run_of
 

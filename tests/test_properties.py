@@ -135,7 +135,7 @@ def test_imperfection_mappings(raw):
 @FAST
 @given(st.text(max_size=200))
 def test_study_yaml_text(tmp_path, text):
-    from atmd_mujoco.study import load_study
+    from atmd_mujoco.studies import load_study
     (tmp_path / "s.yaml").write_text(text)
     assert_clear_or_accepted(lambda p: load_study(str(p)), tmp_path / "s.yaml")
 
@@ -147,14 +147,14 @@ study_keys = st.sampled_from(["records", "controllers", "plants", "settings", "m
 @FAST
 @given(st.dictionaries(study_keys, yaml_values, max_size=5))
 def test_study_mappings(tmp_path, raw):
-    from atmd_mujoco.study import load_study
+    from atmd_mujoco.studies import load_study
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(raw))
     assert_clear_or_accepted(lambda p: load_study(str(p)), tmp_path / "s.yaml")
 
 
 def test_study_with_a_null_controller(tmp_path):
     """Found by hypothesis in CI: a null entry in the controller list."""
-    from atmd_mujoco.study import load_study
+    from atmd_mujoco.studies import load_study
     p = tmp_path / "s.yaml"
     p.write_text("controllers: [null]\n")
     with pytest.raises(UserError, match="controllers must be 'all' or a list of names"):

@@ -1,5 +1,5 @@
-"""A finished study's report as a docs page (atmd_mujoco/publish.py): the study's own report and summary figures,
-never a table copied by hand."""
+"""A finished study's report as a docs page (atmd_mujoco/pages.py; the command publish.py): the study's own report
+and summary figures, never a table copied by hand."""
 import json
 import subprocess
 import sys
@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.publish import publish_study
+from atmd_mujoco.pages import publish_study
 from tests.conftest import ROOT
 
 

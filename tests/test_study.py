@@ -12,7 +12,7 @@ import pytest
 
 from atmd_mujoco import UserError
 from atmd_mujoco.metrics import benchmark_criteria
-from atmd_mujoco.study import load_study, run_study
+from atmd_mujoco.studies import load_study, run_study
 from atmd_mujoco.records import packaged_records_dir
 from tests.conftest import ROOT
 
@@ -234,7 +234,7 @@ def test_every_shipped_study_loads_and_its_plants_fit_its_building(name):
 
 
 def test_monte_carlo_story_factors_leave_the_other_draws_as_they_were():
-    from atmd_mujoco.study import monte_carlo_plants
+    from atmd_mujoco.studies import monte_carlo_plants
     plain = monte_carlo_plants({"n": 4, "seed": 7}, "t", 11)
     story = monte_carlo_plants({"n": 4, "seed": 7, "dC": [-0.2, 0.2], "story_dK": [-0.1, 0.3]}, "t", 11)
     assert [(p.dM, p.dK) for p in story] == [(p.dM, p.dK) for p in plain]  # the same seed, the same buildings

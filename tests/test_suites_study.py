@@ -2,7 +2,7 @@
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.study import load_study, run_study
+from atmd_mujoco.studies import load_study, run_study
 
 SET_STUDY = """name: set_tiny
 records: [farfield]

@@ -40,7 +40,7 @@ def test_a_building_refuses_an_unknown_key(tmp_path, extra, key):
     ("imperfections: {noisy: {sensors: {noise_fraction: 0.01}}, laggy: {actuator: {lag: 0.03}}}", "lag"),
 ])
 def test_a_study_refuses_an_unknown_key(tmp_path, extra, key):
-    from atmd_mujoco.study import load_study
+    from atmd_mujoco.studies import load_study
     (tmp_path / "s.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\n" + extra + "\n")
     refused(lambda: load_study(str(tmp_path / "s.yaml")), key)
 

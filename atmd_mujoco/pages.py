@@ -1,0 +1,64 @@
+"""A finished study's report as a page of the docs site (publish_study), so that the results in the docs are the ones
+a study wrote, never tables copied by hand. The commands: `python -m atmd_mujoco.study NAME --docs DIR` and
+`python -m atmd_mujoco.publish STUDY_OUT --docs DIR` (publish.py).
+
+The page is DIR/<study>.md (how it was made, the summary figures, the study's own report) and its figures
+DIR/<study>/*.png. The report is the most specific one the study wrote: `suites.md` for a record-set study,
+`paper_comparison.md` for the reference-study comparison, else `tables.md`. The figures are the report's summary
+figures (a set study's forest and strip plots; never the per-record profiles).
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+from . import UserError
+from .io import atomic_write_path, atomic_write_text
+
+# each report, the most specific first, and its figures (a set study's per-record figures are a hundred records
+# wide: its forest and strip plots are its summary)
+REPORTS = {"suites.md": ("forest.png", "strip_*.png"), "paper_comparison.md": ("paper_*.png",),
+           "tables.md": ("*.png",)}
+
+
+def study_report(out: Path) -> Path:
+    """The report of the study in `out` that its docs page shows."""
+    for name in REPORTS:
+        if (out / name).is_file():
+            return out / name
+    raise UserError(f"{out}: no study report ({', '.join(REPORTS)}) in it; give a finished study's --out folder")
+
+
+def summary_figures(out: Path, report: Path) -> list[Path]:
+    found = {p for pattern in REPORTS[report.name] for p in (out / "figures").glob(pattern)}
+    return sorted(p for p in found if not p.stem.endswith("_profiles"))
+
+
+def publish_study(out: Path, docs: Path, command: str) -> Path:
+    """Write docs/<study>.md (a title, how and when it was made, the figures, the report) and docs/<study>/*.png,
+    from the finished study in `out` (its summary.json names the study). Each file is written atomically, the page
+    last, so a page never names a figure that is not there."""
+    try:
+        s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        name, runs, execution = s["study"], len(s["runs"]), s.get("execution") or {}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"{out}: no finished study's summary.json ({exc}); give a finished study's --out folder") \
+            from None
+    report = study_report(out)
+    figures = summary_figures(out, report)
+    folder = Path(docs) / name
+    folder.mkdir(parents=True, exist_ok=True)
+    for fig in figures:
+        atomic_write_path(folder / fig.name, lambda tmp, src=fig: shutil.copyfile(src, tmp))
+    cost = (f"; its runs took {execution['wall_s']:.0f} s of wall time on {execution['slots']} worker slot(s) in "
+            f"the last invocation" if execution.get("wall_s") else "")
+    lines = [f"# Results of the study `{name}`", "",
+             f"Written by `{command}` on {time.strftime('%Y-%m-%d', time.gmtime())} from the study's {runs} runs"
+             f"{cost}. The study's own report (`{report.name}`) follows its summary figures; every run's numbers "
+             f"are in the study's folder (`summary.json`, `tables/*.csv`).", ""]
+    for fig in figures:
+        lines += [f"![{fig.stem}]({name}/{fig.name})", ""]
+    lines += [report.read_text(encoding="utf-8").rstrip(), ""]
+    return atomic_write_text(Path(docs) / f"{name}.md", "\n".join(lines))
