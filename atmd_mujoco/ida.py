@@ -494,6 +494,8 @@ def main(argv=None) -> int:
     p.add_argument("--records-dir", help="folder of the records (as for run)")
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
+    p.add_argument("--docs", metavar="DIR", help="also write the fragility report and its figures as a page of the "
+                                                 "docs site: DIR/<study>.md and DIR/<study>/ (e.g. docs/results)")
     args = p.parse_args(argv)
     from .cli import default_out_dir, guarded
 
@@ -511,6 +513,10 @@ def main(argv=None) -> int:
         print(f"ida {study.name}: {len(res.points)} runs ({res.computed} computed, {res.reused} reused) in "
               f"{res.wall_s:.1f} s; wrote {out}/fragility.md, fragility.csv, ida_runs.csv, ida_fractiles.csv, "
               f"device_stripes.csv, figures/*.png, ida.json")
+        if args.docs:
+            from .pages import publish_study
+            page = publish_study(out, Path(args.docs), f"python -m atmd_mujoco.ida {args.study} --docs {args.docs}")
+            print(f"wrote the docs page {page} and its figures in {Path(args.docs) / study.name}/")
         return 0
     return guarded(body, "interrupted: finished runs are stored; rerun with the same --out to resume")
 

@@ -3,9 +3,10 @@ a study wrote, never tables copied by hand. The commands: `python -m atmd_mujoco
 `python -m atmd_mujoco.publish STUDY_OUT --docs DIR` (publish.py).
 
 The page is DIR/<study>.md (how it was made, the summary figures, the study's own report) and its figures
-DIR/<study>/*.png. The report is the most specific one the study wrote: `suites.md` for a record-set study,
-`paper_comparison.md` for the reference-study comparison, else `tables.md`. The figures are the report's summary
-figures (a set study's forest and strip plots; never the per-record profiles).
+DIR/<study>/*.png. The report is the most specific one the study wrote: `fragility.md` for an IDA (ida.py),
+`suites.md` for a record-set study, `paper_comparison.md` for the reference-study comparison, else `tables.md`.
+The figures are the report's summary figures (an IDA's fragility curves and IDA fractiles, a set study's forest and
+strip plots; never the per-record profiles).
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from .io import atomic_write_path, atomic_write_text
 
 # each report, the most specific first, and its figures (a set study's per-record figures are a hundred records
 # wide: its forest and strip plots are its summary)
-REPORTS = {"suites.md": ("forest.png", "strip_*.png"), "paper_comparison.md": ("paper_*.png",),
+REPORTS = {"fragility.md": ("fragility_*.png", "ida_*.png"), "suites.md": ("forest.png", "strip_*.png"), "paper_comparison.md": ("paper_*.png",),
            "tables.md": ("*.png",)}
 
 
@@ -38,14 +39,15 @@ def summary_figures(out: Path, report: Path) -> list[Path]:
 
 def publish_study(out: Path, docs: Path, command: str) -> Path:
     """Write docs/<study>.md (a title, how and when it was made, the figures, the report) and docs/<study>/*.png,
-    from the finished study in `out` (its summary.json names the study). Each file is written atomically, the page
-    last, so a page never names a figure that is not there."""
+    from the finished study in `out` (its summary.json, or an IDA's ida.json, names the study). Each file is written
+    atomically, the page last, so a page never names a figure that is not there."""
     try:
-        s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-        name, runs, execution = s["study"], len(s["runs"]), s.get("execution") or {}
+        ida = (out / "ida.json").is_file() and not (out / "summary.json").is_file()
+        s = json.loads((out / ("ida.json" if ida else "summary.json")).read_text(encoding="utf-8"))
+        name, runs, execution = s["study"], len(s["points" if ida else "runs"]), s.get("execution") or {}
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise UserError(f"{out}: no finished study's summary.json ({exc}); give a finished study's --out folder") \
-            from None
+        raise UserError(f"{out}: no finished study's summary.json or IDA's ida.json ({exc}); give a finished "
+                        f"study's --out folder") from None
     report = study_report(out)
     figures = summary_figures(out, report)
     folder = Path(docs) / name

@@ -94,6 +94,10 @@ ida: {method: stripes, stripes_g: [0.05, 0.1, 0.2]}
             assert d[1] / d[0] == pytest.approx(2.0, rel=0.01)
     again = run_ida(study, plan, tmp_path / "out", str(SHARED_RECORDS), workers=1, scheduler=None)
     assert again.computed == 0 and again.reused == 12 and again.points == res.points
+    from atmd_mujoco.pages import publish_study  # ida --docs: the IDA's own fragility report as a docs page
+    page = publish_study(tmp_path / "out", tmp_path / "docs", "ida --docs").read_text()
+    assert "12 runs" in page and (tmp_path / "out" / "fragility.md").read_text().rstrip() in page
+    assert "![fragility_collapse](ida-tiny/fragility_collapse.png)" in page and "ida_passive.png" in page
 
 
 @pytest.mark.slow  # a small IDA end to end, twice

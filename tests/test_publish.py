@@ -43,6 +43,20 @@ def test_a_plain_study_publishes_its_tables(tmp_path):
     assert "plain tables" in text and "![reductions](tiny/reductions.png)" in text and "profiles" not in text
 
 
+def test_an_ida_publishes_its_fragility_report_and_curves(tmp_path):
+    out = tmp_path / "ida"
+    (out / "figures").mkdir(parents=True)
+    (out / "ida.json").write_text(json.dumps({"study": "ida_tiny", "points": [{}] * 12,
+                                              "execution": {"wall_s": 40.2, "slots": 2}}))
+    (out / "fragility.md").write_text("### collapse\n\n| controller | theta (g) |\n|---|---|\n| lqr | 4.2 |\n")
+    for fig in ("fragility_collapse.png", "ida_lqr.png", "other.png"):
+        (out / "figures" / fig).write_bytes(b"\x89PNG " + fig.encode())
+    text = publish_study(out, tmp_path / "docs", "c").read_text()
+    assert text.startswith("# Results of the study `ida_tiny`") and "12 runs" in text and "40 s of wall time" in text
+    assert "| lqr | 4.2 |" in text and "![fragility_collapse](ida_tiny/fragility_collapse.png)" in text
+    assert "![ida_lqr](ida_tiny/ida_lqr.png)" in text and "other" not in text
+
+
 def test_a_folder_that_is_not_a_finished_study_is_one_line(tmp_path):
     with pytest.raises(UserError, match="no finished study's summary.json"):
         publish_study(tmp_path, tmp_path / "docs", "c")
