@@ -23,9 +23,9 @@ from pathlib import Path
 
 from .device import Device
 from .io import atomic_write_text
+from .workspace import examples_dir
 
-ROOT = Path(__file__).resolve().parents[1]
-PD = f"policy:{ROOT / 'examples' / 'roof_pd.py'}:make"
+PD = f"policy:{examples_dir() / 'roof_pd.py'}:make"
 SENSORS = "roof_displacement,roof_velocity,stroke,stroke_rate"  # what roof_pd.py reads; the C law the first two
 RATES_HZ = (50, 100, 250, 500, 1000, 2000, 4000, 8000)  # the sweep for the onset of misses
 ONSET_FRACTION = 0.01  # misses begin where more than 1 % of the periods miss their deadline
@@ -40,9 +40,9 @@ def client(kind: str, workdir: Path):
         exe = workdir / "remote_pd"
         if not exe.exists():
             subprocess.run([shutil.which("cc"), "-O2", "-ffp-contract=off", "-o", str(exe),
-                            str(ROOT / "examples" / "remote_pd.c")], check=True)
+                            str(examples_dir() / "remote_pd.c")], check=True)
         cmd = [str(exe), "0", "1000000"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=workdir)
     try:
         line = proc.stdout.readline()
         yield int(line.rsplit(":", 1)[1].split()[0])

@@ -40,6 +40,12 @@ def packaged_records_dir() -> Path:
     return models_dir() / "records"
 
 
+def examples_dir() -> Path:
+    """The shipped examples (package data `atmd_mujoco.examples`): roof_pd.py (a controller of your own), remote_pd.c
+    (the bridge's C client), measure_ctrl_c.py."""
+    return Path(str(resources.files("atmd_mujoco.examples")))
+
+
 def params_root() -> Path:
     """The shipped controllers' parameter files (package data `controllers.params`)."""
     return Path(str(resources.files("controllers.params")))

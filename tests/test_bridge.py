@@ -307,3 +307,23 @@ def test_run_realtime_from_the_command_line(tmp_path, capsys):
     assert run_cmd.main(["--quake", "elcentro", "--realtime", "1024", "--control-dt", "0.001",
                          "--out", str(tmp_path / "p")]) == 2
     assert "give one of them" in capsys.readouterr().err
+
+
+@pytest.mark.slow  # paces some thirty short runs, two with a client process each
+def test_the_bridge_benchmark_runs_from_outside_the_checkout(tmp_path):
+    """`python -m atmd_mujoco.remote --bench` (docs/bridge.md), from a folder that is not the checkout: the roof PD
+    law and the C client come from the package's examples (workspace.examples_dir); every client at 1 kHz, idle and
+    busy, then the rate sweep until the misses begin."""
+    import json
+    import shutil
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.remote", "--bench", "--seconds", "0.2", "--json",
+                        str(tmp_path / "b.json")], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    out = json.loads((tmp_path / "b.json").read_text())
+    clients = ["in-process", "python"] + (["c"] if shutil.which("cc") else [])
+    at_1khz = [(row["client"], row["load"]) for row in out["rows"] if row["rate_hz"] == 1000 and row["periods"] == 200]
+    assert {(c, load) for c in clients for load in ("idle", "busy")} <= set(at_1khz)
+    assert set(out["miss_onset_hz"]) == set(clients)
+    assert all(f"{c}: median work per period" in r.stdout for c in clients)
