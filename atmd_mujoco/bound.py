@@ -46,6 +46,7 @@ from .bound_cache import CachedBound, bound_cache
 from .device import IDEAL, Device, actuator_alpha
 from .lp import peak_lp
 from .records import Record
+from .results import BoundNumbers
 from .spec import BuildingSpec, Plant
 from .statespace import discretise, simulate, state_space
 from .structure import structural_matrices
@@ -64,12 +65,10 @@ class BoundResult:
     device: str = "ideal device"
     stroke_limited: bool = False  # the LP held |stroke| <= s_max at its grid points
 
-    def summary(self) -> dict:
-        return {"grid_s": self.grid_s, "device": self.device, "stroke_limited": self.stroke_limited,
-                "lp_peak_roof_displacement_m": self.peak_roof_m,
-                "certified_peak_roof_displacement_m": self.certified_m,
-                "gap": (self.peak_roof_m - self.certified_m) / self.peak_roof_m if self.peak_roof_m > 0 else 0.0,
-                "solve_s": self.solve_s, "cached": self.cached}
+    def summary(self) -> BoundNumbers:
+        return BoundNumbers(self.grid_s, self.device, self.stroke_limited, self.peak_roof_m, self.certified_m,
+                            (self.peak_roof_m - self.certified_m) / self.peak_roof_m if self.peak_roof_m > 0 else 0.0,
+                            self.solve_s, self.cached)
 
 
 def clairvoyant_bound(spec: BuildingSpec, plant: Plant, record: Record, h: float, n_steps: int,

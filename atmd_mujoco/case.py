@@ -14,7 +14,7 @@ from .crossval import cross_validate
 from .device import IDEAL, Device, ForcePath
 from .metrics import damage_metrics, response_metrics
 from .records import Record
-from .results import EndStops, RunSummary
+from .results import BoundNumbers, EndStops, RunSummary
 from .imperfections import Imperfections
 from .sim import Histories, SimSettings, building_model, simulate
 from . import UserError
@@ -141,7 +141,7 @@ def _bound_case(spec: BuildingSpec, record: Record, ref: Reference, plant: Plant
                           device=lp_device, control_dt=settings.control_dt)
     bound_numbers = b.summary()
     if spec.hysteresis is not None:  # the LP is the elastic building's: on a yielding one it bounds nothing
-        bound_numbers |= {"elastic_reference": True, "label": "elastic reference, not a bound"}
+        bound_numbers = replace(bound_numbers, elastic_reference=True, label="elastic reference, not a bound")
     replay = ForcePath(Replay(b.force, settings.control_dt), spec, lp_device.with_imperfections(device.imperfections),
                        replay=True)
     fine_settings = replace(settings, physics_dt=settings.physics_dt / REPLAY_SUBSTEPS,
@@ -155,7 +155,7 @@ def _bound_case(spec: BuildingSpec, record: Record, ref: Reference, plant: Plant
 
 def _result(spec: BuildingSpec, record: Record, what: Entry | Reference, plant: Plant, settings: SimSettings,
             hist: Histories, crosscheck, wall: float, device_dict: dict, device: Device, path: ForcePath | None = None,
-            remote: dict | None = None, bound: dict | None = None) -> CaseResult:
+            remote: dict | None = None, bound: BoundNumbers | None = None) -> CaseResult:
     """The measured run (`settings`: those of the histories' integration, a bound's finer replay's)."""
     masses = np.diag(structural_matrices(spec, plant, what.with_tmd).M)
     imp = device.imperfections

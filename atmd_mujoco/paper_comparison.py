@@ -152,8 +152,8 @@ def compare(ref: dict, built: dict, ideal: dict, records=RECORDS) -> tuple[list[
         checks[q] = {"stories_differing": differ, "suspect_cells": suspect_cells(table)}
         b = built.get((q, "bound"))
         bi = built.get((q, "bound-ideal"))
-        bound = b.bound["certified_peak_roof_displacement_m"] if b else None
-        bound_ideal = bi.bound["certified_peak_roof_displacement_m"] if bi else None
+        bound = b.bound.certified_peak_roof_displacement_m if b else None
+        bound_ideal = bi.bound.certified_peak_roof_displacement_m if bi else None
         for c in COLUMNS:
             s_roof = disp[c][-1]
             prec = max(decimals(v) for v in disp[c])
@@ -259,7 +259,7 @@ def mpc_rows(built: dict) -> list[list]:
                   if r == q and c not in CAUSAL_REFERENCES and not c.startswith(("mpc-preview", "policy:"))]
         best, name = min(others) if others else (math.nan, "-")
         mpc = built[(q, "mpc")].roof_m
-        bound = built[(q, "bound")].bound["certified_peak_roof_displacement_m"]
+        bound = built[(q, "bound")].bound.certified_peak_roof_displacement_m
         rows.append([q, 100 * mpc, name, 100 * best, 100 * bound, mpc / bound])
     return rows
 

@@ -46,7 +46,7 @@ def preview_rows(summaries: list[RunSummary], plant: str = "nominal") -> tuple[l
     for q in quakes:
         runs = [by.get((q, plant, c)) for c in ctls]
         bound = by.get((q, plant, "bound"))
-        b = bound.bound["certified_peak_roof_displacement_m"] if bound else None
+        b = bound.bound.certified_peak_roof_displacement_m if bound else None
         roofs = [r.roof_m if r else None for r in runs]
         first = roofs[0] if ctls and ctls[0] == "mpc" else None
         last = roofs[-1] if ctls and preview_seconds(ctls[-1]) == math.inf else None
@@ -115,7 +115,7 @@ def _figure(summaries: list[RunSummary], path: Path) -> None:
                 ax.plot([x_whole], [100 * plan], "o", mfc="none", ms=11, color=colour)
         bound = by.get((q, "nominal", "bound"))
         if bound:
-            ax.axhline(100 * bound.bound["certified_peak_roof_displacement_m"], color=colour,
+            ax.axhline(100 * bound.bound.certified_peak_roof_displacement_m, color=colour,
                        ls=style_of("bound").dash, lw=1)
     ax.set_xscale("log")
     ticks = [0.1] + [p for p in (0.25, 0.5, 1, 2, 5) if p < x_whole] + [x_whole]

@@ -247,8 +247,8 @@ def write_tables(summaries: list[RunSummary], study, spec, out: Path) -> str:
 
 def controller_label(r: RunSummary) -> str:
     """A run's row name; the bound replayed on a yielding building says it is no bound there."""
-    b = r.bound or {}
-    return f"{r.controller} (elastic reference, not a bound)" if b.get("elastic_reference") else r.controller
+    elastic = r.bound is not None and r.bound.elastic_reference
+    return f"{r.controller} (elastic reference, not a bound)" if elastic else r.controller
 
 
 def damage_tables(summaries: list[RunSummary], ctls: list[str], quakes: list[str]) -> list[tuple]:
@@ -307,9 +307,9 @@ def device_price_rows(summaries: list[RunSummary], ctls: list[str]) -> tuple[lis
                          a.stroke_guard_active_s])
         cb, ci = built.get((q, "nominal", "bound")), built.get((q, "nominal", "bound-ideal"))
         if cb or ci:
-            vb = None if cb is None else in_unit(cb.bound["certified_peak_roof_displacement_m"], "cm")
-            vi = None if ci is None else in_unit(ci.bound["certified_peak_roof_displacement_m"], "cm")
-            label = "bound (elastic reference, not a bound)" if (cb or ci).bound.get("elastic_reference") else \
+            vb = None if cb is None else in_unit(cb.bound.certified_peak_roof_displacement_m, "cm")
+            vi = None if ci is None else in_unit(ci.bound.certified_peak_roof_displacement_m, "cm")
+            label = "bound (elastic reference, not a bound)" if (cb or ci).bound.elastic_reference else \
                 "bound (certified)"
             rows.append([q, label, "" if vb is None else vb, "" if vi is None else vi,
                          "" if vb is None or vi is None else 100 * (vb / vi - 1), "", "", ""])

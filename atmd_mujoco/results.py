@@ -161,6 +161,32 @@ class Damage:
     stories_yielded: int
 
 
+@dataclass(frozen=True)
+class BoundNumbers:
+    """The clairvoyant bound's numbers (bound.py) on a bound's row: the LP's grid and device, its optimum on the grid
+    and the weak-duality certificate below it (`certified_peak_roof_displacement_m`: no force history on that
+    device does better), the relative gap (lp - certified) / lp, the solve time, whether the LP came from the cache.
+    On a yielding building the LP is the elastic building's: `elastic_reference`, and then it bounds nothing."""
+    grid_s: float
+    device: str
+    stroke_limited: bool
+    lp_peak_roof_displacement_m: float
+    certified_peak_roof_displacement_m: float
+    gap: float
+    solve_s: float
+    cached: bool
+    elastic_reference: bool = False
+    label: str | None = None  # "elastic reference, not a bound" when it is one
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        return d if self.elastic_reference else {k: v for k, v in d.items() if k not in ("elastic_reference", "label")}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "BoundNumbers":
+        return cls(**{f.name: d[f.name] for f in fields(cls) if f.name in d})
+
+
 FLAT = {"response": ResponseMetrics, "crosscheck": CrossCheck, "end_stops": EndStops, "damage": Damage}
 NESTED = {"reduction": Reductions, "criteria": Criteria}
 
@@ -186,7 +212,7 @@ class RunSummary:
     partial_reason: str | None = None
     stopped_at_s: float | None = None
     end_stops: EndStops | None = None
-    bound: dict | None = None     # the clairvoyant bound's numbers (bound.py), for the bound's rows
+    bound: BoundNumbers | None = None  # the clairvoyant bound's numbers (bound.py), for the bound's rows
     damage: Damage | None = None  # a yielding building's
     solver: dict | None = None    # the controller's own counters when it keeps them (mpc: solves, solve time)
     remote: dict | None = None    # a remote controller's link: counters, round trip, events (remote.py)
@@ -229,7 +255,7 @@ class RunSummary:
                     out[f.name] = asdict(value)
             elif f.default is None:  # an optional key: only when it applies
                 if value is not None:
-                    out[f.name] = value
+                    out[f.name] = value.to_dict() if isinstance(value, BoundNumbers) else value
             else:
                 out[f.name] = value
             if f.name == "imperfections":
@@ -246,4 +272,5 @@ class RunSummary:
                "end_stops": part(EndStops) if "stroke_impacts" in d else None,
                "damage": part(Damage) if "stories_yielded" in d else None}
         kw |= {k: t(**d[k]) for k, t in NESTED.items() if d.get(k) is not None}
+        kw["bound"] = BoundNumbers.from_dict(d["bound"]) if d.get("bound") is not None else None
         return cls(**kw)

@@ -50,12 +50,12 @@ def force_unit(newtons: float) -> tuple[str, float]:
 
 def is_bound(r: RunSummary) -> bool:
     """A row whose roof is a certified lower bound (the bound LP on the building it ran on)."""
-    return bool(r.bound) and not r.bound.get("elastic_reference")
+    return r.bound is not None and not r.bound.elastic_reference
 
 
 def roof_m(r: RunSummary) -> float:
     """The row's peak roof: the certified value for a bound, the run's own otherwise."""
-    return r.bound["certified_peak_roof_displacement_m"] if is_bound(r) else r.roof_m
+    return r.bound.certified_peak_roof_displacement_m if is_bound(r) else r.roof_m
 
 
 def stroke_cell(r: RunSummary) -> str:
@@ -69,10 +69,10 @@ def stroke_cell(r: RunSummary) -> str:
     text = fit(s, col.digits, col.width - 2)  # room for the mark
     if not r.response.stroke_exceeded:
         return text
-    b, device = r.bound or {}, r.device or {}
-    if b and b.get("stroke_limited"):
+    device = r.device or {}
+    if r.bound is not None and r.bound.stroke_limited:
         return text + "g"
-    if b or not (device.get("end_stops") or device.get("stroke_guard")):
+    if r.bound is not None or not (device.get("end_stops") or device.get("stroke_guard")):
         return text + "u"
     return text + "!"
 
@@ -128,8 +128,7 @@ def ordered(runs: list[RunSummary]) -> tuple[list[RunSummary], RunSummary | None
 
 def row_name(r: RunSummary) -> str:
     """The row's name: the controller's, an elastic reference's on a yielding building."""
-    b = r.bound or {}
-    return ELASTIC_NAMES.get(r.controller, r.controller) if b.get("elastic_reference") else r.controller
+    return ELASTIC_NAMES.get(r.controller, r.controller) if r.bound and r.bound.elastic_reference else r.controller
 
 
 def shortened(name: str, width: int) -> str:
@@ -198,20 +197,20 @@ def bound_notes(rows: list[RunSummary]) -> list[str]:
     out = []
     for r in rows:
         b = r.bound
-        if not b:
+        if b is None:
             continue
-        if b.get("elastic_reference"):
-            out.append(f"{row_name(r)} ({b['device']}): elastic reference, not a bound: the force of the elastic "
+        if b.elastic_reference:
+            out.append(f"{row_name(r)} ({b.device}): elastic reference, not a bound: the force of the elastic "
                        f"building's bound LP (--controller {r.controller}) replayed on this yielding building, "
                        f"which no bound covers; the elastic building's certified peak roof is "
-                       f"{100 * b['certified_peak_roof_displacement_m']:.2f} cm")
+                       f"{100 * b.certified_peak_roof_displacement_m:.2f} cm")
             continue
-        grid = (f"; its replay's stroke passes s_max between the LP's {1e3 * b['grid_s']:g} ms grid points, where the "
-                f"LP holds it (g)" if b.get("stroke_limited") and r.response.stroke_exceeded else "")
-        free = "; the ideal device's stroke is unlimited (u)" if not b.get("stroke_limited") else ""
-        out.append(f"{r.controller} ({b['device']}): roof is the certified peak roof, no force history on this "
-                   f"device does better (LP optimum {100 * b['lp_peak_roof_displacement_m']:.2f} cm, gap "
-                   f"{100 * b['gap']:.1f}%); replay and the other columns: the LP force replayed in MuJoCo{grid}{free}")
+        grid = (f"; its replay's stroke passes s_max between the LP's {1e3 * b.grid_s:g} ms grid points, where the "
+                f"LP holds it (g)" if b.stroke_limited and r.response.stroke_exceeded else "")
+        free = "; the ideal device's stroke is unlimited (u)" if not b.stroke_limited else ""
+        out.append(f"{r.controller} ({b.device}): roof is the certified peak roof, no force history on this "
+                   f"device does better (LP optimum {100 * b.lp_peak_roof_displacement_m:.2f} cm, gap "
+                   f"{100 * b.gap:.1f}%); replay and the other columns: the LP force replayed in MuJoCo{grid}{free}")
     return out
 
 

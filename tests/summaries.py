@@ -6,7 +6,7 @@ from atmd_mujoco.results import METRICS, Reductions, RunSummary
 
 def run_of(**flat) -> RunSummary:
     """A RunSummary from flat summary keys (to_dict's layout); every key not given zero, empty or None (a profile
-    as long as the given peak_displacement_m, or one floor). `reduction` may give some of its keys only."""
+    as long as the given peak_displacement_m, or one floor). `reduction` and `bound` may give some of their keys only."""
     n = len(flat.get("peak_displacement_m", [0.0]))
     zero = {"floor": [0.0] * n, "story": [0.0] * n, "damper": None, "run": 0.0}
     base = {m.name: zero[m.per] for m in METRICS} | {
@@ -21,4 +21,9 @@ def run_of(**flat) -> RunSummary:
     if "reduction" in d:
         d["reduction"] = {f: 0.0 for f in Reductions.__dataclass_fields__} | {
             f: [0.0] * n for f in ("displacement", "drift", "abs_acceleration")} | d["reduction"]
+    if d.get("bound") is not None:  # a bound's row: the numbers a test leaves out, zero or the ideal device's
+        certified = d["bound"].get("certified_peak_roof_displacement_m", 0.0)
+        d["bound"] = {"grid_s": 0.02, "device": "ideal device", "stroke_limited": False, "gap": 0.0, "solve_s": 0.0,
+                      "cached": False, "lp_peak_roof_displacement_m": certified,
+                      "certified_peak_roof_displacement_m": certified} | d["bound"]
     return RunSummary.from_dict(d)

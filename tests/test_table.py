@@ -100,10 +100,8 @@ def test_fit():
 def test_yielding_building_names_its_elastic_references_and_fits_120_columns():
     from atmd_mujoco.spec import load_spec
     spec = load_spec("pourzeynali_11story_inelastic")
-    runs = [replace(r, damage=Damage([2.0, 5.1], [0.001, -0.0123], [0.0, 0.0], 11)) for r in comparison()]
-    for r in runs:
-        if r.bound:
-            r.bound["elastic_reference"] = True
+    runs = [replace(r, damage=Damage([2.0, 5.1], [0.001, -0.0123], [0.0, 0.0], 11),
+                    bound=r.bound and replace(r.bound, elastic_reference=True)) for r in comparison()]
     table = comparison_table(runs, spec)
     names = [line[:22].strip() for line in table.splitlines()[3:11]]
     assert names[:4] == ["uncontrolled", "passive", "elastic-ref", "elastic-ref-ideal"]
