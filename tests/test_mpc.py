@@ -449,7 +449,7 @@ def test_preview_report_has_a_table_per_plant(tmp_path):
     from dataclasses import replace
     model1 = [replace(s, plant="model1", response=replace(s.response, peak_displacement_m=[2 * s.roof_m]))
               for s in _preview_runs()]
-    model1[-1] = replace(model1[-1], bound={"certified_peak_roof_displacement_m": 0.015})
+    model1[-1] = replace(model1[-1], bound=replace(model1[-1].bound, certified_peak_roof_displacement_m=0.015))
     text = write_preview(_preview_runs() + model1, tmp_path)
     nominal, plant = text.split("## Plant model1")
     assert "| q | 4.00 | 3.00 | 1.05 | 1.03 | 1.00 | 4.00 | 1.05 | 0 | 0 |" in nominal
