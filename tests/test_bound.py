@@ -4,6 +4,7 @@ control period). The replayed history peaks above the LP's grid optimum between 
 1/cos(w_max Delta / 2) - 1; its stroke may pass s_max between grid points by at most STROKE_OVERSHOOT.
 """
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -161,10 +162,18 @@ def _no_controller_beats(spec, rec, st, tail_s: float = 0.0):
                     assert acc <= 1.1 * acc_bare, (name, acc, acc_bare)
 
 
+# the four records' first 20 s: each one's peak ground acceleration (2.0-8.5 s in) and most of its strong motion
+# (Arias intensity 5-95 %: El Centro 1.7-25.5 s, Northridge 3.5-8.8, Kobe 7.5-15.6, Hachinohe 3.0-30.9); the bound
+# is the LP over the same 20 s (a record's whole 30-40 s made the bounds' LPs 60 % of this test's cost)
+STRONG_MOTION_S = 20.0
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
-def test_no_controller_beats_the_bound_nor_shakes_the_building_after(spec, settings, records, quake):
-    _no_controller_beats(spec, records[quake], settings, tail_s=30.0)
+def test_no_controller_beats_the_bound_nor_shakes_the_building_after(spec, records, quake):
+    rec = records[quake]
+    first = replace(rec, accel=rec.accel[:int(round(STRONG_MOTION_S / rec.dt)) + 1])
+    _no_controller_beats(spec, first, SimSettings(), tail_s=30.0)
 
 
 @pytest.mark.slow
