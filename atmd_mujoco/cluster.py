@@ -64,6 +64,9 @@ class Usage:
                 "overhead": self.overhead}
 
 
+TRACES_PER_SLOT = 2  # run_traces: traces under way per worker slot (one running, one queued behind it)
+
+
 class Runner:
     """Runs batches of study tasks: `workers` <= 1 in this process, else a process pool, or with `scheduler`
     'local' a local Dask cluster of `workers` processes, or 'tcp://host:port' (or tls://) a running one. One Runner
@@ -150,37 +153,46 @@ class Runner:
         return as_completed(futures)
 
     def run_traces(self, run_one, first: list, args: tuple, then) -> None:
-        """Adaptive work (an IDA's hunt-and-fill): run the `first` tasks, and as each one completes, the tasks
-        `then(task)` returns (its trace's next run, which depends on it); one run per submission, and no round
-        that waits for the slowest trace."""
+        """Adaptive work (an IDA's hunt-and-fill): run each trace's `first` task, and as each task completes, the
+        tasks `then(task)` returns (its trace's next run, which depends on it; none when the trace is done); one
+        run per submission, and no round that waits for the slowest trace. The traces start in the order of
+        `first`, at most TRACES_PER_SLOT per worker slot at a time (the next as one ends), so they also end in about
+        that order: a study stopped part-way has its first traces whole, not a part of every one."""
         if not first:
             return
         t0, walls = self._begin()
-        if self.client is not None:
-            futures = {self._submit(run_one, [t], args): t for t in first}
-            queue = self._as_completed(list(futures))
-            for fut in queue:
-                walls += fut.result()
-                for nxt in then(futures.pop(fut)):
-                    f = self._submit(run_one, [nxt], args)
-                    futures[f] = nxt
-                    queue.add(f)
-        elif self.pool is not None:
-            from concurrent.futures import FIRST_COMPLETED, wait
-            futures = {self._submit(run_one, [t], args): t for t in first}
-            while futures:
-                done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
-                for fut in done:
-                    walls += fut.result()
-                    for nxt in then(futures.pop(fut)):
-                        futures[self._submit(run_one, [nxt], args)] = nxt
+        waiting = list(first)
+        if self.client is None and self.pool is None:  # in this process: trace by trace
+            while waiting:
+                todo = [waiting.pop(0)]
+                while todo:
+                    t = todo.pop(0)
+                    walls += run_batch(run_one, [t], *args)
+                    todo = then(t) + todo
         else:
-            queue = list(first)
-            while queue:
-                t = queue.pop(0)
-                walls += run_batch(run_one, [t], *args)
-                queue += then(t)
+            live = {}
+
+            def start(task) -> None:
+                live[self._submit(run_one, [task], args)] = task
+            for task in waiting[:TRACES_PER_SLOT * self.usage.slots]:
+                start(task)
+            del waiting[:TRACES_PER_SLOT * self.usage.slots]
+            while live:
+                for fut in self._first_completed(list(live)):
+                    walls += fut.result()
+                    following = then(live.pop(fut))
+                    for task in following or waiting[:1]:
+                        start(task)
+                    if not following:
+                        del waiting[:1]
         self._account(t0, walls)
+
+    def _first_completed(self, futures: list) -> set:
+        if self.client is not None:
+            from dask.distributed import wait
+        else:
+            from concurrent.futures import wait
+        return wait(futures, return_when="FIRST_COMPLETED").done
 
 
 def overhead_line(usage: Usage) -> str:

@@ -8,6 +8,7 @@ import socket
 import subprocess
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import pytest
@@ -82,6 +83,37 @@ def test_study_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_p
     assert len(a) == 6 and a == b  # the same keys and every number identical
     usage = json.loads((tmp_path / "dask" / "summary.json").read_text())["execution"]
     assert usage["slots"] == 2 and usage["runs"] == 6
+
+
+IDA = """name: ida-cluster
+records: [elcentro, northridge]
+controllers: [passive]
+plants: [nominal]
+histories: none
+settings: {duration: 3.0}
+ida: {method: hunt-fill, first_g: 0.1, step_g: 0.2, step_growth_g: 0.1, budget: 4, collapse_drift_ratio: 0.004}
+"""
+
+
+@pytest.mark.slow  # a scheduler and two workers started, an IDA through them
+def test_ida_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_path):
+    """`python -m atmd_mujoco.ida --scheduler tcp://...`: four hunt-and-fill traces (two records, uncontrolled
+    and passive), each trace's next run submitted to the cluster when its last is done; the same runs, in the same
+    order, and every number, as in one process."""
+    from atmd_mujoco.ida import load_ida, run_ida
+    addr, _ = cluster
+    (tmp_path / "i.yaml").write_text(IDA)
+    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.ida", str(tmp_path / "i.yaml"), "--out",
+                        str(tmp_path / "dask"), "--scheduler", addr, "--records-dir", str(SHARED_RECORDS)],
+                       cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "16 runs (16 computed, 0 reused)" in r.stdout
+    study, plan = load_ida(str(tmp_path / "i.yaml"))
+    one = run_ida(study, plan, tmp_path / "one", str(SHARED_RECORDS), workers=1, scheduler=None)
+    on_cluster = json.loads((tmp_path / "dask" / "ida.json").read_text())
+    assert on_cluster["points"] == [json.loads(json.dumps(asdict(p))) for p in one.points]
+    assert stored(tmp_path / "dask") == stored(tmp_path / "one")
+    assert on_cluster["execution"]["slots"] == 2 and on_cluster["execution"]["runs"] == 16
 
 
 @pytest.mark.slow  # a scheduler and two workers started, a study through them
