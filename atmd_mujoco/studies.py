@@ -1,22 +1,11 @@
 """A study: its YAML (Study, load_study), its runs (Task, plan, run_key), their execution and storage (execute,
 run_task, pending) and their results (load_run, collect, run_study: tables, figures, recordings, summary.json).
-The command is study.py (`python -m atmd_mujoco.study`); the benchmark and the IDA plan and run through here too.
-
-A study YAML (models/studies/<name>.yaml, or a path) names `records` (named records, files, `fema:<set>:<id>:<c>`
-or the whole FEMA P695 sets `farfield` / `nearfield`), `controllers` (`all`: the default comparison, the bound
-included), `plants` (names or {name, dM, dK, dC, story_dK}: story_dK, one stiffness factor per story, the first
-story first, or {story number: factor} for some stories), optional `settings` (physics_dt, control_dt,
-integrator, duration), `monte_carlo` ({n, seed, dM: [low, high], dK: [low, high], and optional dC: [low, high] and
-story_dK: [low, high], one factor per story}: n random plants drawn uniformly, seeded) and
-`histories` (`nominal`: keep time histories of the nominal plant's runs for figures and recordings), the device
-(`stroke_guard: false`, `end_stops: false`, `actuator: ideal` change the device as built part by part) and
-`ideal_device: nominal` (every nominal run again on the ideal device, variant "ideal-device", for the price of the
-device).
+The command is study.py (`python -m atmd_mujoco.study`, whose help lists the YAML's keys; docs/studies.md); the
+benchmark and the IDA plan and run through here too.
 
 Every run is independent and stored atomically in <out>/runs/<key>.json, keyed by a hash of everything that
-determines it (building, record data, controller, plant, stepping, imperfections, and the code and parameter
-files of the testbed and its controllers): a study that is interrupted resumes where it stopped, and a finished
-run is never repeated. Runs go to local processes or a Dask cluster (cluster.py).
+determines it (run_key): a study that is interrupted resumes where it stopped, and a finished run is never
+repeated. Runs go to local processes or a Dask cluster (cluster.py).
 """
 from __future__ import annotations
 
