@@ -42,6 +42,7 @@ nav:
   - Results:
       - suites: results/suites.md
       - suites_damage: results/suites_damage.md
+      - ida: results/ida.md
   - IDA and fragility: ida.md
   - MPC:
       - Knowing the future: mpc_preview.md

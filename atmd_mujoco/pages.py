@@ -59,7 +59,9 @@ def publish_study(out: Path, docs: Path, command: str) -> Path:
     lines = [f"# Results of the study `{name}`", "",
              f"Written by `{command}` on {time.strftime('%Y-%m-%d', time.gmtime())} from the study's {runs} runs"
              f"{cost}. The study's own report (`{report.name}`) follows its summary figures; every run's numbers "
-             f"are in the study's folder (`summary.json`, `tables/*.csv`).", ""]
+             f"are in the study's folder ("
+             + ("`ida.json`, `ida_runs.csv`, `fragility.csv`, `device_stripes.csv`" if ida else
+                "`summary.json`, `tables/*.csv`") + ").", ""]
     for fig in figures:
         lines += [f"![{fig.stem}]({name}/{fig.name})", ""]
     lines += [report.read_text(encoding="utf-8").rstrip(), ""]
