@@ -24,7 +24,7 @@ CONNECT_TIMEOUT_S = 20.0  # a scheduler that does not answer in this time is tak
 
 
 def run_batch(run_one, tasks: list, *args) -> list[float]:
-    """run_one(task, *args) for each task in this (worker) process (study.run_task, which stores each run
+    """run_one(task, *args) for each task in this (worker) process (studies.run_task, which stores each run
     atomically); their wall times (s)."""
     walls = []
     for task in tasks:
@@ -181,10 +181,10 @@ class Runner:
                 for fut in self._first_completed(list(live)):
                     walls += fut.result()
                     following = then(live.pop(fut))
-                    for task in following or waiting[:1]:
+                    if not following and waiting:  # its trace is done: the next trace begins
+                        following = [waiting.pop(0)]
+                    for task in following:
                         start(task)
-                    if not following:
-                        del waiting[:1]
         self._account(t0, walls)
 
     def _first_completed(self, futures: list) -> set:

@@ -19,7 +19,7 @@ The intensities, per (record, controller), by the study's `ida.method`:
 A study YAML is a study's (studies.py: records, controllers, building, settings, device keys; one plant, nominal)
 with an `ida` block: method, stripes_g or first_g / step_g / step_growth_g / max_g / budget /
 capacity_tolerance, collapse_drift_ratio, reference_sa_g (`mce`: FEMA P695's SDC D_max MCE Sa(T1), or a number in
-g: the collapse margin ratio's denominator). Runs are the study's (study.run_task, stored in <out>/runs keyed by
+g: the collapse margin ratio's denominator). Runs are the study's (studies.run_task, stored in <out>/runs keyed by
 what determines them), on the study's runners (cluster.py: local processes or a Dask cluster, `--scheduler`).
 
 Outputs in <out>: ida_runs.csv (every run), ida_fractiles.csv and figures/ida_<controller>.png (each record's IDA
@@ -217,7 +217,7 @@ def fractile_curves(points: list[Point], grid: np.ndarray, collapse_limit: float
 # --- the study -------------------------------------------------------------------------------------------------------
 
 def load_ida(name_or_path: str):
-    """(the study, its IdaPlan): study.load_study's keys and an `ida` block."""
+    """(the study, its IdaPlan): studies.load_study's keys and an `ida` block."""
     from .studies import load_study, study_path
     path = study_path(name_or_path)
     raw = read_yaml(path, "study")

@@ -20,8 +20,8 @@ from .io import atomic_write_path, atomic_write_text
 
 # each report, the most specific first, and its figures (a set study's per-record figures are a hundred records
 # wide: its forest and strip plots are its summary)
-REPORTS = {"fragility.md": ("fragility_*.png", "ida_*.png"), "suites.md": ("forest.png", "strip_*.png"), "paper_comparison.md": ("paper_*.png",),
-           "tables.md": ("*.png",)}
+REPORTS = {"fragility.md": ("fragility_*.png", "ida_*.png"), "suites.md": ("forest.png", "strip_*.png"),
+           "paper_comparison.md": ("paper_*.png",), "tables.md": ("*.png",)}
 
 
 def study_report(out: Path) -> Path:
