@@ -75,7 +75,7 @@ def measure(spec, record, controller: str, rate_hz: float, seconds: float) -> di
         r = s.remote
         out |= {k: r[k] for k in ("round_trip_p50_s", "round_trip_p99_s", "round_trip_max_s", "misses", "late")}
         out["reply_misses"] = out.pop("misses")
-        out["misses"] = s.realtime["misses"]
+        out["misses"] = s.realtime.misses
     return out
 
 

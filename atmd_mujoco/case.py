@@ -14,7 +14,7 @@ from .crossval import cross_validate
 from .device import IDEAL, Device, ForcePath
 from .metrics import damage_metrics, response_metrics
 from .records import Record
-from .results import BoundNumbers, EndStops, RunSummary
+from .results import BoundNumbers, EndStops, LinkReport, RunSummary
 from .imperfections import Imperfections
 from .sim import Histories, SimSettings, building_model, simulate
 from . import UserError
@@ -119,7 +119,7 @@ def _controller_case(spec: BuildingSpec, record: Record, entry: Entry, plant: Pl
     wall = time.perf_counter() - t0
     remote = path.report()
     if remote is not None:  # the link's events beside the fallback, in the recording
-        hist.events += [(e["time_s"], e["message"]) for e in remote["events"]]
+        hist.events += [(e["time_s"], e["message"]) for e in remote.events]
     return _result(spec, record, entry, plant, settings, hist, crosscheck, wall, device.to_dict(spec), device,
                    path=path, remote=remote)
 
@@ -155,7 +155,7 @@ def _bound_case(spec: BuildingSpec, record: Record, ref: Reference, plant: Plant
 
 def _result(spec: BuildingSpec, record: Record, what: Entry | Reference, plant: Plant, settings: SimSettings,
             hist: Histories, crosscheck, wall: float, device_dict: dict, device: Device, path: ForcePath | None = None,
-            remote: dict | None = None, bound: BoundNumbers | None = None) -> CaseResult:
+            remote: LinkReport | None = None, bound: BoundNumbers | None = None) -> CaseResult:
     """The measured run (`settings`: those of the histories' integration, a bound's finer replay's)."""
     masses = np.diag(structural_matrices(spec, plant, what.with_tmd).M)
     imp = device.imperfections
@@ -178,7 +178,7 @@ def _result(spec: BuildingSpec, record: Record, what: Entry | Reference, plant: 
         stopped_at_s=hist.partial["time_s"] if hist.partial else None,
         end_stops=end_stop_metrics(hist), bound=bound, damage=damage_metrics(hist, spec),
         solver=path.stats() if path is not None else None,
-        remote=remote, realtime=hist.realtime.report().to_dict() if hist.realtime is not None else None,
+        remote=remote, realtime=hist.realtime.report() if hist.realtime is not None else None,
         plant_event=hist.plant_event)
     return CaseResult(run, hist)
 

@@ -29,7 +29,7 @@ def cross_validate(hist: Histories, spec: BuildingSpec, plant: Plant, with_tmd: 
         b = hist.bumper_force
         force = force + np.append(0.5 * (b[:-1] + b[1:]), b[-1])
     n = spec.n_floors
-    fired = (hist.plant_event or {}).get("step") if event is not None else None
+    fired = hist.plant_event.step if event is not None else None
     if spec.hysteresis is None and fired is not None and fired < len(hist.ground_acc) - 1:
         before = simulate(ss, h, hist.ground_acc[:fired + 1], force[:fired + 1])
         damaged = state_space(structural_matrices(spec, event.damaged_plant(plant, n), with_tmd))

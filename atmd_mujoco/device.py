@@ -55,6 +55,7 @@ import numpy as np
 from controllers.base import Controller, as_controller
 from . import UserError
 from .imperfections import ActuatorFaults, Imperfections, SensorReadings
+from .results import LinkReport
 from .spec import BuildingSpec
 
 def actuator_alpha(control_dt: float, lag_s: float) -> float:
@@ -347,7 +348,7 @@ class ForcePath(Controller):
     def stats(self) -> dict | None:
         return self.controller.stats()
 
-    def report(self) -> dict | None:
+    def report(self) -> LinkReport | None:
         return self.controller.report()
 
     def close(self) -> None:

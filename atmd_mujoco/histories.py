@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .results import Fallback, PlantEventReport
+
 BIN_S = 0.02
 GROUND_KEYS = ("ground_acc", "table_pos", "table_acc")  # the same in every run on a record
 KEYS = GROUND_KEYS + ("disp", "vel", "abs_acc", "force", "stroke")
@@ -38,13 +40,13 @@ class Histories:
     stroke_rate: np.ndarray | None
     signals: dict[str, np.ndarray] = field(default_factory=dict)  # controller internals, at control updates
     signal_t: np.ndarray | None = None
-    fallback: dict | None = None
+    fallback: Fallback | None = None
     partial: dict | None = None  # {"time_s", "reason"} when the run stopped early (unstable)
     bumper_force: np.ndarray | None = None  # end stops' force on the stroke (the actuator's sign), when modelled
     hysteretic_force: np.ndarray | None = None  # (N+1, n) yielding stories' Bouc-Wen restoring part (N)
     realtime: object | None = None  # a paced run's realtime.Pacer (its per-period records and report)
     events: list = field(default_factory=list)  # (time s, message): what a controller's link reported (remote.py)
-    plant_event: dict | None = None  # events.py: {"step", "time_s", ...} when it fired, {"fired": False} if not
+    plant_event: PlantEventReport | None = None  # events.py: the event, and when it fired
     loop: str = "rollout"  # how it was stepped: "rollout" (open loop), "python" or "native" (a linear law in C)
 
 

@@ -46,7 +46,7 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text, read_yaml
-from .results import RunSummary
+from .results import RecordScaling, RunSummary
 from .scaling import first_period, record_sa_g
 
 # the damage states (Issue 42; FEMA P-58's residual-drift repairability limit is 0.5 %)
@@ -253,11 +253,11 @@ def _tasks(study, plan: IdaPlan, wanted: list[tuple[str, str, float]], records_d
         factor = sa / sa_rec[rname]
         rec = study_record(rname, records_dir, study.building).scaled(factor)
         fp = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
-        scaling = {"set": study.record_sets.get(rname), "record": rname, "rule": f"ida sa_t1:{sa:.6g}",
-                   "scale_factor": factor, "t1_s": first_period(spec), "sa_t1_before_g": sa_rec[rname],
-                   "sa_t1_after_g": sa}
+        scaling = RecordScaling(set=study.record_sets.get(rname), record=rname, rule=f"ida sa_t1:{sa:.6g}",
+                                scale_factor=factor, t1_s=first_period(spec), sa_t1_before_g=sa_rec[rname],
+                                sa_t1_after_g=sa)
         out.append(Task(rname, c, plant, False, run_key(spec_dict, fp, c, plant, study.settings, device=study.device),
-                        device=study.device, scale=factor, scaling=json.dumps(scaling)))
+                        device=study.device, scale=factor, scaling=json.dumps(scaling.to_dict())))
     return out
 
 

@@ -19,32 +19,12 @@ loaded Linux machine): a paced run holds one core busy for about SPIN_S / T of i
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .results import PacingReport
+
 SPIN_S = 2e-4  # the last part of each wait is a spin on the clock: a sleep's wake-up is late by up to ~0.1 ms
-
-
-@dataclass(frozen=True)
-class PacingReport:
-    """A paced run's timing, in wall-clock seconds (times of events in simulated seconds, `_at_s`)."""
-    rate_hz: float
-    periods: int
-    misses: int                  # periods done after their deadline
-    overruns: int                # periods whose own work took longer than a period
-    jitter_p50_s: float          # release lateness s_i - r_i
-    jitter_p99_s: float
-    jitter_max_s: float
-    work_p50_s: float            # the period's work e_i - s_i (control, round trip, physics)
-    work_max_s: float
-    longest_miss_s: float        # the largest e_i - (r_i + T); 0 with no miss
-    longest_miss_at_s: float | None
-    first_miss_at_s: float | None
-    longest_miss_streak: int     # consecutive missed periods
-
-    def to_dict(self) -> dict:
-        return asdict(self)
 
 
 class Pacer:

@@ -206,8 +206,8 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
     out = []
     for name, hist in runs:
         if hist.fallback:
-            out.append((name, f"{name} fell back to the passive TMD: {hist.fallback['reason']}",
-                        hist.fallback["time_s"]))
+            out.append((name, f"{name} fell back to the passive TMD: {hist.fallback.reason}",
+                        hist.fallback.time_s))
         if hist.partial:
             out.append((name, f"{name} stopped: {hist.partial['reason']}", hist.partial["time_s"]))
         out += [(name, f"{name}: {text}", t) for t, text in getattr(hist, "events", ())]

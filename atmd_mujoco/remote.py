@@ -41,6 +41,7 @@ from urllib.parse import parse_qs, urlsplit
 import numpy as np
 
 from . import UserError
+from .results import LinkReport
 from controllers.base import Controller, Diverged
 
 VERSION = 1
@@ -496,20 +497,18 @@ class RemoteController(Controller):
             self.link.close(code, len(self.sensors))
             self.link = None
 
-    def report(self) -> dict:
+    def report(self) -> LinkReport:
         """The link's counters, round trip (s) and events, as kept in the run's summary (`remote`)."""
         st = self.link_stats
         rtt = np.array(self.rtt)
         q = (lambda p: float(np.percentile(rtt, p))) if len(rtt) else (lambda p: None)  # noqa: E731
-        return {"url": self.endpoint.url, "protocol_version": VERSION, "sensors": list(self.sensors),
-                "deadline_s": self.deadline, "fallback_after": self.endpoint.fallback_after,
-                "periods": st.periods, "replies": st.replies, "misses": st.misses, "late": st.late,
-                "malformed": st.malformed, "foreign": st.foreign, "longest_miss_streak": st.longest_miss_streak,
-                "first_miss_at_s": st.first_miss_at_s, "disconnected_at_s": st.disconnected_at_s,
-                "fallback_at_s": st.fallback_at_s,
-                "round_trip_p50_s": q(50), "round_trip_p99_s": q(99),
-                "round_trip_max_s": float(rtt.max()) if len(rtt) else None,
-                "events": [{"time_s": t, "message": m} for t, m in st.events]}
+        return LinkReport(
+            url=self.endpoint.url, protocol_version=VERSION, sensors=list(self.sensors), deadline_s=self.deadline,
+            fallback_after=self.endpoint.fallback_after, periods=st.periods, replies=st.replies, misses=st.misses,
+            late=st.late, malformed=st.malformed, foreign=st.foreign, longest_miss_streak=st.longest_miss_streak,
+            first_miss_at_s=st.first_miss_at_s, disconnected_at_s=st.disconnected_at_s, fallback_at_s=st.fallback_at_s,
+            round_trip_p50_s=q(50), round_trip_p99_s=q(99), round_trip_max_s=float(rtt.max()) if len(rtt) else None,
+            events=[{"time_s": t, "message": m} for t, m in st.events])
 
 
 # --- the reference client -----------------------------------------------------------------------------------------

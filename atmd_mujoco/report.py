@@ -204,7 +204,7 @@ def degradation_table(t: Tables, summaries: list[RunSummary], by: Index, scenari
                          a.reduction.displacement_mean, b.reduction.displacement_mean,
                          in_unit(b.response.peak_control_force_N, "kN"), b.response.peak_tmd_stroke_m,
                          stops.stroke_impacts, in_unit(stops.peak_bumper_force_N, "MN"),
-                         b.fallback["reason"] if b.fallback else "", "yes" if b.partial else ""])
+                         b.fallback.reason if b.fallback else "", "yes" if b.partial else ""])
     t.add(f"degradation_{scenario}", f"Degradation under the scenario '{scenario}' (nominal plant): each "
                                      f"controller against its own ideal run", header, rows)
 

@@ -13,7 +13,7 @@ field_list()). A new metric: one Metric here, its line in metrics.response_metri
 from __future__ import annotations
 
 import textwrap
-from dataclasses import asdict, dataclass, fields, make_dataclass
+from dataclasses import MISSING, asdict, dataclass, fields, make_dataclass
 
 
 UNITS = {"m": 1.0, "cm": 100.0, "m/s2": 1.0, "N": 1.0, "kN": 1e3, "MN": 1e6}
@@ -187,12 +187,141 @@ class BoundNumbers:
         return cls(**{f.name: d[f.name] for f in fields(cls) if f.name in d})
 
 
+@dataclass(frozen=True)
+class Fallback:
+    """The controller gave up (a non-finite force, a diverged estimate, a lost link): at `time_s` the device fell
+    back to the passive TMD (zero force) for the rest of the record, for `reason`."""
+    time_s: float
+    reason: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Fallback":
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class PlantEventReport:
+    """A plant event of the run (events.py) and whether it fired: the story it hits ("all" for every story), the
+    stiffness it takes away, its trigger (a time, or a drift ratio) and, when it fired, the step and time."""
+    story: int | str
+    loss: float
+    time_s: float | None
+    drift_ratio: float | None
+    fired: bool
+    step: int | None = None
+    time_s_fired: float | None = None
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        return d if self.fired else {k: v for k, v in d.items() if k not in ("step", "time_s_fired")}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PlantEventReport":
+        return cls(**d)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RecordScaling:
+    """What a run's summary says of its record's scaling (scaling.py): its set, the rule, the total factor (the
+    P695 normalisation and the set's factor included), T1 and Sa(T1, 5 %) before and after, and whether the factor
+    lies outside the range a rule should scale by (then `warning` says so). An IDA's stripe (ida.py) scales by its
+    own rule, `ida sa_t1:G`, over a range no rule bounds: normalisation and set factor 1, never out of range."""
+    set: str | None
+    record: str
+    rule: str
+    scale_factor: float
+    normalisation_factor: float = 1.0
+    set_factor: float = 1.0
+    t1_s: float
+    sa_t1_before_g: float
+    sa_t1_after_g: float
+    out_of_range: bool = False
+    warning: str | None = None
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RecordScaling":
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class PacingReport:
+    """A paced run's timing (realtime.py), in wall-clock seconds (times of events in simulated seconds, `_at_s`)."""
+    rate_hz: float
+    periods: int
+    misses: int                  # periods done after their deadline
+    overruns: int                # periods whose own work took longer than a period
+    jitter_p50_s: float          # release lateness s_i - r_i
+    jitter_p99_s: float
+    jitter_max_s: float
+    work_p50_s: float            # the period's work e_i - s_i (control, round trip, physics)
+    work_max_s: float
+    longest_miss_s: float        # the largest e_i - (r_i + T); 0 with no miss
+    longest_miss_at_s: float | None
+    first_miss_at_s: float | None
+    longest_miss_streak: int     # consecutive missed periods
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PacingReport":
+        return cls(**d)
+
+
+@dataclass(frozen=True)
+class LinkReport:
+    """A remote controller's link (remote.py) over the run: its endpoint and protocol, the periods, the replies
+    and the ones missed (the force held), dropped late, malformed or from a foreign sender, the longest streak of
+    misses, when the link first missed, was lost or fell back (simulated s), the round trip's p50, p99 and largest
+    (wall s; None with no reply), and its events (`{"time_s", "message"}`, as the run prints them)."""
+    url: str
+    protocol_version: int
+    sensors: list
+    deadline_s: float
+    fallback_after: int
+    periods: int
+    replies: int
+    misses: int
+    late: int
+    malformed: int
+    foreign: int
+    longest_miss_streak: int
+    first_miss_at_s: float | None
+    disconnected_at_s: float | None
+    fallback_at_s: float | None
+    round_trip_p50_s: float | None
+    round_trip_p99_s: float | None
+    round_trip_max_s: float | None
+    events: list
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "LinkReport":
+        return cls(**d)
+
+
 FLAT = {"response": ResponseMetrics, "crosscheck": CrossCheck, "end_stops": EndStops, "damage": Damage}
 NESTED = {"reduction": Reductions, "criteria": Criteria}
+# the parts with a layout of their own (to_dict / from_dict): a key each in summary.json
+PARTS = {"fallback": Fallback, "bound": BoundNumbers, "remote": LinkReport, "realtime": PacingReport,
+         "plant_event": PlantEventReport, "scaling": RecordScaling}
 
 
 @dataclass(frozen=True)
 class RunSummary:
+    """One run, typed: what it measured (response, crosscheck, end stops, damage, the bound's numbers) and what
+    happened in it (fallback, remote link, pacing, plant event, the record's scaling), each a dataclass of this
+    module. What it was given stays in the form its own configuration writes (plant_params, the record's
+    provenance, settings, device, stroke_guard, imperfections: each the to_dict of Plant, Record, SimSettings,
+    Device, Imperfections), and `solver` is a controller's own counters, a set each controller chooses (stats())."""
     quake: str
     controller: str
     plant: str
@@ -202,7 +331,7 @@ class RunSummary:
     stroke_limit_m: float
     force_limit_N: float
     crosscheck: CrossCheck
-    fallback: dict | None
+    fallback: Fallback | None
     settings: dict
     sim_wall_s: float
     device: dict | None
@@ -215,12 +344,12 @@ class RunSummary:
     bound: BoundNumbers | None = None  # the clairvoyant bound's numbers (bound.py), for the bound's rows
     damage: Damage | None = None  # a yielding building's
     solver: dict | None = None    # the controller's own counters when it keeps them (mpc: solves, solve time)
-    remote: dict | None = None    # a remote controller's link: counters, round trip, events (remote.py)
-    realtime: dict | None = None  # a paced run's timing (realtime.py, PacingReport)
-    plant_event: dict | None = None  # the plant event's (events.py): when it fired
+    remote: LinkReport | None = None  # a remote controller's link: counters, round trip, events (remote.py)
+    realtime: PacingReport | None = None  # a paced run's timing (realtime.py)
+    plant_event: PlantEventReport | None = None  # the plant event's (events.py): when it fired
     # what run and the study add (dataclasses.replace): the record's scaling (scaling.py), the study's run key and
     # scenario, and the reductions and criteria against the uncontrolled run of the same record and plant
-    scaling: dict | None = None
+    scaling: RecordScaling | None = None
     key: str | None = None
     variant: str | None = None
     reduction: Reductions | None = None
@@ -253,9 +382,14 @@ class RunSummary:
             elif f.name in NESTED:
                 if value is not None:
                     out[f.name] = asdict(value)
+            elif f.name in PARTS:  # a part with a layout of its own; an optional one only when it applies
+                if value is not None:
+                    out[f.name] = value.to_dict()
+                elif f.default is MISSING:  # a required one (the fallback) says null
+                    out[f.name] = None
             elif f.default is None:  # an optional key: only when it applies
                 if value is not None:
-                    out[f.name] = value.to_dict() if isinstance(value, BoundNumbers) else value
+                    out[f.name] = value
             else:
                 out[f.name] = value
             if f.name == "imperfections":
@@ -272,5 +406,5 @@ class RunSummary:
                "end_stops": part(EndStops) if "stroke_impacts" in d else None,
                "damage": part(Damage) if "stories_yielded" in d else None}
         kw |= {k: t(**d[k]) for k, t in NESTED.items() if d.get(k) is not None}
-        kw["bound"] = BoundNumbers.from_dict(d["bound"]) if d.get("bound") is not None else None
+        kw |= {k: t.from_dict(d[k]) if d.get(k) is not None else None for k, t in PARTS.items()}
         return cls(**kw)

@@ -101,7 +101,7 @@ def plant_label(plant) -> str:
 
 def event_line(event, runs: list[RunSummary]) -> str:
     """plant event: what it does, and when it fired in each run."""
-    fired = [f"{r.controller} {r.plant_event['time_s_fired']:.3f} s" if r.plant_event["fired"] else
+    fired = [f"{r.controller} {r.plant_event.time_s_fired:.3f} s" if r.plant_event.fired else
              f"{r.controller} never" for r in runs if r.plant_event]
     return f"plant event: {event.label()}; fired at: {', '.join(fired)}"
 
@@ -196,7 +196,7 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         results[i] = res
     unc = next(r.run for r in results if r.run.controller == "uncontrolled")  # wherever it was asked
     # the set, the record, its factor, Sa(T1) before and after; the reductions against the uncontrolled run
-    runs = [replace(res.run, scaling=scaled.to_dict(), reduction=reductions(res.run, unc)) for res in results]
+    runs = [replace(res.run, scaling=scaled.report(), reduction=reductions(res.run, unc)) for res in results]
     passive = next(r for r in runs if r.controller == "passive")
     job_of = {job[2]: job for job in jobs}  # the sign check's second runs, negated, side by side
     again = [r.controller for r in examined(runs, passive)]
@@ -207,7 +207,7 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         i = next(i for i, r in enumerate(runs) if r is passive)
         del runs[i], results[i]
     summary = {"runs": [r.to_dict() for r in runs], "building": spec.name, "device": device.to_dict(spec),
-               "out_dir": str(out), "partial": any(r.partial for r in runs), "warnings": warnings, "scaling": scaled.to_dict()}
+               "out_dir": str(out), "partial": any(r.partial for r in runs), "warnings": warnings, "scaling": scaled.report().to_dict()}
     if event is not None:
         summary["plant_event"] = event.to_dict()
     arrays = {}
@@ -274,8 +274,8 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
             from .bridge_report import paced_lines
             p("\n".join(paced_lines(r.controller, r.realtime)))
         if r.fallback:
-            p(f"note: {r.controller} fell back to passive at t = {r.fallback['time_s']:.3f} s: "
-              f"{r.fallback['reason']}")
+            p(f"note: {r.controller} fell back to passive at t = {r.fallback.time_s:.3f} s: "
+              f"{r.fallback.reason}")
     stale = out / "recording.rrd"
     if args.no_rerun and stale.exists():  # an earlier run's, in this folder: it would pass for this run's
         stale.unlink()

@@ -28,6 +28,7 @@ import numpy as np
 
 from . import UserError
 from .records import FEMA_SETS, G, Record, fema_normalisation_factor, fema_set, load_record
+from .results import RecordScaling
 from .statespace import StateSpace, simulate
 
 DAMPING = 0.05              # the 5 % of the design spectra
@@ -119,11 +120,12 @@ class ScaledRecord:
         return (f"record {self.record.name}: the rule {self.rule} scales it by {self.factor:.3g}, outside "
                 f"[{SCALE_RANGE[0]:g}, {SCALE_RANGE[1]:g}]: its spectral shape is then far from the target's")
 
-    def to_dict(self) -> dict:
-        return {"set": self.set_name, "record": self.record.name, "rule": self.rule, "scale_factor": self.factor,
-                "normalisation_factor": self.normalisation, "set_factor": self.set_factor, "t1_s": self.t1_s,
-                "sa_t1_before_g": self.sa_t1_before_g, "sa_t1_after_g": self.sa_t1_after_g,
-                "out_of_range": self.out_of_range, "warning": self.warning()}
+    def report(self) -> RecordScaling:
+        """What a run's summary says of it (its `scaling`)."""
+        return RecordScaling(set=self.set_name, record=self.record.name, rule=self.rule, scale_factor=self.factor,
+                             normalisation_factor=self.normalisation, set_factor=self.set_factor, t1_s=self.t1_s,
+                             sa_t1_before_g=self.sa_t1_before_g, sa_t1_after_g=self.sa_t1_after_g,
+                             out_of_range=self.out_of_range, warning=self.warning())
 
     def line(self) -> str:
         where = f"set {self.set_name}, " if self.set_name else ""

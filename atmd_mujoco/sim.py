@@ -28,6 +28,7 @@ from .physics import BuildingPhysics, control_callback, table_drive_controls  # 
 from .native import native_law, run_linear
 from .realtime import Pacer
 from .records import Record
+from .results import Fallback, PlantEventReport
 from .spec import BuildingSpec, Plant
 from controllers.base import Diverged, as_controller
 
@@ -113,7 +114,7 @@ class _ControlCallback:
         self.control_dt = control_dt
         self.pending = False
         self.error: BaseException | None = None
-        self.fallback: dict | None = None
+        self.fallback: Fallback | None = None
         self.n_updates = 0
         self.signal_every = max(1, int(round(SIGNAL_DT / control_dt)))
         self.signal_rows: list[dict] = []
@@ -143,8 +144,7 @@ class _ControlCallback:
             else:
                 reason = f"controller returned a non-finite force ({u})"
             if not math.isfinite(u):
-                self.fallback = {"time_s": self.n_updates * self.control_dt,
-                                 "reason": f"{reason}; passive TMD from here on"}
+                self.fallback = Fallback(self.n_updates * self.control_dt, f"{reason}; passive TMD from here on")
                 u = 0.0
             ctrl[actuator] = u  # within +-u_max on the device's force path; the actuator's ctrlrange clamps any other
             self.n_updates += 1
@@ -154,8 +154,8 @@ class _ControlCallback:
         """What the native loop (native.py) did, as this callback would have recorded it."""
         self.n_updates = run.n_updates
         if run.fallback_at is not None:
-            self.fallback = {"time_s": run.fallback_at * self.control_dt,
-                             "reason": "controller returned a non-finite force (nan); passive TMD from here on"}
+            self.fallback = Fallback(run.fallback_at * self.control_dt,
+                                     "controller returned a non-finite force (nan); passive TMD from here on")
         force = self.controller.force  # the ForcePath's device force, as the Python loop leaves it
         force.active_updates, force.u_a, force.correction = run.active_updates, run.u_a, run.correction
         columns = dict(run.signals)
@@ -328,8 +328,8 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
     hist = _histories(bm, settings, sens, ag, stop, d)
     N = len(hist.t) - 1  # (the step it stopped at, if it became unstable)
     if event is not None:
-        hist.plant_event = event.to_dict() | ({"fired": True, "step": fired, "time_s_fired": fired * h}
-                                              if fired is not None and fired <= N else {"fired": False})
+        hist.plant_event = (PlantEventReport(**event.to_dict(), fired=True, step=fired, time_s_fired=fired * h)
+                            if fired is not None and fired <= N else PlantEventReport(**event.to_dict(), fired=False))
     if cb is not None:
         hist.fallback = cb.fallback
         hist.realtime = pacer

@@ -25,7 +25,7 @@ from .histories import history_arrays
 from .imperfections import Imperfections
 from .io import atomic_savez, atomic_write_text, read_yaml, remove_partials
 from .metrics import benchmark_criteria, reductions
-from .results import RunSummary
+from .results import RecordScaling, RunSummary
 from .records import FEMA_SETS, fema_set, load_record
 from .events import PlantEvent, event_from_dict
 from .scaling import Scaling, parse_scaling, scale_record
@@ -241,7 +241,7 @@ class Task:
     scenario: str = "ideal"
     device: Device = Device()
     scale: float = 1.0   # the scaling rule's factor of this record (computed once, in the planning process)
-    scaling: str = ""    # its ScaledRecord.to_dict() as JSON: what the run's summary says of its record
+    scaling: str = ""    # its RecordScaling as JSON: what the run's summary says of its record
     event: PlantEvent | None = None
 
 
@@ -327,7 +327,7 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     record = record if task.scale == 1.0 else record.scaled(task.scale)
     result = run_case(study_spec(building), record, task.controller, task.plant, settings,
                       imperfections=task.imperfections, device=task.device, event=task.event)
-    summary = replace(result.run, scaling=json.loads(task.scaling) if task.scaling else None, key=task.key,
+    summary = replace(result.run, scaling=RecordScaling.from_dict(json.loads(task.scaling)) if task.scaling else None, key=task.key,
                       variant=task.scenario)
     if task.keep_histories:
         h = result.hist
@@ -356,7 +356,7 @@ def plan(study: Study, records_dir: str | None, keyed: bool = True) -> list[Task
                                   study.record_sets.get(rname))
             rec = scaled.record  # as recorded: the record itself, so an unscaled study's keys stay as they were
             fingerprint = hashlib.sha256(rec.accel.tobytes()).hexdigest() + f"{rec.dt}"
-            sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.to_dict())} \
+            sc = {"scale": scaled.factor, "scaling": json.dumps(scaled.report().to_dict())} \
                 if study.scaling.rule != "as-recorded" or study.record_sets else {}
             if study.event is not None:
                 study.event.check(spec.n_floors, study.settings.n_steps(rec) * study.settings.physics_dt)
@@ -487,7 +487,7 @@ def run_study(study: Study, out: Path, records_dir: str | None, workers: int, sc
     write_figures(summaries, tasks, study, spec, out)
     if study.record_sets:  # record sets: medians, dispersions, paired ratios, the verdict (suites.py)
         from .suites import write_suite_report
-        scalings = list({s.scaling["record"]: s.scaling for s in summaries if s.scaling is not None}.values())
+        scalings = list({s.scaling.record: s.scaling for s in summaries if s.scaling is not None}.values())
         tables += "\n\n" + write_suite_report(summaries, out, scalings)
     if recordings:
         write_recordings(summaries, tasks, spec, out)

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import UserError
 from .io import atomic_write_text
-from .results import RunSummary
+from .results import RecordScaling, RunSummary
 from .records import FEMA_SETS, fema_set
 from .scaling import ScaledRecord, parse_scaling, scale_record
 from .stats import RESPONSE, RESPONSES, median_beta, paired, response, verdict
@@ -42,7 +42,7 @@ def run_scaling(args, record, spec) -> ScaledRecord:
 
 def record_set_name(summary: RunSummary) -> str:
     """The set a run's record belongs to ('single' for a record outside the sets)."""
-    return (summary.scaling or {}).get("set") or "single"
+    return (summary.scaling.set if summary.scaling else None) or "single"
 
 
 # --- run --quake <set> ----------------------------------------------------------------------------------------------
@@ -211,16 +211,16 @@ def _csv(rows: list[RunSummary]) -> str:
     return buf.getvalue()
 
 
-def suite_tables_md(runs: list[RunSummary], scalings: list[dict] | None = None) -> str:
+def suite_tables_md(runs: list[RunSummary], scalings: list[RecordScaling] | None = None) -> str:
     """The markdown of a set study: scaling, the medians and betas, the paired ratios, the verdict."""
     lines = []
     if scalings:
-        f = [s["scale_factor"] for s in scalings]
-        t1 = scalings[0]["t1_s"]
-        lines += [f"Scaling {scalings[0]['rule']}, T1 = {t1:.3f} s; {len(scalings)} records, scale factors "
+        f = [s.scale_factor for s in scalings]
+        t1 = scalings[0].t1_s
+        lines += [f"Scaling {scalings[0].rule}, T1 = {t1:.3f} s; {len(scalings)} records, scale factors "
                   f"{min(f):.3g} to {max(f):.3g} (median {np.median(f):.3g}); Sa(T1, 5 %) after scaling median "
-                  f"{np.median([s['sa_t1_after_g'] for s in scalings]):.3f} g.", ""]
-        out_of = [s["record"] for s in scalings if s["out_of_range"]]
+                  f"{np.median([s.sa_t1_after_g for s in scalings]):.3f} g.", ""]
+        out_of = [s.record for s in scalings if s.out_of_range]
         if out_of:
             lines += [f"Scaled by more than 10x or less than 0.1x: {', '.join(out_of)}.", ""]
     lines += ["### Medians and dispersions", "",
@@ -253,13 +253,13 @@ def suite_tables_md(runs: list[RunSummary], scalings: list[dict] | None = None) 
     fired = [r for r in runs if r.plant_event]
     if fired:
         ev = fired[0].plant_event
-        where = "every story" if ev["story"] == "all" else f"story {ev['story']}"
-        when = f"at t = {ev['time_s']:g} s" if ev["time_s"] is not None else \
-            f"when its drift ratio first passed {100 * ev['drift_ratio']:g} %"
-        lines += ["", "### The plant event", "", f"{where} lost {100 * ev['loss']:g} % of its stiffness {when}.", "",
+        where = "every story" if ev.story == "all" else f"story {ev.story}"
+        when = f"at t = {ev.time_s:g} s" if ev.time_s is not None else \
+            f"when its drift ratio first passed {100 * ev.drift_ratio:g} %"
+        lines += ["", "### The plant event", "", f"{where} lost {100 * ev.loss:g} % of its stiffness {when}.", "",
                   "| controller | set | plant | fired on | median time fired (s) |", "|---|---|---|---|---|"]
         for (ctl, set_name, plant, variant), group in _groups(fired).items():
-            times = [r.plant_event["time_s_fired"] for r in group if r.plant_event["fired"]]
+            times = [r.plant_event.time_s_fired for r in group if r.plant_event.fired]
             lines.append(f"| {ctl} | {set_name} | {plant} | {len(times)}/{len(group)} | "
                          f"{np.median(times) if times else math.nan:.2f} |")
     verdicts = claim_verdicts(runs)
@@ -268,7 +268,7 @@ def suite_tables_md(runs: list[RunSummary], scalings: list[dict] | None = None) 
     return "\n".join(lines) + "\n"
 
 
-def write_suite_report(runs: list[RunSummary], out: Path, scalings: list[dict] | None = None) -> str:
+def write_suite_report(runs: list[RunSummary], out: Path, scalings: list[RecordScaling] | None = None) -> str:
     """tables/suites_medians.csv, tables/suites_paired.csv, suites.md, figures/forest.png, figures/strip_<r>.png."""
     (out / "tables").mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "tables" / "suites_medians.csv", _csv(group_table_rows(runs)))

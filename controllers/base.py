@@ -30,6 +30,7 @@ from atmd_mujoco import UserError
 from atmd_mujoco.spec import BuildingSpec
 
 if TYPE_CHECKING:
+    from atmd_mujoco.results import LinkReport
     from .linear import LinearLaw
 
 
@@ -93,7 +94,7 @@ class Controller(ABC):
         """What an optimising controller reports of its solves (the summary's `solver`; default: none)."""
         return None
 
-    def report(self) -> dict | None:
+    def report(self) -> "LinkReport | None":
         """What a remote controller reports of its link (the summary's `remote`; default: none)."""
         return None
 

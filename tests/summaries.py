@@ -6,7 +6,7 @@ from atmd_mujoco.results import METRICS, Reductions, RunSummary
 
 def run_of(**flat) -> RunSummary:
     """A RunSummary from flat summary keys (to_dict's layout); every key not given zero, empty or None (a profile
-    as long as the given peak_displacement_m, or one floor). `reduction` and `bound` may give some of their keys only."""
+    as long as the given peak_displacement_m, or one floor). `reduction`, `bound` and `scaling` may give some of their keys only."""
     n = len(flat.get("peak_displacement_m", [0.0]))
     zero = {"floor": [0.0] * n, "story": [0.0] * n, "damper": None, "run": 0.0}
     base = {m.name: zero[m.per] for m in METRICS} | {
@@ -26,4 +26,7 @@ def run_of(**flat) -> RunSummary:
         d["bound"] = {"grid_s": 0.02, "device": "ideal device", "stroke_limited": False, "gap": 0.0, "solve_s": 0.0,
                       "cached": False, "lp_peak_roof_displacement_m": certified,
                       "certified_peak_roof_displacement_m": certified} | d["bound"]
+    if d.get("scaling") is not None:  # a record's scaling: the keys a test leaves out, those of the record as recorded
+        d["scaling"] = {"set": None, "record": d["quake"], "rule": "as-recorded", "scale_factor": 1.0, "t1_s": 1.0,
+                        "sa_t1_before_g": 0.0, "sa_t1_after_g": 0.0} | d["scaling"]
     return RunSummary.from_dict(d)

@@ -233,8 +233,8 @@ def test_at2nf_detects_non_finite_weights_and_falls_back(spec, records):
     st = SimSettings(duration=4.0)
     hist = simulate(building_model(spec, Plant(), True, st), records["elcentro"], st, PoisonedAT2NF())
     # step 2000 begins an identification period (every 20 steps): the poisoned weight is used and caught at once
-    assert hist.fallback["time_s"] == pytest.approx(2.0)
-    assert "at2nf" in hist.fallback["reason"] and "passive" in hist.fallback["reason"]
+    assert hist.fallback.time_s == pytest.approx(2.0)
+    assert "at2nf" in hist.fallback.reason and "passive" in hist.fallback.reason
     after = hist.t > 2.001
     assert np.all(hist.force[after] == 0.0)
     assert np.all(np.isfinite(hist.disp))

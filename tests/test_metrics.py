@@ -95,3 +95,37 @@ def test_a_stored_run_reads_back_into_the_typed_summary(spec, records):
     back = RunSummary.from_dict(json.loads(text))
     assert back == r and json.dumps(back.to_dict()) == text
     assert back.reduction.displacement_mean == r.reduction.displacement_mean and back.criteria.J1 == r.criteria.J1
+
+
+def test_every_typed_part_of_a_run_reads_back_from_its_stored_form():
+    """The fallback, the remote link, the pacing, the plant event and the record's scaling are typed in the run and
+    dicts only on disk: each reads back into the same part, and writes the same JSON in the same key order."""
+    import json
+    from dataclasses import replace
+    from atmd_mujoco.results import (Fallback, LinkReport, PacingReport, PlantEventReport, RecordScaling,
+                                     RunSummary)
+    from summaries import run_of
+    link = LinkReport(url="udp://127.0.0.1:9000", protocol_version=1, sensors=["vel_11"], deadline_s=0.004,
+                      fallback_after=5, periods=10, replies=8, misses=2, late=1, malformed=0, foreign=0,
+                      longest_miss_streak=2, first_miss_at_s=0.03, disconnected_at_s=None, fallback_at_s=None,
+                      round_trip_p50_s=1e-4, round_trip_p99_s=3e-4, round_trip_max_s=4e-4,
+                      events=[{"time_s": 0.03, "message": "2 periods missed"}])
+    pacing = PacingReport(1000.0, 10, 0, 0, 1e-5, 2e-5, 3e-5, 1e-4, 2e-4, 0.0, None, None, 0)
+    scaled = RecordScaling(set="farfield", record="farfield:1", rule="p695:0.63", scale_factor=1.2,
+                           normalisation_factor=0.65, set_factor=1.85, t1_s=0.956, sa_t1_before_g=0.5,
+                           sa_t1_after_g=0.6, out_of_range=False, warning=None)
+    runs = [replace(run_of(), fallback=Fallback(0.5, "link lost; passive TMD from here on"), remote=link,
+                    realtime=pacing, scaling=scaled,
+                    plant_event=PlantEventReport(1, 0.3, None, 0.005, True, step=120, time_s_fired=1.2)),
+            replace(run_of(), plant_event=PlantEventReport("all", 0.2, 3.0, None, False))]
+    for r in runs:
+        text = json.dumps(r.to_dict())
+        back = RunSummary.from_dict(json.loads(text))
+        assert back == r and json.dumps(back.to_dict()) == text
+    stored = runs[0].to_dict()
+    assert stored["fallback"] == {"time_s": 0.5, "reason": "link lost; passive TMD from here on"}
+    assert list(stored["scaling"]) == ["set", "record", "rule", "scale_factor", "normalisation_factor",
+                                       "set_factor", "t1_s", "sa_t1_before_g", "sa_t1_after_g", "out_of_range",
+                                       "warning"]
+    assert stored["plant_event"]["time_s_fired"] == 1.2 and "step" not in runs[1].to_dict()["plant_event"]
+    assert runs[1].to_dict()["fallback"] is None and "remote" not in runs[1].to_dict()

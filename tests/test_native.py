@@ -109,7 +109,7 @@ def test_native_loop_falls_back_to_passive_as_the_python_loop_does(spec, records
     with python_loop():
         python = simulate(bm, records["elcentro"], st, ForcePath(_Diverging(), spec, Device()))
     assert native.loop == "native" and python.fallback is not None
-    assert native.fallback["time_s"] == python.fallback["time_s"]
+    assert native.fallback.time_s == python.fallback.time_s
     np.testing.assert_array_equal(native.force, python.force)
     np.testing.assert_array_equal(native.disp, python.disp)
 

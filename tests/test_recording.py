@@ -101,7 +101,7 @@ def test_fallback_is_an_event_and_signals_have_their_views(tmp_path, spec, recor
                              [v[0] for v in rb.column("TextLog:text").to_pylist()]))
     assert len(logs) == 1
     t, text = logs[0]
-    assert t == pytest.approx(hist.fallback["time_s"]) and "fell back to the passive TMD" in text
+    assert t == pytest.approx(hist.fallback.time_s) and "fell back to the passive TMD" in text
     t, v = read_series(path, "/signals/faulty/calls")  # one sample per 3D frame
     every = round(FRAME_DT / (hist.signal_t[1] - hist.signal_t[0]))
     np.testing.assert_array_equal(v, np.asarray(hist.signals["calls"])[::every][:len(v)])

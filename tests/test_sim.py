@@ -120,7 +120,7 @@ def test_callback_restored_and_errors_surface(spec, records):
 def test_non_finite_force_falls_back_to_passive(spec, records):
     st = SimSettings(duration=1.0)
     hist = simulate(building_model(spec, Plant(), True, st), records["elcentro"], st, Recorder(nan_at=100))
-    assert hist.fallback["time_s"] == pytest.approx(0.099)
+    assert hist.fallback.time_s == pytest.approx(0.099)
     assert np.all(np.isfinite(hist.disp))
     assert np.all(hist.force[100:] == 0.0)
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from atmd_mujoco.results import RecordScaling
 from atmd_mujoco.run import main as run_main
 from atmd_mujoco.stats import median_beta, paired
 from atmd_mujoco.suites import claim_verdicts, group_table_rows, paired_rows, write_suite_report
@@ -75,8 +76,9 @@ def test_paired_interval_holds_the_true_median_ratio():
 
 def test_set_report_files(tmp_path):
     runs, _, _ = synthetic_study(6)
-    md = write_suite_report(runs, tmp_path, [{"rule": "p695:0.63", "t1_s": 0.956, "scale_factor": 1.2,
-                                              "sa_t1_after_g": 0.63, "record": "r00", "out_of_range": False}])
+    scaled = RecordScaling(set="farfield", record="r00", rule="p695:0.63", scale_factor=1.2, t1_s=0.956,
+                           sa_t1_before_g=0.525, sa_t1_after_g=0.63)
+    md = write_suite_report(runs, tmp_path, [scaled])
     assert "| better | farfield | nominal | roof | 6 |" in md and "AT2NF is better than OSAC" in md
     for f in ("tables/suites_medians.csv", "tables/suites_paired.csv", "suites.md", "figures/forest.png",
               "figures/strip_roof.png", "figures/strip_guard.png"):
