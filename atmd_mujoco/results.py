@@ -227,8 +227,9 @@ class PlantEventReport:
 class RecordScaling:
     """What a run's summary says of its record's scaling (scaling.py): its set, the rule, the total factor (the
     P695 normalisation and the set's factor included), T1 and Sa(T1, 5 %) before and after, and whether the factor
-    lies outside the range a rule should scale by (then `warning` says so). An IDA's stripe (ida.py) scales by its
-    own rule, `ida sa_t1:G`, over a range no rule bounds: normalisation and set factor 1, never out of range."""
+    lies outside the range a rule should scale by (then `warning` says so). An IDA's stripe (incremental.py) scales
+    by its own rule, `ida sa_t1:G`, over a range no rule bounds: normalisation and set factor 1, never out of
+    range."""
     set: str | None
     record: str
     rule: str

@@ -309,7 +309,7 @@ def study_record(name: str, records_dir: str | None, building: str | None = None
 
 @lru_cache(maxsize=2)
 def study_spec(building: str | None):
-    """The study's building, loaded once per process (ida.py shares it)."""
+    """The study's building, loaded once per process (incremental.py shares it)."""
     return load_spec(building)
 
 

@@ -100,7 +100,7 @@ def test_ida_on_a_real_cluster_gives_the_numbers_of_one_process(cluster, tmp_pat
     """`python -m atmd_mujoco.ida --scheduler tcp://...`: four hunt-and-fill traces (two records, uncontrolled
     and passive), each trace's next run submitted to the cluster when its last is done; the same runs, in the same
     order, and every number, as in one process."""
-    from atmd_mujoco.ida import load_ida, run_ida
+    from atmd_mujoco.incremental import load_ida, run_ida
     addr, _ = cluster
     (tmp_path / "i.yaml").write_text(IDA)
     r = subprocess.run([sys.executable, "-m", "atmd_mujoco.ida", str(tmp_path / "i.yaml"), "--out",

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from atmd_mujoco import UserError
-from atmd_mujoco.ida import IdaPlan, Point, capacity, load_ida, next_intensity, run_ida, write_outputs
+from atmd_mujoco.incremental import IdaPlan, Point, capacity, load_ida, next_intensity, run_ida, write_outputs
 from atmd_mujoco.records import packaged_records_dir
 
 SHARED_RECORDS = packaged_records_dir()  # the package's records

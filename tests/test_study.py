@@ -225,7 +225,7 @@ def test_plant_wrong_story_by_story(tmp_path):
 @pytest.mark.parametrize("name", sorted(p.stem for p in (ROOT / "models" / "studies").glob("*.yaml")))
 def test_every_shipped_study_loads_and_its_plants_fit_its_building(name):
     from atmd_mujoco.spec import load_spec
-    from atmd_mujoco.ida import load_ida
+    from atmd_mujoco.incremental import load_ida
     ida = re.search(r"^ida:", (ROOT / "models" / "studies" / f"{name}.yaml").read_text(), re.M)
     study = load_ida(name)[0] if ida else load_study(name)  # refuses a plant that does not fit the building
     spec = load_spec(study.building)

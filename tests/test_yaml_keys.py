@@ -46,7 +46,7 @@ def test_a_study_refuses_an_unknown_key(tmp_path, extra, key):
 
 
 def test_an_ida_block_refuses_an_unknown_key(tmp_path):
-    from atmd_mujoco.ida import load_ida
+    from atmd_mujoco.incremental import load_ida
     (tmp_path / "i.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\nplants: [nominal]\n"
                                      "ida: {method: stripes, stripes_g: [0.1], budgt: 4}\n")
     refused(lambda: load_ida(str(tmp_path / "i.yaml")), "budgt")
