@@ -15,7 +15,11 @@ of --repeat repetitions after a warm-up:
 4. OpenSeesPy on the same building, record and step (zero-length shear springs, Rayleigh damping by region, the
    TMD spring and dashpot, Newmark average acceleration), its accuracy against the analytic model, and a sweep of
    the time step of both engines to compare wall times at the same peak-roof error (1e-4 relative, interpolated);
-5. the default study's wall time (skip with --skip-study; its bounds are computed first and not counted).
+5. the default study's wall time (skip with --skip-study; its bounds are computed first and not counted);
+6. the bound sweep (bound_sweep.py; only it with --sweep, skip it with --skip-sweep): every causal controller on
+   seven records, as built and on the ideal device, against each device's certified bound: its gap to the bound,
+   and the checks (no bound beaten, the stroke, the end stops, the cross-check, the building at rest after the
+   record); a failed check makes the command exit 1. CI runs `--sweep`.
 Prints a table and writes bench.json to --out (default logs/bench/).
 """
 from __future__ import annotations
@@ -38,6 +42,7 @@ from mujoco import rollout
 from controllers.base import Controller, as_controller
 
 from . import UserError
+from .bound_sweep import sweep_table
 from .device import Device, ForcePath
 from .io import atomic_write_text
 from .records import load_record
@@ -555,6 +560,8 @@ def main(argv=None) -> int:
     p.add_argument("--skip-inelastic", action="store_true", help="leave out the yielding building's section")
     p.add_argument("--inelastic", action="store_true", help="only the yielding building's section (cost, "
                    "cross-check, h-convergence, OpenSeesPy's Bouc-Wen)")
+    p.add_argument("--sweep", action="store_true", help="only the bound sweep (section 6): exit 1 if a check fails")
+    p.add_argument("--skip-sweep", action="store_true", help="leave out the bound sweep")
     p.add_argument("--quick", action="store_true", help=f"every section once, cheaply (CI): the record's first "
                    f"{QUICK_SECONDS:g} s, one repetition, a four-step sweep, no study; its times are not the "
                    f"benchmark's figures")
@@ -569,6 +576,10 @@ def _main(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     save = lambda res: atomic_write_text(out / "bench.json", json.dumps(res, indent=1))  # noqa: E731
+    if args.sweep:
+        rows, sweep = sweep_section(args.records_dir, args.quick)
+        save({"bound_sweep": sweep})
+        return _report_sweep(rows, sweep, out)
     if args.inelastic:
         res = {"inelastic": inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
                                             args.quick)}
@@ -587,11 +598,42 @@ def _main(args) -> int:
     if not args.skip_inelastic:
         res["inelastic"] = inelastic_bench(args.quake, args.records_dir, max(1, args.repeat), args.skip_opensees,
                                            args.quick)
+    rows = None
+    if not args.skip_sweep:
+        rows, res["bound_sweep"] = sweep_section(args.records_dir, args.quick)
     save(res)
     print(table(res))
     if "inelastic" in res:
         print(inelastic_table(res["inelastic"]))
+    if rows is not None:
+        return _report_sweep(rows, res["bound_sweep"], out)
     print(f"wrote {out}/bench.json")
+    return 0
+
+
+QUICK_SWEEP = (("elcentro", 3.0, 2.0),)  # El Centro's first 3 s (its peak ground acceleration, 2.1 s in) and 2 more
+
+
+def sweep_section(records_dir: str | None, quick: bool) -> tuple[list, dict]:
+    """Section 6: the bound sweep on every core (bound_sweep.SWEEP; quick: QUICK_SWEEP):
+    its rows, and what bench.json keeps of them (each row's numbers and gap, the wall time)."""
+    from .bound_sweep import SWEEP, bound_sweep
+    t0 = time.perf_counter()
+    rows = bound_sweep(load_spec(), QUICK_SWEEP if quick else SWEEP, workers=os.cpu_count() or 1,
+                       records_dir=records_dir)
+    return rows, {"wall_s": time.perf_counter() - t0, "workers": os.cpu_count() or 1,
+                  "rows": [dataclasses.asdict(r) | {"gap": r.gap} for r in rows]}
+
+
+def _report_sweep(rows: list, sweep: dict, out: Path) -> int:
+    """The sweep's table, the folder written, and exit 1 with one line when a check failed."""
+    print(sweep_table(rows))
+    print(f"bound sweep: {sweep['wall_s']:.1f} s on {sweep['workers']} processes; wrote {out}/bench.json")
+    failed = [r for r in rows if r.failures]
+    if failed:
+        print(f"error: the bound sweep failed {len(failed)} of {len(rows)} runs (first: {failed[0].controller} "
+              f"on {failed[0].record}, {failed[0].device}: {failed[0].failures[0]})", file=sys.stderr)
+        return 1
     return 0
 
 

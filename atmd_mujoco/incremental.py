@@ -32,6 +32,7 @@ DAMAGE_STATES = (("drift_0.5", "peak drift ratio 0.5 %", "peak", 0.005),
                  ("collapse", "collapse", "collapse", None),
                  ("residual_0.5", "residual drift ratio 0.5 %", "residual", 0.005))
 FRACTILES = (0.16, 0.50, 0.84)
+FRAGILITY_AXIS_Z = 2.576  # a fragility plot's axis ends where its widest curve reaches Phi(2.576) = 99.5 %
 
 
 @dataclass(frozen=True)
@@ -430,8 +431,12 @@ def write_outputs(res: IdaResult, study, plan: IdaPlan, out: Path) -> None:
         plt.close(fig)
     atomic_write_text(out / "ida_fractiles.csv", _csv(rows))
     frag_rows = []
-    x = np.linspace(0.0, top * 1.2, 200)[1:]
     for key, by_c in res.fragility["states"].items():
+        # each state on its own axis: up to where the widest fitted curve reaches 99.5 % (within the runs' range)
+        fitted = [r for r in by_c.values() if math.isfinite(r["theta"]) and r["beta"] > 0]
+        x_top = min(top * 1.2, max((r["theta"] * math.exp(FRAGILITY_AXIS_Z * r["beta"]) for r in fitted),
+                                   default=top * 1.2))
+        x = np.linspace(0.0, x_top, 200)[1:]
         fig, ax = plt.subplots(figsize=(6, 4.5))
         for i, (c, r) in enumerate(by_c.items()):
             frag_rows.append({"state": key, "controller": c, "theta_g": r["theta"], "theta_low": r["theta_ci"][0],
@@ -443,7 +448,7 @@ def write_outputs(res: IdaResult, study, plan: IdaPlan, out: Path) -> None:
                               "collapse_margin_ratio": r.get("collapse_margin_ratio")})
             if math.isfinite(r["theta"]) and r["beta"] > 0:
                 ax.plot(x, stats.norm.cdf(np.log(x / r["theta"]) / r["beta"]), color=f"C{i}", label=c)
-        ax.set(xlabel="Sa(T1, 5 %) (g)", ylabel="P(reaching the state)", ylim=(0, 1),
+        ax.set(xlabel="Sa(T1, 5 %) (g)", ylabel="P(reaching the state)", xlim=(0, x_top), ylim=(0, 1),
                title=f"fragility: {next(iter(by_c.values()))['label']}")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="lower right", fontsize=8)

@@ -302,6 +302,7 @@ def _northridge() -> Record:
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
+MAX_FILE_BYTES = 512 * 2**20  # a ground-motion record is kilobytes to a few megabytes
 MAX_FILE_PGA_G = 10.0  # a record file read above this is refused (--scale may take a record beyond it)
 
 
@@ -309,11 +310,12 @@ def read_record_file(path: Path, dt: float | None = None, units: str | None = No
     """Read a record file (AT2, one or two columns, CSV with a header); see the module docstring."""
     path = Path(path)
     try:
+        size = path.stat().st_size  # refused before it is read: a wrong file given by mistake costs nothing
+        if size > MAX_FILE_BYTES:
+            raise UserError(f"record file {path}: {size // 2**20} MiB is too large for a ground-motion record")
         raw = path.read_bytes()
     except OSError as exc:
         raise UserError(f"record file {path}: cannot be read ({exc.strerror})") from None
-    if len(raw) > 512 * 2**20:
-        raise UserError(f"record file {path}: {len(raw) // 2**20} MiB is too large for a ground-motion record")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

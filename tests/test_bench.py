@@ -55,11 +55,12 @@ def test_sampled_at_a_coarser_step_reads_the_records_interpolation(records):
 
 @pytest.mark.slow
 def test_quick_benchmark_runs_every_section(tmp_path, capsys):
-    """`python -m atmd_mujoco.bench --quick`, as CI runs it: every controller, the OpenSees sweep with steps
-    coarser than Kobe's 5 ms, the yielding building; it ends with exit 0 and writes bench.json."""
+    """`python -m atmd_mujoco.bench --quick`: every controller, the OpenSees sweep with steps coarser than Kobe's
+    5 ms, the yielding building; it ends with exit 0 and writes bench.json (the bound sweep left out: CI runs it
+    whole, `bench --sweep`, and test_bound.py pins it)."""
     pytest.importorskip("openseespy.opensees", reason="OpenSeesPy is a benchmark extra")
     from atmd_mujoco.bench import main
-    assert main(["--quick", "--out", str(tmp_path)]) == 0
+    assert main(["--quick", "--skip-sweep", "--out", str(tmp_path)]) == 0
     res = json.loads((tmp_path / "bench.json").read_text())
     o = res["opensees"]
     assert "error" not in o and "error" not in res["inelastic"].get("opensees", {})

@@ -1,10 +1,10 @@
 """The clairvoyant bounds: the LP optimum holds when replayed through MuJoCo, the certificate lies below it, and no
 controller beats the certified value on its device (no tolerance: the certificate covers forces free at every
-control period). The replayed history peaks above the LP's grid optimum between grid points, by at most
-1/cos(w_max Delta / 2) - 1; its stroke may pass s_max between grid points by at most STROKE_OVERSHOOT.
+control period; the sweep over seven records is bound_sweep.py's, run by CI through `bench --sweep`). The replayed
+history peaks above the LP's grid optimum between grid points, by at most 1/cos(w_max Delta / 2) - 1; its stroke
+may pass s_max between grid points by at most STROKE_OVERSHOOT.
 """
 import math
-from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -13,12 +13,9 @@ import pytest
 from atmd_mujoco.bound import clairvoyant_bound
 from atmd_mujoco.lp import real_modal_basis
 from atmd_mujoco.case import run_case
-from atmd_mujoco.device import IDEAL, Device
-from atmd_mujoco.records import load_record
+from atmd_mujoco.device import Device
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
-from controllers.base import default_comparison
-from test_device import sine_record
 
 STROKE_OVERSHOOT = 0.01
 
@@ -125,62 +122,41 @@ def test_certificate_is_the_lagrangian_of_every_force_history(spec, records):
     assert sol.certified_m <= sol.peak_m
 
 
-def _causal():
-    return [c for c in default_comparison() if c not in ("uncontrolled", "passive", "bound", "bound-ideal")]
+def test_a_short_sweep_passes_every_check_on_both_devices(spec):
+    """The bound sweep (bound_sweep.py; CI runs it whole with `bench --sweep`) on El Centro's first 4 s and 11 s of
+    free vibration: both bounds certified below every controller's peak, and every as-built check measured."""
+    from atmd_mujoco.bound_sweep import bound_sweep, sweep_table
+    rows = bound_sweep(spec, (("elcentro", 4.0, 11.0),), controllers=["lqr", "osmc"], workers=2)
+    assert [(r.device, r.controller) for r in rows] == [("as built", "lqr"), ("as built", "osmc"),
+                                                       ("ideal device", "lqr"), ("ideal device", "osmc")]
+    assert all(not r.failures and r.gap >= 0 for r in rows), sweep_table(rows)
+    built, ideal = rows[0], rows[2]
+    assert ideal.bound_m < built.bound_m < built.peak_roof_m  # the ideal device can do more than the one built
+    assert built.stroke_m <= spec.stroke_limit_m and built.impacts == 0 and built.crossval_rel <= 1e-6
+    assert 0 < built.tail_rms_m <= built.tail_rms_limit_m and 0 < built.roof_acc_mps2 <= built.roof_acc_limit_mps2
+    assert ideal.tail_rms_m is None and ideal.stroke_m is None  # the ideal device's runs: the bound only
+    assert "every check passed" in sweep_table(rows)
 
 
-def _no_controller_beats(spec, rec, st, tail_s: float = 0.0):
-    """Every causal controller on both devices stays above that device's certified bound (the bound over the
-    record; a run `tail_s` longer only adds free vibration, and its peak can only be higher); on the device as
-    built it also keeps within the stroke, without an end-stop impact, cross-checked to 1e-6. With a tail: 30 s
-    of free vibration after the record, the roof RMS over the last 10 s is at most max(2 x the passive TMD's,
-    1 mm), and no controller's peak absolute roof acceleration exceeds the bare building's by 10 % (one run per
-    controller serves both checks)."""
-    n = spec.n_floors
-    long = SimSettings(duration=rec.npts * rec.dt + tail_s) if tail_s else st
+def test_the_sweep_names_every_check_a_run_fails(spec, monkeypatch):
+    """Each check of the sweep fails when its number is past its limit, and says which (the runs faked)."""
+    import atmd_mujoco.bound_sweep as sweep
+    numbers = {"bound": {"roof": 0.1, "bound": 0.1}, "bound-ideal": {"roof": 0.09, "bound": 0.09},
+               "passive": {"tail_rms": 0.004, "roof_acc": 5.0}, "uncontrolled": {"tail_rms": 0.02, "roof_acc": 4.0},
+               "lqr": {"roof": 0.095, "stroke": 1.6, "impacts": 2, "crossval": 3e-6, "end_stops": True,
+                       "tail_rms": 0.009, "roof_acc": 4.5}}
 
-    def tail_and_acc(h):
-        last = h.disp[h.t > h.t[-1] - 10.0, n - 1]
-        return float(np.sqrt(np.mean(last**2))), float(np.abs(h.abs_acc[:, n - 1]).max())
-    if tail_s:
-        passive, _ = tail_and_acc(run_case(spec, rec, "passive", Plant(), long).hist)
-        _, acc_bare = tail_and_acc(run_case(spec, rec, "uncontrolled", Plant(), long).hist)
-    for device, bound in ((Device(), "bound"), (IDEAL, "bound-ideal")):
-        b = run_case(spec, rec, bound, Plant(), st).summary["bound"]["certified_peak_roof_displacement_m"]
-        for name in _causal():
-            res = run_case(spec, rec, name, Plant(), long if device == Device() else st, device=device)
-            s = res.summary
-            assert s["peak_displacement_m"][-1] >= b, (device.label, name, s["peak_displacement_m"][-1], b)
-            if device == Device():
-                assert s["device"]["label"] == "as built" and s["device"]["end_stops"]
-                assert s["peak_tmd_stroke_m"] <= spec.stroke_limit_m, name
-                assert s["stroke_impacts"] == 0, name
-                assert s["crossval_max_rel_error"] <= 1e-6, name
-                if tail_s:
-                    rms, acc = tail_and_acc(res.hist)
-                    assert rms <= max(2 * passive, 1e-3), (name, rms)
-                    assert acc <= 1.1 * acc_bare, (name, acc, acc_bare)
-
-
-# the four records' first 20 s: each one's peak ground acceleration (2.0-8.5 s in) and most of its strong motion
-# (Arias intensity 5-95 %: El Centro 1.7-25.5 s, Northridge 3.5-8.8, Kobe 7.5-15.6, Hachinohe 3.0-30.9); the bound
-# is the LP over the same 20 s (a record's whole 30-40 s made the bounds' LPs 60 % of this test's cost)
-STRONG_MOTION_S = 20.0
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("quake", ["elcentro", "northridge", "kobe", "hachinohe"])
-def test_no_controller_beats_the_bound_nor_shakes_the_building_after(spec, records, quake):
-    rec = records[quake]
-    first = replace(rec, accel=rec.accel[:int(round(STRONG_MOTION_S / rec.dt)) + 1])
-    _no_controller_beats(spec, first, SimSettings(), tail_s=30.0)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("quake", ["sine", "fema:farfield:1:a", "fema:nearfield:1:a"])
-def test_no_controller_beats_the_bound_on_other_records(spec, quake):
-    rec = sine_record() if quake == "sine" else load_record(quake)
-    _no_controller_beats(spec, rec, SimSettings(duration=min(15.0, rec.npts * rec.dt)))
+    def fake(spec, record, name, device, duration_s):
+        return {"bound": None, "stroke": 0.0, "impacts": 0, "crossval": 0.0, "end_stops": True, "tail_rms": 0.0,
+                "roof_acc": 0.0, "roof": 0.2} | numbers[name]
+    monkeypatch.setattr(sweep, "_case", fake)
+    built, ideal = sweep.bound_sweep(spec, (("elcentro", 2.0, 5.0),), controllers=["lqr"])
+    assert len(built.failures) == 6, built.failures
+    for words in ("below the certified bound 10.000 cm", "beyond s_max", "2 end-stop impacts", "cross-check 3.0e-06",
+                  "still moves 0.90 cm RMS 5 s after the record (limit 0.80)", "4.50 m/s2 above 4.40"):
+        assert any(words in f for f in built.failures), (words, built.failures)
+    assert ideal.failures == ()  # 0.095 m above the ideal device's 0.09
+    assert "1 FAILED" in sweep.sweep_table([built, ideal])
 
 
 def _plan(spec, rec, seconds: float, with_cuts: bool = False, **options):

@@ -7,7 +7,6 @@ import pytest
 
 from atmd_mujoco.case import run_case
 from atmd_mujoco.device import IDEAL, Device, DeviceForce, StrokeGuard
-from atmd_mujoco.records import Record
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import Plant
 
@@ -125,11 +124,6 @@ def test_impact_cross_check_replays_the_bumper(spec, records):
 
 # no controller shakes the building after the quake (30 s of free vibration): tests/test_bound.py, on the same
 # runs as the bound, the stroke and the cross-check
-
-
-def sine_record(freq=2.0, pga_g=0.3, duration=10.0, dt=0.005) -> Record:
-    t = np.arange(int(duration / dt)) * dt
-    return Record("sine2hz", pga_g * 9.81 * np.sin(2 * np.pi * freq * t), dt, "test", "sine", "x", "0")
 
 
 def test_every_controller_names_its_sensors_before_its_reset(spec):
