@@ -187,8 +187,20 @@ def fractile_curves(points: list[Point], grid: np.ndarray, collapse_limit: float
         y[grid >= first_fall] = np.inf
         curves.append(y)
     c = np.array(curves)
-    return {q: np.array([np.quantile(col[~np.isnan(col)], q) if np.any(~np.isnan(col)) else np.nan
+    return {q: np.array([fractile(col[~np.isnan(col)], q) if np.any(~np.isnan(col)) else np.nan
                          for col in c.T]) for q in FRACTILES}
+
+
+def fractile(x: np.ndarray, q: float) -> float:
+    """The q fractile of x by np.quantile's linear rule, x[lo] + (h - lo) (x[hi] - x[lo]) with h = (n - 1) q, where
+    x may hold +inf (a collapse): inf when h lies past the last finite value, x[lo] when h falls on it (numpy's own
+    arithmetic would give inf - inf or inf x 0 there: nan, and a warning)."""
+    x = np.sort(x)
+    h = (len(x) - 1) * q
+    lo = math.floor(h)
+    if h == lo:  # on a value (numpy: x[lo] + 0 (x[lo + 1] - x[lo]), that value when both are finite)
+        return float(x[lo])
+    return math.inf if math.isinf(x[lo + 1]) else float(np.quantile(x, q))
 
 
 # --- the study -------------------------------------------------------------------------------------------------------

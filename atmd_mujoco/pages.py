@@ -3,7 +3,7 @@ a study wrote, never tables copied by hand. The commands: `python -m atmd_mujoco
 `python -m atmd_mujoco.publish STUDY_OUT --docs DIR` (publish.py).
 
 The page is DIR/<study>.md (how it was made, the summary figures, the study's own report) and its figures
-DIR/<study>/*.png. The report is the most specific one the study wrote: `fragility.md` for an IDA (incremental.py),
+DIR/<study>/*.png (an IDA's tables too, DIR/<study>/*.csv). The report is the most specific one the study wrote: `fragility.md` for an IDA (incremental.py),
 `suites.md` for a record-set study, `paper_comparison.md` for the reference-study comparison, else `tables.md`.
 The figures are the report's summary figures (an IDA's fragility curves and IDA fractiles, a set study's forest and
 strip plots; never the per-record profiles).
@@ -22,6 +22,8 @@ from .io import atomic_write_path, atomic_write_text
 # wide: its forest and strip plots are its summary)
 REPORTS = {"fragility.md": ("fragility_*.png", "ida_*.png"), "suites.md": ("forest.png", "strip_*.png"),
            "paper_comparison.md": ("paper_*.png",), "tables.md": ("*.png",)}
+# the tables a report's page carries beside its figures (an IDA's: small; a study's tables/ stay in its folder)
+REPORT_TABLES = {"fragility.md": ("fragility.csv", "device_stripes.csv", "ida_fractiles.csv")}
 
 
 def study_report(out: Path) -> Path:
@@ -52,8 +54,9 @@ def publish_study(out: Path, docs: Path, command: str) -> Path:
     figures = summary_figures(out, report)
     folder = Path(docs) / name
     folder.mkdir(parents=True, exist_ok=True)
-    for fig in figures:
-        atomic_write_path(folder / fig.name, lambda tmp, src=fig: shutil.copyfile(src, tmp))
+    tables = [out / t for t in REPORT_TABLES.get(report.name, ()) if (out / t).is_file()]
+    for src in figures + tables:
+        atomic_write_path(folder / src.name, lambda tmp, src=src: shutil.copyfile(src, tmp))
     cost = (f"; its runs took {execution['wall_s']:.0f} s of wall time on {execution['slots']} worker slot(s) in "
             f"the last invocation" if execution.get("wall_s") else "")
     lines = [f"# Results of the study `{name}`", "",
@@ -61,7 +64,9 @@ def publish_study(out: Path, docs: Path, command: str) -> Path:
              f"{cost}. The study's own report (`{report.name}`) follows its summary figures; every run's numbers "
              f"are in the study's folder ("
              + ("`ida.json`, `ida_runs.csv`, `fragility.csv`, `device_stripes.csv`" if ida else
-                "`summary.json`, `tables/*.csv`") + ").", ""]
+                "`summary.json`, `tables/*.csv`") + ")"
+             + (", and beside this page: " + ", ".join(f"[{t.name}]({name}/{t.name})" for t in tables)
+                if tables else "") + ".", ""]
     for fig in figures:
         lines += [f"![{fig.stem}]({name}/{fig.name})", ""]
     lines += [report.read_text(encoding="utf-8").rstrip(), ""]

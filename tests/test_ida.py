@@ -137,3 +137,20 @@ def test_bad_ida_block_is_a_user_error(tmp_path):
         write_study(tmp_path, "records: [elcentro]\nplants: [nominal]\nida: {collapse_drift_ratio: 5}\n")
     with pytest.raises(UserError, match="nominal plant only"):
         write_study(tmp_path, "records: [elcentro]\nplants: [nominal, stiffness-20]\nida: {}\n")
+
+
+def test_fractiles_count_a_collapse_as_an_infinite_drift():
+    """np.quantile's linear fractiles where no record collapsed; with collapses (inf) the fractile is inf once it
+    lies past the last finite drift, that drift when it falls on it, and no warning."""
+    import warnings
+    from atmd_mujoco.incremental import fractile
+    x = np.array([0.03, 0.01, 0.02, 0.04])
+    for q in (0.0, 0.16, 0.5, 0.84, 1.0):
+        assert fractile(x, q) == np.quantile(x, q)
+    collapsed = np.array([0.01, 0.02, np.inf, np.inf, 0.03])  # sorted: 0.01 0.02 0.03 inf inf; h = 4 q
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert fractile(collapsed, 0.5) == 0.03  # h = 2: on the last finite drift
+        assert fractile(collapsed, 0.16) == pytest.approx(0.01 + 0.64 * 0.01)
+        assert fractile(collapsed, 0.6) == math.inf and fractile(collapsed, 0.84) == math.inf
+        assert fractile(np.array([np.inf, np.inf]), 0.16) == math.inf

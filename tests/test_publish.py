@@ -51,10 +51,16 @@ def test_an_ida_publishes_its_fragility_report_and_curves(tmp_path):
     (out / "fragility.md").write_text("### collapse\n\n| controller | theta (g) |\n|---|---|\n| lqr | 4.2 |\n")
     for fig in ("fragility_collapse.png", "ida_lqr.png", "other.png"):
         (out / "figures" / fig).write_bytes(b"\x89PNG " + fig.encode())
+    for table in ("fragility.csv", "ida_fractiles.csv", "ida_runs.csv"):
+        (out / table).write_text(f"{table}\n")
     text = publish_study(out, tmp_path / "docs", "c").read_text()
     assert text.startswith("# Results of the study `ida_tiny`") and "12 runs" in text and "40 s of wall time" in text
     assert "| lqr | 4.2 |" in text and "![fragility_collapse](ida_tiny/fragility_collapse.png)" in text
     assert "![ida_lqr](ida_tiny/ida_lqr.png)" in text and "other" not in text
+    # its small tables beside the page (device_stripes.csv not written here: not named), every run's left out
+    assert "[fragility.csv](ida_tiny/fragility.csv), [ida_fractiles.csv](ida_tiny/ida_fractiles.csv)." in text
+    assert (tmp_path / "docs" / "ida_tiny" / "ida_fractiles.csv").read_text() == "ida_fractiles.csv\n"
+    assert not (tmp_path / "docs" / "ida_tiny" / "ida_runs.csv").exists()
 
 
 def test_a_folder_that_is_not_a_finished_study_is_one_line(tmp_path):
