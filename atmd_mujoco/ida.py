@@ -36,7 +36,8 @@ import os
 import sys
 from pathlib import Path
 
-from .incremental import fragility_table, load_ida, run_ida, write_outputs
+from . import UserError
+from .incremental import fragility_table, load_ida, run_ida, stored_result, write_outputs
 
 def main(argv=None) -> int:
     from .cli import OneLineParser, workers
@@ -47,6 +48,8 @@ def main(argv=None) -> int:
     p.add_argument("--records-dir", help="folder of the records (as for run)")
     p.add_argument("--workers", type=workers, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--scheduler", help="Dask: 'local' for a local cluster, or a scheduler address tcp://host:port")
+    p.add_argument("--report-only", action="store_true", help="no runs: write the report, tables and figures of "
+                   "the finished IDA in --out again from its ida.json (after a change to the report's code)")
     p.add_argument("--docs", metavar="DIR", help="also write the fragility report and its figures as a page of the "
                                                  "docs site: DIR/<study>.md and DIR/<study>/ (e.g. docs/results)")
     args = p.parse_args(argv)
@@ -54,21 +57,27 @@ def main(argv=None) -> int:
 
     def body() -> int:
         study, plan = load_ida(args.study)
+        if args.report_only and not args.out:
+            raise UserError("--report-only writes the report of a finished IDA again: give its folder with --out")
         out = Path(args.out) if args.out else default_out_dir("ida", study.name)
-        res = run_ida(study, plan, out, args.records_dir, max(1, args.workers), args.scheduler,
-                      log=lambda m: print(m, file=sys.stderr))
+        res = stored_result(study, plan, out) if args.report_only else \
+            run_ida(study, plan, out, args.records_dir, max(1, args.workers), args.scheduler,
+                    log=lambda m: print(m, file=sys.stderr))
         write_outputs(res, study, plan, out)
         print(fragility_table(res.fragility))
         from .cluster import Usage, overhead_line
         if res.usage.get("runs"):
             print(overhead_line(Usage(res.usage["wall_s"], res.usage["sim_s"], res.usage["runs"],
                                       res.usage["slots"])))
-        print(f"ida {study.name}: {len(res.points)} runs ({res.computed} computed, {res.reused} reused) in "
+        print(("the report written again from ida.json; " if args.report_only else "")
+              + f"ida {study.name}: {len(res.points)} runs ({res.computed} computed, {res.reused} reused) in "
               f"{res.wall_s:.1f} s; wrote {out}/fragility.md, fragility.csv, ida_runs.csv, ida_fractiles.csv, "
               f"device_stripes.csv, figures/*.png, ida.json")
         if args.docs:
             from .pages import publish_study
-            page = publish_study(out, Path(args.docs), f"python -m atmd_mujoco.ida {args.study} --docs {args.docs}")
+            again = " --report-only" if args.report_only else ""
+            page = publish_study(out, Path(args.docs),
+                                 f"python -m atmd_mujoco.ida {args.study}{again} --docs {args.docs}")
             print(f"wrote the docs page {page} and its figures in {Path(args.docs) / study.name}/")
         return 0
     return guarded(body, "interrupted: finished runs are stored; rerun with the same --out to resume")

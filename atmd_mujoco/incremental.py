@@ -408,6 +408,22 @@ def device_bins(points: list[Point], n_bins: int = 8) -> list[dict]:
     return rows
 
 
+def stored_result(study, plan: IdaPlan, out: Path) -> IdaResult:
+    """The finished IDA in `out` as its ida.json keeps it (its points, fits and costs), for writing its report
+    again without a run (`ida --report-only`); refused unless it is this study's, with this plan."""
+    try:
+        d = json.loads((out / "ida.json").read_text(encoding="utf-8"))
+        stored = IdaPlan(**d["plan"] | {"stripes_g": tuple(d["plan"]["stripes_g"])})
+        res = IdaResult([Point(**p) for p in d["points"]], fragility=d["fragility"], usage=d["execution"],
+                        computed=d["computed"], reused=d["reused"], wall_s=d["wall_s"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UserError(f"{out}: no finished IDA's ida.json ({exc}); run the IDA into it first") from None
+    if d["study"] != study.name or stored != plan:
+        raise UserError(f"{out}: its ida.json is study {d['study']}'s with another plan than {study.name}'s; give "
+                        f"the folder this study's IDA wrote")
+    return res
+
+
 def write_outputs(res: IdaResult, study, plan: IdaPlan, out: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")

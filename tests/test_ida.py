@@ -98,6 +98,15 @@ ida: {method: stripes, stripes_g: [0.05, 0.1, 0.2]}
     page = publish_study(tmp_path / "out", tmp_path / "docs", "ida --docs").read_text()
     assert "12 runs" in page and (tmp_path / "out" / "fragility.md").read_text().rstrip() in page
     assert "![fragility_collapse](ida-tiny/fragility_collapse.png)" in page and "ida_passive.png" in page
+    # ida --report-only: the same report again from ida.json alone (its runs gone), with no run
+    from atmd_mujoco.incremental import stored_result
+    written = {n: (tmp_path / "out" / n).read_text() for n in ("fragility.md", "fragility.csv", "ida_fractiles.csv")}
+    for f in (tmp_path / "out" / "runs").glob("*.json"):
+        f.unlink()
+    kept = stored_result(study, plan, tmp_path / "out")
+    assert kept.points == res.points and kept.fragility == json.loads(json.dumps(res.fragility))
+    write_outputs(kept, study, plan, tmp_path / "out")
+    assert {n: (tmp_path / "out" / n).read_text() for n in written} == written
 
 
 @pytest.mark.slow  # a small IDA end to end, twice
@@ -154,3 +163,13 @@ def test_fractiles_count_a_collapse_as_an_infinite_drift():
         assert fractile(collapsed, 0.16) == pytest.approx(0.01 + 0.64 * 0.01)
         assert fractile(collapsed, 0.6) == math.inf and fractile(collapsed, 0.84) == math.inf
         assert fractile(np.array([np.inf, np.inf]), 0.16) == math.inf
+
+
+def test_report_only_needs_the_folder_of_this_studys_finished_ida(tmp_path, capsys):
+    from atmd_mujoco.ida import main
+    assert main(["ida_subset", "--report-only"]) == 2
+    assert capsys.readouterr().err.strip() == ("error: --report-only writes the report of a finished IDA again: give "
+                                               "its folder with --out")
+    assert main(["ida_subset", "--report-only", "--out", str(tmp_path)]) == 2
+    line, = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith(f"error: {tmp_path}: no finished IDA's ida.json") and "run the IDA into it first" in line
