@@ -471,7 +471,8 @@ def open_loop_batch_bench(bm, record, st: SimSettings, repeat: int) -> dict:
 def study_wall(records_dir: str | None) -> dict:
     from controllers.base import lookup
     from .studies import execute, load_study, plan, run_study
-    study = load_study("paper")
+    # its runs and reports, without the reference study's comparison (its data may not be on this machine)
+    study = dataclasses.replace(load_study("paper"), compare_with=None)
     with tempfile.TemporaryDirectory() as tmp:
         tasks = plan(study, records_dir)
         bounds = [t for t in tasks if lookup(t.controller).clairvoyant]
