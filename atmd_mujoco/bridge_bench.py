@@ -70,12 +70,11 @@ def measure(spec, record, controller: str, rate_hz: float, seconds: float) -> di
     from .realtime import paced_settings
     settings = paced_settings(SimSettings.for_building(spec, duration=seconds), spec, rate_hz, None, None)
     s = run_case(spec, record, controller, make_plant("nominal"), settings, device=Device()).run
-    out = {"rate_hz": rate_hz, **{k: v for k, v in s.realtime.items() if k != "rate_hz"}}
+    out = {"rate_hz": rate_hz, **{k: v for k, v in s.realtime.to_dict().items() if k != "rate_hz"}}
     if s.remote:
         r = s.remote
-        out |= {k: r[k] for k in ("round_trip_p50_s", "round_trip_p99_s", "round_trip_max_s", "misses", "late")}
-        out["reply_misses"] = out.pop("misses")
-        out["misses"] = s.realtime.misses
+        out |= {"round_trip_p50_s": r.round_trip_p50_s, "round_trip_p99_s": r.round_trip_p99_s,
+                "round_trip_max_s": r.round_trip_max_s, "reply_misses": r.misses, "late": r.late}
     return out
 
 
