@@ -126,11 +126,10 @@ def test_a_short_sweep_passes_every_check_on_both_devices(spec):
     """The bound sweep (bound_sweep.py; CI runs it whole with `bench --sweep`) on El Centro's first 4 s and 11 s of
     free vibration: both bounds certified below every controller's peak, and every as-built check measured."""
     from atmd_mujoco.bound_sweep import bound_sweep, sweep_table
-    rows = bound_sweep(spec, (("elcentro", 4.0, 11.0),), controllers=["lqr", "osmc"], workers=2)
-    assert [(r.device, r.controller) for r in rows] == [("as built", "lqr"), ("as built", "osmc"),
-                                                       ("ideal device", "lqr"), ("ideal device", "osmc")]
+    rows = bound_sweep(spec, (("elcentro", 4.0, 11.0),), controllers=["lqr"], workers=2)
+    assert [(r.device, r.controller) for r in rows] == [("as built", "lqr"), ("ideal device", "lqr")]
     assert all(not r.failures and r.gap >= 0 for r in rows), sweep_table(rows)
-    built, ideal = rows[0], rows[2]
+    built, ideal = rows
     assert ideal.bound_m < built.bound_m < built.peak_roof_m  # the ideal device can do more than the one built
     assert built.stroke_m <= spec.stroke_limit_m and built.impacts == 0 and built.crossval_rel <= 1e-6
     assert 0 < built.tail_rms_m <= built.tail_rms_limit_m and 0 < built.roof_acc_mps2 <= built.roof_acc_limit_mps2

@@ -567,6 +567,7 @@ def test_the_filtered_loops_come_to_rest_after_the_record_on_perturbed_plants(re
     assert res.summary["stroke_impacts"] == 0
 
 
+@pytest.mark.slow  # five MPC runs (mpc-id's behaviour stays in the subset: the two tests below)
 def test_model_update_fits_the_plants_factors_and_leaves_the_designers_building_alone(spec, records):
     """mpc-id on a perturbed plant fits its three factors from the sensors (the plant is in the fitted family and
     the sensors are noise-free: exact to 1e-6 after a second of record) and is redesigned on them; on the designer's

@@ -211,10 +211,10 @@ def test_a_worker_process_killed_is_one_line(tmp_path):
     assert "Traceback" not in p.stderr
 
 
-def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path):
+def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path, run_main):
     (tmp_path / "a_file").write_text("")
-    p = run_cli("--quake", "elcentro", "--duration", "1", "--controller", "lqr", "--no-rerun",
-                "--out", str(tmp_path / "a_file" / "out"))
+    p = run_main("--quake", "elcentro", "--duration", "1", "--controller", "lqr", "--no-rerun",
+                 "--out", str(tmp_path / "a_file" / "out"))
     assert p.returncode == 2, p.stderr
     line, = p.stderr.strip().splitlines()
     assert line.startswith("error: ") and "a_file" in line and "check the path" in line

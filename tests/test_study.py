@@ -200,7 +200,7 @@ def test_named_imperfection_scenarios(tmp_path):
     assert lag["imperfections"]["actuator"]["lag_s"] == 0.01
 
 
-def test_plant_wrong_story_by_story(tmp_path):
+def test_plant_wrong_story_by_story(tmp_path, capsys):
     """A plant given story by story runs like any other, cross-checked; one that does not fit the building is
     refused before any run."""
     story = "[-0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0.2]"
@@ -215,10 +215,11 @@ def test_plant_wrong_story_by_story(tmp_path):
     assert soft["peak_displacement_m"][-1] != runs[("nominal", "passive")]["peak_displacement_m"][-1]
     (tmp_path / "bad.yaml").write_text("records: [elcentro]\ncontrollers: [passive]\n"
                                        "plants: [{name: short, story_dK: [0.1, 0.2]}]\n")
-    r = subprocess.run([sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "bad.yaml"), "--out",
-                        str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
-    assert "story_dK has 2 values, the building pourzeynali_11story has 11 stories" in r.stderr
+    from atmd_mujoco.study import main  # the command in this process (test_bad_study_is_one_line: in its own)
+    capsys.readouterr()
+    assert main([str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "story_dK has 2 values, the building pourzeynali_11story has 11 stories" in err
     assert not (tmp_path / "o" / "runs").exists() or not any((tmp_path / "o" / "runs").iterdir())
 
 
