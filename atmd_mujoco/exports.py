@@ -51,7 +51,7 @@ def run_series(hist) -> dict[str, np.ndarray]:
     """A run's own series by exported name (SI): the per-DOF matrices, the force and stroke, what is modelled."""
     out = {name: np.asarray(getattr(hist, key), dtype=float) for name, key in PER_DOF.items()}
     for name, key in PER_RUN.items():
-        x = getattr(hist, key, None)
+        x = getattr(hist, key)  # None when not modelled
         if x is not None:
             out[name] = np.asarray(x, dtype=float)
     return out

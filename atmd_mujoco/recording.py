@@ -210,12 +210,11 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
                         hist.fallback.time_s))
         if hist.partial:
             out.append((name, f"{name} stopped: {hist.partial['reason']}", hist.partial["time_s"]))
-        out += [(name, f"{name}: {text}", t) for t, text in getattr(hist, "events", ())]
-        ev = getattr(hist, "plant_event", None)
-        if ev and ev.get("fired"):
-            where = "every story" if ev["story"] == "all" else f"story {ev['story']}"
-            out.append((name, f"plant event: {where} lost {100 * ev['loss']:g} % of its stiffness",
-                        ev["time_s_fired"]))
+        out += [(name, f"{name}: {text}", t) for t, text in hist.events]
+        ev = hist.plant_event
+        if ev is not None and ev.fired:
+            where = "every story" if ev.story == "all" else f"story {ev.story}"
+            out.append((name, f"plant event: {where} lost {100 * ev.loss:g} % of its stiffness", ev.time_s_fired))
     return out
 
 

@@ -82,7 +82,7 @@ def geometric_stiffness(spec, plant=None) -> np.ndarray:
     The plant's masses (1 + dM) m_j; the dampers' as designed."""
     spec = spec.perturbed(plant)
     n = spec.n_floors
-    if not getattr(spec, "p_delta", False):
+    if not spec.p_delta:
         return np.zeros(n)
     m = (1 + spec.plant_factors[0]) * np.asarray(spec.floor_mass_kg, dtype=float)
     for d in spec.dampers:
@@ -93,7 +93,7 @@ def geometric_stiffness(spec, plant=None) -> np.ndarray:
 
 def _by_story(spec, k: np.ndarray) -> np.ndarray:
     """k_i (1 + story_dK_i), or k itself when the plant has no story factors (so its numbers stay to the bit)."""
-    story = getattr(spec, "plant_story_dK", ())
+    story = spec.plant_story_dK
     return k * (1.0 + np.asarray(story, dtype=float)) if len(story) else k
 
 
@@ -110,7 +110,7 @@ def structural_matrices(spec, plant=None, with_tmd: bool = True) -> StructuralMa
     K_b = story_stiffness_matrix(_by_story(spec, k))
     C_b = spec.rayleigh_a0 * M_b + spec.rayleigh_a1 * story_stiffness_matrix(k)  # the nominal building's damping
     M_b, K_b, C_b = (1 + dM) * M_b, (1 + dK) * K_b, (1 + dC) * C_b
-    if getattr(spec, "p_delta", False):  # the damping stays on the initial stiffness
+    if spec.p_delta:  # the damping stays on the initial stiffness
         K_b = K_b - story_stiffness_matrix(geometric_stiffness(spec))
     n = spec.n_floors
     if not with_tmd:

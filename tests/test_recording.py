@@ -162,3 +162,17 @@ def test_camera_sees_every_building():
     half_w, half_h = (max(xs) - min(xs)) / 2 + 10, (max(zs) - min(zs) + 33 + 12) / 2
     assert -pos[1] * math.tan(FOV_Y / 2) * VIEW_ASPECT >= half_w and -pos[1] * math.tan(FOV_Y / 2) >= half_h
     assert BUILDING_SPACING * 1.0 > 20  # neighbours' slabs (+-9 m) and labels apart
+
+
+def test_a_plant_event_that_fired_is_an_event_of_the_recording(spec, records):
+    """A run whose first story lost stiffness during the record: its event is in the recording's events, at the
+    time it fired; one that did not fire says nothing."""
+    from atmd_mujoco.events import PlantEvent
+    from atmd_mujoco.recording import events_of
+    st = SimSettings(duration=3.0)
+    bm = building_model(spec, Plant(), True, st)
+    fired = simulate(bm, records["elcentro"], st, None, PlantEvent(story=1, loss=0.3, time_s=1.5))
+    never = simulate(bm, records["elcentro"], st, None, PlantEvent(story=1, loss=0.3, drift_ratio=0.5))
+    (name, text, t), = events_of([("passive", fired), ("quiet", never)])
+    assert name == "passive" and text == "plant event: story 1 lost 30 % of its stiffness"
+    assert t == pytest.approx(1.5, abs=st.physics_dt) and not never.plant_event.fired
