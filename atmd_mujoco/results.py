@@ -161,8 +161,19 @@ class Damage:
     stories_yielded: int
 
 
+class Part:
+    """A part of a run with a layout of its own in summary.json (RunSummary.PARTS): its fields as a dict, and back."""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict):
+        return cls(**d)
+
+
 @dataclass(frozen=True)
-class BoundNumbers:
+class BoundNumbers(Part):
     """The clairvoyant bound's numbers (bound.py) on a bound's row: the LP's grid and device, its optimum on the grid
     and the weak-duality certificate below it (`certified_peak_roof_displacement_m`: no force history on that
     device does better), the relative gap (lp - certified) / lp, the solve time, whether the LP came from the cache.
@@ -188,22 +199,15 @@ class BoundNumbers:
 
 
 @dataclass(frozen=True)
-class Fallback:
+class Fallback(Part):
     """The controller gave up (a non-finite force, a diverged estimate, a lost link): at `time_s` the device fell
     back to the passive TMD (zero force) for the rest of the record, for `reason`."""
     time_s: float
     reason: str
 
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Fallback":
-        return cls(**d)
-
 
 @dataclass(frozen=True)
-class PlantEventReport:
+class PlantEventReport(Part):
     """A plant event of the run (events.py) and whether it fired: the story it hits ("all" for every story), the
     stiffness it takes away, its trigger (a time, or a drift ratio) and, when it fired, the step and time."""
     story: int | str
@@ -218,13 +222,9 @@ class PlantEventReport:
         d = asdict(self)
         return d if self.fired else {k: v for k, v in d.items() if k not in ("step", "time_s_fired")}
 
-    @classmethod
-    def from_dict(cls, d: dict) -> "PlantEventReport":
-        return cls(**d)
-
 
 @dataclass(frozen=True, kw_only=True)
-class RecordScaling:
+class RecordScaling(Part):
     """What a run's summary says of its record's scaling (scaling.py): its set, the rule, the total factor (the
     P695 normalisation and the set's factor included), T1 and Sa(T1, 5 %) before and after, and whether the factor
     lies outside the range a rule should scale by (then `warning` says so). An IDA's stripe (incremental.py) scales
@@ -242,16 +242,9 @@ class RecordScaling:
     out_of_range: bool = False
     warning: str | None = None
 
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "RecordScaling":
-        return cls(**d)
-
 
 @dataclass(frozen=True)
-class PacingReport:
+class PacingReport(Part):
     """A paced run's timing (realtime.py), in wall-clock seconds (times of events in simulated seconds, `_at_s`)."""
     rate_hz: float
     periods: int
@@ -267,16 +260,9 @@ class PacingReport:
     first_miss_at_s: float | None
     longest_miss_streak: int     # consecutive missed periods
 
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "PacingReport":
-        return cls(**d)
-
 
 @dataclass(frozen=True)
-class LinkReport:
+class LinkReport(Part):
     """A remote controller's link (remote.py) over the run: its endpoint and protocol, the periods, the replies
     and the ones missed (the force held), dropped late, malformed or from a foreign sender, the longest streak of
     misses, when the link first missed, was lost or fell back (simulated s), the round trip's p50, p99 and largest
@@ -300,13 +286,6 @@ class LinkReport:
     round_trip_p99_s: float | None
     round_trip_max_s: float | None
     events: list
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "LinkReport":
-        return cls(**d)
 
 
 FLAT = {"response": ResponseMetrics, "crosscheck": CrossCheck, "end_stops": EndStops, "damage": Damage}
