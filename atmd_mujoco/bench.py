@@ -567,6 +567,10 @@ def main(argv=None) -> int:
                    f"{QUICK_SECONDS:g} s, one repetition, a four-step sweep, no study; its times are not the "
                    f"benchmark's figures")
     args = p.parse_args(argv)
+    only = [f for f, on in (("--sweep", args.sweep), ("--inelastic", args.inelastic)) if on]
+    if len(only) > 1 or (args.sweep and args.skip_sweep):
+        p.error(f"{' and '.join(only + (['--skip-sweep'] if args.sweep and args.skip_sweep else []))} ask for "
+                f"different sections only: give one of them")
     if args.quick:
         args.repeat, args.skip_study = 1, True
     from .cli import guarded

@@ -229,6 +229,7 @@ def test_an_output_folder_that_cannot_be_made_is_one_line(tmp_path, run_main):
     ("train", ["--episode-s", "0.001"], "shorter than one control period"),
     ("tune_mpc", ["--generations", "0"], "--generations: 0: give 1 or more"),
     ("bench", ["--repeat", "0"], "--repeat: 0: give 1 or more"),
+    ("bench", ["--sweep", "--skip-sweep"], "--sweep and --skip-sweep ask for different sections only"),
 ])
 def test_other_front_doors_refuse_bad_counts_in_one_line(capsys, module, args, message):
     import importlib
