@@ -505,7 +505,10 @@ def table(res: dict) -> str:
                      f"{r['ratio_to_engine']:>10.2f}{'' if us is None else f'{us:.1f}':>12}"
                      f"{'' if err is None else f'{err:.1e}':>10}{r['peak_memory_MB']:>8.1f}{r.get('loop', 'rollout'):>8}"
                      f"{'' if before is None else f'{before:.2f}':>15}")
-    lines.append(f"callback dispatch (Python loop): {res['callback_dispatch_us_per_step']:.2f} us per physics step")
+    dispatch = res["callback_dispatch_us_per_step"]  # a difference of two ratios: below zero only by noise
+    lines.append(f"callback dispatch (Python loop): {dispatch:.2f} us per physics step"
+                 + (" (below the timing noise: the machine was loaded; run again on an idle one)" if dispatch < 0
+                    else ""))
     b = res.get("open_loop_batch")
     if b:
         lines.append(f"open-loop references, {b['records']} records (the record scaled): one run each "
