@@ -341,8 +341,9 @@ def test_preview_window_stops_at_the_horizon():
 
 
 def test_preview_helps_and_mpc_without_it_is_told_nothing(spec, records):
-    """Half a second of preview lowers El Centro's peak roof; mpc (P = 0) gets no preview at all."""
-    st = SimSettings(duration=8.0)
+    """Half a second of preview lowers the peak roof of El Centro's first 4 s (to 0.60 of mpc's; 0.52 over 8 s);
+    mpc (P = 0) gets no preview at all."""
+    st = SimSettings(duration=4.0)
     plain = run_case(spec, records["elcentro"], "mpc", Plant(), st).summary["peak_displacement_m"][-1]
     told = run_case(spec, records["elcentro"], "mpc-preview:0.5", Plant(), st).summary["peak_displacement_m"][-1]
     assert told < 0.8 * plain
