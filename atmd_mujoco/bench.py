@@ -570,10 +570,9 @@ def main(argv=None) -> int:
                    f"{QUICK_SECONDS:g} s, one repetition, a four-step sweep, no study; its times are not the "
                    f"benchmark's figures")
     args = p.parse_args(argv)
-    only = [f for f, on in (("--sweep", args.sweep), ("--inelastic", args.inelastic)) if on]
-    if len(only) > 1 or (args.sweep and args.skip_sweep):
-        p.error(f"{' and '.join(only + (['--skip-sweep'] if args.sweep and args.skip_sweep else []))} ask for "
-                f"different sections only: give one of them")
+    if args.sweep and (args.inelastic or args.skip_sweep):
+        other = "--inelastic" if args.inelastic else "--skip-sweep"
+        p.error(f"--sweep and {other} ask for different sections only: give one of them")
     if args.quick:
         args.repeat, args.skip_study = 1, True
     from .cli import guarded
@@ -626,10 +625,9 @@ def sweep_section(records_dir: str | None, quick: bool) -> tuple[list, dict]:
     """Section 6: the bound sweep on every core (bound_sweep.SWEEP; quick: QUICK_SWEEP):
     its rows, and what bench.json keeps of them (each row's numbers and gap, the wall time)."""
     from .bound_sweep import SWEEP, bound_sweep
-    t0 = time.perf_counter()
-    rows = bound_sweep(load_spec(), QUICK_SWEEP if quick else SWEEP, workers=os.cpu_count() or 1,
-                       records_dir=records_dir)
-    return rows, {"wall_s": time.perf_counter() - t0, "workers": os.cpu_count() or 1,
+    t0, workers = time.perf_counter(), os.cpu_count() or 1
+    rows = bound_sweep(load_spec(), QUICK_SWEEP if quick else SWEEP, workers=workers, records_dir=records_dir)
+    return rows, {"wall_s": time.perf_counter() - t0, "workers": workers,
                   "rows": [dataclasses.asdict(r) | {"gap": r.gap} for r in rows]}
 
 

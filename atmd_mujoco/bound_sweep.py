@@ -59,8 +59,9 @@ def sweep_record(name: str, seconds: float, records_dir: str | None = None) -> R
 @dataclass(frozen=True)
 class SweepRow:
     """One controller on one record and device: its peak roof against the device's certified bound (`gap`:
-    u_roof / bound - 1, never negative; infinite above a zero bound), and, as built, its stroke, end-stop impacts and cross-check, and with a
-    tail the roof's RMS over the tail's last seconds and its peak absolute acceleration, each beside its limit.
+    u_roof / bound - 1, never negative; infinite above a zero bound), and, as built, its stroke, end-stop impacts
+    and cross-check, and with a tail the roof's RMS over the tail's last seconds and its peak absolute acceleration,
+    each beside its limit.
     `failures` names every check it failed (empty: it passed)."""
     record: str
     device: str

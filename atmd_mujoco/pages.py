@@ -3,8 +3,9 @@ a study wrote, never tables copied by hand. The commands: `python -m atmd_mujoco
 `python -m atmd_mujoco.publish STUDY_OUT --docs DIR` (publish.py).
 
 The page is DIR/<study>.md (how it was made, the summary figures, the study's own report) and its figures
-DIR/<study>/*.png (an IDA's tables too, DIR/<study>/*.csv). The report is the most specific one the study wrote: `fragility.md` for an IDA (incremental.py),
-`suites.md` for a record-set study, `paper_comparison.md` for the reference-study comparison, else `tables.md`.
+DIR/<study>/*.png (an IDA's tables too, DIR/<study>/*.csv). The report is the most specific one the study wrote:
+`fragility.md` for an IDA (incremental.py), `suites.md` for a record-set study, `paper_comparison.md` for the
+reference-study comparison, else `tables.md`.
 The figures are the report's summary figures (an IDA's fragility curves and IDA fractiles, a set study's forest and
 strip plots; never the per-record profiles).
 """

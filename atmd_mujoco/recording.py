@@ -213,8 +213,7 @@ def events_of(runs: list[tuple[str, object]]) -> list[tuple[str, str, float]]:
         out += [(name, f"{name}: {text}", t) for t, text in hist.events]
         ev = hist.plant_event
         if ev is not None and ev.fired:
-            where = "every story" if ev.story == "all" else f"story {ev.story}"
-            out.append((name, f"plant event: {where} lost {100 * ev.loss:g} % of its stiffness", ev.time_s_fired))
+            out.append((name, f"plant event: {ev.where} lost {100 * ev.loss:g} % of its stiffness", ev.time_s_fired))
     return out
 
 

@@ -218,6 +218,10 @@ class PlantEventReport(Part):
     step: int | None = None
     time_s_fired: float | None = None
 
+    @property
+    def where(self) -> str:
+        return "every story" if self.story == "all" else f"story {self.story}"
+
     def to_dict(self) -> dict:
         d = asdict(self)
         return d if self.fired else {k: v for k, v in d.items() if k not in ("step", "time_s_fired")}

@@ -196,18 +196,20 @@ def _run(args: argparse.Namespace, quiet: bool, folder: list) -> dict:
         results[i] = res
     unc = next(r.run for r in results if r.run.controller == "uncontrolled")  # wherever it was asked
     # the set, the record, its factor, Sa(T1) before and after; the reductions against the uncontrolled run
-    runs = [replace(res.run, scaling=scaled.report(), reduction=reductions(res.run, unc)) for res in results]
+    scaling = scaled.report()
+    runs = [replace(res.run, scaling=scaling, reduction=reductions(res.run, unc)) for res in results]
     passive = next(r for r in runs if r.controller == "passive")
     job_of = {job[2]: job for job in jobs}  # the sign check's second runs, negated, side by side
     again = [r.controller for r in examined(runs, passive)]
     negated = dict(zip(again, negated_roofs([job_of[c] for c in again], n_workers)))
     warnings = worse_than_passive(runs, passive, lambda r: negated[r.controller]) + \
-        crosscheck_warnings(runs, spec, settings) + ([scaled.warning()] if scaled.warning() else [])
+        crosscheck_warnings(runs, spec, settings) + ([scaling.warning] if scaling.warning else [])
     if "passive" not in asked:  # run for the comparison only: not reported as a run
         i = next(i for i, r in enumerate(runs) if r is passive)
         del runs[i], results[i]
     summary = {"runs": [r.to_dict() for r in runs], "building": spec.name, "device": device.to_dict(spec),
-               "out_dir": str(out), "partial": any(r.partial for r in runs), "warnings": warnings, "scaling": scaled.report().to_dict()}
+               "out_dir": str(out), "partial": any(r.partial for r in runs), "warnings": warnings,
+               "scaling": scaling.to_dict()}
     if event is not None:
         summary["plant_event"] = event.to_dict()
     arrays = {}

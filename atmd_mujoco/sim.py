@@ -328,8 +328,9 @@ def _simulate(bm: BuildingPhysics, record: Record, settings: SimSettings, contro
     hist = _histories(bm, settings, sens, ag, stop, d)
     N = len(hist.t) - 1  # (the step it stopped at, if it became unstable)
     if event is not None:
-        hist.plant_event = (PlantEventReport(**event.to_dict(), fired=True, step=fired, time_s_fired=fired * h)
-                            if fired is not None and fired <= N else PlantEventReport(**event.to_dict(), fired=False))
+        hit = fired is not None and fired <= N
+        hist.plant_event = PlantEventReport(**event.to_dict(), fired=hit, step=fired if hit else None,
+                                            time_s_fired=fired * h if hit else None)
     if cb is not None:
         hist.fallback = cb.fallback
         hist.realtime = pacer

@@ -327,8 +327,8 @@ def run_task(task: Task, out: str, building: str | None, records_dir: str | None
     record = record if task.scale == 1.0 else record.scaled(task.scale)
     result = run_case(study_spec(building), record, task.controller, task.plant, settings,
                       imperfections=task.imperfections, device=task.device, event=task.event)
-    summary = replace(result.run, scaling=RecordScaling.from_dict(json.loads(task.scaling)) if task.scaling else None, key=task.key,
-                      variant=task.scenario)
+    scaling = RecordScaling.from_dict(json.loads(task.scaling)) if task.scaling else None
+    summary = replace(result.run, scaling=scaling, key=task.key, variant=task.scenario)
     if task.keep_histories:
         h = result.hist
         arrays = history_arrays(h)  # envelopes at 20 ms, float32 (atmd_mujoco/histories.py)

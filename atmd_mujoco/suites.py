@@ -253,10 +253,9 @@ def suite_tables_md(runs: list[RunSummary], scalings: list[RecordScaling] | None
     fired = [r for r in runs if r.plant_event]
     if fired:
         ev = fired[0].plant_event
-        where = "every story" if ev.story == "all" else f"story {ev.story}"
         when = f"at t = {ev.time_s:g} s" if ev.time_s is not None else \
             f"when its drift ratio first passed {100 * ev.drift_ratio:g} %"
-        lines += ["", "### The plant event", "", f"{where} lost {100 * ev.loss:g} % of its stiffness {when}.", "",
+        lines += ["", "### The plant event", "", f"{ev.where} lost {100 * ev.loss:g} % of its stiffness {when}.", "",
                   "| controller | set | plant | fired on | median time fired (s) |", "|---|---|---|---|---|"]
         for (ctl, set_name, plant, variant), group in _groups(fired).items():
             times = [r.plant_event.time_s_fired for r in group if r.plant_event.fired]
