@@ -88,8 +88,10 @@ class Runner:
         if self.scheduler:
             from dask.distributed import Client, LocalCluster
             if self.scheduler == "local":
+                # the scheduler's HTTP server on a free port (None still asks for 8787: a second local study at
+                # the same time got "Port 8787 is already in use" as a warning)
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None)
+                                            dashboard_address=":0")
             try:
                 self.client = Client(self.cluster if self.cluster is not None else self.scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
             except (OSError, TimeoutError, ValueError) as exc:

@@ -1,15 +1,24 @@
 """Shared fixtures: the shipped building, default settings, the shipped records folder and the four records."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from threadpoolctl import threadpool_limits
 
 from atmd_mujoco.records import load_record, packaged_records_dir
 from atmd_mujoco.sim import SimSettings
 from atmd_mujoco.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# BLAS on one thread in every process of the suite, as in the commands' worker processes (faults.worker_init): the
+# two xdist workers fill the two cores, and a second BLAS thread per worker only spins against the other worker
+# (the MPC tests took 21.7 s of CPU on two threads, 13.3 s on one, and less wall time). The environment variable
+# carries it to the commands a test starts in a process of their own.
+threadpool_limits(1)
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
 QUAKES = ("elcentro", "northridge", "kobe", "hachinohe")
 
 

@@ -131,6 +131,7 @@ def test_osac_ekf_really_tunes(spec, records):
     assert np.ptp(fixed["gamma_I"]) == 0.0
 
 
+@pytest.mark.slow  # 25 s of Kobe (AT2NF's closed loop stays in the quick subset on the small plant)
 def test_at2nf_jacobian_learns_the_physical_sign(spec, records):
     """After the strong motion the identifier's Jacobian says what physics says: a positive force (TMD pushed +x,
     roof pulled -x) lowers the roof displacement."""
@@ -159,10 +160,12 @@ def test_adaptive_controllers_are_reproducible_and_start_fresh(spec, records):
 
 
 def _runs(spec, records, names, device):
+    """Each record's first 15 s: every floor's peak of every run here is in its first 10.2 s (the same peaks as over
+    the whole record)."""
     out = {}
     for quake, rec in records.items():
         for name in names:
-            s = run_case(spec, rec, name, Plant(), SimSettings(), device=device).summary
+            s = run_case(spec, rec, name, Plant(), SimSettings(duration=15.0), device=device).summary
             d = np.asarray(s["peak_displacement_m"][:spec.n_floors])
             out[quake, name] = (d[-1], d.mean(), s)
     return out

@@ -62,17 +62,17 @@ def test_certificate_below_the_optimum_below_the_replay(spec, records, tmp_path)
     st = SimSettings(duration=12.0)
     out = {}
     for name in ("bound-ideal", "bound"):
-        s = run_case(spec, rec, name, Plant(), st).summary
+        res = run_case(spec, rec, name, Plant(), st)
+        s = res.summary
         b = s["bound"]
         assert b["certified_peak_roof_displacement_m"] <= b["lp_peak_roof_displacement_m"] <= s["peak_displacement_m"][-1]
         assert b["gap"] < 0.05
         assert s["crossval_max_rel_error"] < 1e-6
-        out[name] = (b["certified_peak_roof_displacement_m"], s)
+        out[name] = (b["certified_peak_roof_displacement_m"], s, res.hist)
     assert out["bound"][0] >= out["bound-ideal"][0]
-    built = out["bound"][1]
+    _, built, hist = out["bound"]
     assert built["peak_tmd_stroke_m"] <= spec.stroke_limit_m * (1 + STROKE_OVERSHOOT)
-    res = run_case(spec, rec, "bound", Plant(), st)
-    dF = np.abs(np.diff(res.hist.force[:-1]))
+    dF = np.abs(np.diff(hist.force[:-1]))
     assert dF.max() <= spec.actuator_rate_limit_N_per_s * 1e-3 * (1 + 1e-9)
 
 

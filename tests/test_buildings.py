@@ -100,7 +100,8 @@ def test_runs_cross_check_and_respect_the_bound(name, records, tmp_path, monkeyp
     monkeypatch.setenv("ATMD_CACHE_DIR", str(tmp_path))
     spec = load_spec(name)
     rec = records["elcentro"].time_scaled(spec.record_time_scale)
-    st = SimSettings(spec.physics_dt_s, spec.control_dt_s, duration=(4.0 if spec.record_time_scale < 1 else 12.0))
+    # the strong motion, where every run's peak roof is (on the tower, 8 s: each peak as over 12 s)
+    st = SimSettings(spec.physics_dt_s, spec.control_dt_s, duration=(4.0 if spec.record_time_scale < 1 else 8.0))
     out = {}
     for c in ("uncontrolled", "passive", "lqr", "lqg", "osmc", "mpc", "bound"):
         s = run_case(spec, rec, c, Plant(), st).summary

@@ -199,7 +199,7 @@ def test_unreachable_scheduler_is_a_user_error(monkeypatch):
     import atmd_mujoco.cluster as cl
     from atmd_mujoco import UserError
     from atmd_mujoco.cluster import Runner
-    monkeypatch.setattr(cl, "CONNECT_TIMEOUT_S", 2.0)
+    monkeypatch.setattr(cl, "CONNECT_TIMEOUT_S", 0.5)  # nobody listens: refused at once, then retried until this
     with pytest.raises(UserError, match="no Dask scheduler answers there"):
         with Runner(1, f"tcp://127.0.0.1:{free_port()}") as r:
             r.run(print, [1], ())

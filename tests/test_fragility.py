@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 from scipy import stats
 
 from atmd_mujoco.fragility import fit_capacities, fit_stripes, mce_sa_g, theta_ratio
@@ -35,6 +36,7 @@ def test_censored_records_are_capacities_above_their_last_run():
     assert naive.theta < f.theta
 
 
+@pytest.mark.slow  # 999 bootstrap fits (the censored fit's test keeps the bootstrap in the quick subset)
 def test_stripes_binomial_likelihood_recovers_theta_and_beta():
     c = capacities(40, 3)
     sa = np.array([0.3, 0.5, 0.7, 0.9, 1.2, 1.6, 2.2])

@@ -72,7 +72,7 @@ def test_shipped_inelastic_variant():
 @pytest.mark.skipif(native_library() is None, reason="no C compiler for the compiled callback")
 def test_huge_yield_drift_reproduces_the_elastic_building(spec, records):
     rec = records["kobe"]
-    st = SimSettings(duration=12.0)
+    st = SimSettings(duration=10.0)  # past Kobe's peak ground acceleration (8.5 s)
     big = dataclasses.replace(spec, hysteresis=HysteresisSpec(tuple([1e3] * spec.n_floors)))  # x_y >= 1e5 x drift
     for c in ("uncontrolled", "lqr"):
         el = run_case(spec, rec, c, Plant(), st)
@@ -97,7 +97,11 @@ def test_yielding_runs_cross_check_and_report_damage(records):
     # the default duration of a yielding building: the record and 20 s of free vibration
     s = run_case(spec, records["hachinohe"], "passive", Plant(), SimSettings()).summary
     assert s["settings"]["duration_s"] == pytest.approx(records["hachinohe"].npts * records["hachinohe"].dt + 20.0)
-    b = run_case(spec, records["elcentro"], "bound", Plant(), st).summary
+    # the bound's LP is the elastic building's over the whole record: on a yielding one, a reference, not a bound
+    # (a record of El Centro's first 4 s is enough to say so)
+    rec = records["elcentro"]
+    first = dataclasses.replace(rec, accel=rec.accel[:int(round(4.0 / rec.dt)) + 1])
+    b = run_case(spec, first, "bound", Plant(), st).summary
     assert b["bound"]["label"] == "elastic reference, not a bound"
 
 

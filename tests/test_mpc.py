@@ -216,8 +216,9 @@ def test_block_model_is_n_steps_of_the_period_model():
 
 def test_mpc_within_the_device_limits_and_cross_checked(spec, records):
     """El Centro, the device as built: the force and the stroke within their limits, the stroke guard seldom acts,
-    no end-stop impact, the filter follows the roof, the cross-check holds, and mpc beats the passive TMD."""
-    st = SimSettings(duration=15.0)
+    no end-stop impact, the filter follows the roof, the cross-check holds, and mpc beats the passive TMD (El
+    Centro's first 8 s: each of these numbers as over 15 s)."""
+    st = SimSettings(duration=8.0)
     res = run_case(spec, records["elcentro"], "mpc", Plant(), st)
     s, h = res.summary, res.hist
     passive = run_case(spec, records["elcentro"], "passive", Plant(), st).summary
@@ -370,8 +371,9 @@ def test_malformed_preview_is_refused(bad):
 @pytest.mark.slow
 def test_whole_record_preview_reaches_the_bound(spec, records, tmp_path):
     """mpc-preview:whole (the bound's LP, re-solved every second from the estimated state) within 5 % of the
-    certified bound on the device as built, on 12 s of El Centro (its peak is in them), and never below it."""
-    st = SimSettings(duration=12.0)
+    certified bound on the device as built, on 8 s of El Centro (its peak is in them: the same roof, 1.510 cm, and
+    bound, 1.468 cm, as over 12 s), and never below it."""
+    st = SimSettings(duration=8.0)
     rec = records["elcentro"]
     run = run_case(spec, rec, "mpc-preview:whole", Plant(), st).summary
     b = clairvoyant_bound(spec, Plant(), rec, st.physics_dt, st.n_steps(rec), device=Device(),
@@ -623,10 +625,10 @@ def test_redesign_carries_the_estimate_over(spec, records):
 
 @pytest.mark.slow
 def test_whole_record_follower_with_an_updated_model(spec, records):
-    """mpc-preview-id:whole on model 3 (El Centro's first 8 s): its model updated after a second of record, the
-    follower comes far nearer the plant's bound than the one on the nominal model (measured 2.16 cm against 3.91,
-    the bound 1.22), never below the bound, without an end-stop impact."""
-    rec, st, plant = records["elcentro"], SimSettings(duration=8.0), NAMED_PLANTS["model3"]
+    """mpc-preview-id:whole on model 3 (El Centro's first 5 s, where both followers' peaks are): its model updated
+    after a second of record, the follower comes far nearer the plant's bound than the one on the nominal model
+    (measured 2.16 cm against 3.87, the bound 1.22), never below the bound, without an end-stop impact."""
+    rec, st, plant = records["elcentro"], SimSettings(duration=5.0), NAMED_PLANTS["model3"]
     bound = run_case(spec, rec, "bound", plant, st).summary["bound"]["certified_peak_roof_displacement_m"]
     plain = run_case(spec, rec, "mpc-preview:whole", plant, st).summary
     updated = run_case(spec, rec, "mpc-preview-id:whole", plant, st).summary

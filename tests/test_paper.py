@@ -81,9 +81,10 @@ def test_missing_reference_is_a_one_line_error(tmp_path):
 @pytest.mark.slow
 def test_northridge_claims_below_the_force_only_bound(ref, spec, settings, records, tmp_path):
     """The study's Northridge OSAC (7.0 cm) and AT2NF (3.5 cm) roofs lie below the certified bound-ideal (8.9 cm):
-    flagged; cells above the bounds are not."""
+    flagged; cells above it are not. (The bound as built, 9.56 cm, is above bound-ideal and changes no verdict
+    here: test_bound_verdicts pins what it adds.)"""
     built = {}
-    for c in ("uncontrolled", "passive", "bound", "bound-ideal"):
+    for c in ("uncontrolled", "passive", "bound-ideal"):
         s = run_case(spec, records["northridge"], c, Plant(), settings).run
         if c != "uncontrolled":
             s = replace(s, reduction=reductions(s, built[("northridge", "uncontrolled")]))

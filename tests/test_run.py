@@ -137,7 +137,8 @@ def test_floors_table_on_request(tmp_path, run_main):
     assert "Peak floor displacement" in p.stdout and max(len(x) for x in p.stdout.splitlines()) <= 120
 
 
-@pytest.mark.parametrize("form", ["make", "make_plain", "policy", "make_context_flag"])
+@pytest.mark.parametrize("form", ["make"] + [pytest.param(f, marks=pytest.mark.slow)  # one form in the quick subset
+                                             for f in ("make_plain", "policy", "make_context_flag")])
 def test_policy_forms_from_a_file_anywhere(tmp_path, monkeypatch, run_main, form):
     """A policy file outside the checkout, run from another directory, in each form the README names."""
     f = tmp_path / "myctl.py"

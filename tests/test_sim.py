@@ -56,8 +56,12 @@ def test_table_follows_the_record(spec, settings, records):
     assert np.abs(hist.table_pos).max() > 0.1
 
 
-@pytest.mark.parametrize("quake", QUAKES)
-@pytest.mark.parametrize("controller", ["uncontrolled", "passive", "velocity-feedback"])
+# every case runs in the whole suite; the quick subset keeps El Centro's three
+CROSSVAL_CASES = [pytest.param(c, q, marks=() if q == "elcentro" else pytest.mark.slow, id=f"{c}-{q}")
+                  for q in QUAKES for c in ("uncontrolled", "passive", "velocity-feedback")]
+
+
+@pytest.mark.parametrize("controller, quake", CROSSVAL_CASES)
 def test_crossvalidation_rk4_1ms(spec, settings, records, quake, controller):
     """MuJoCo against the exact analytic model, with the force MuJoCo applied: 1e-6 at RK4, 1 ms (the defaults)."""
     assert (settings.integrator, settings.physics_dt) == ("RK4", 1e-3)
@@ -68,7 +72,7 @@ def test_crossvalidation_rk4_1ms(spec, settings, records, quake, controller):
 
 
 def test_crossvalidation_on_a_perturbed_plant_and_slow_control(spec, records):
-    st = SimSettings(physics_dt=5e-4, control_dt=5e-3)
+    st = SimSettings(physics_dt=5e-4, control_dt=5e-3, duration=10.0)
     s = run_case(spec, records["elcentro"], "velocity-feedback", make_plant("model4"), st).summary
     assert s["crossval_max_rel_error"] <= 1e-6
 
@@ -143,9 +147,10 @@ def test_bad_settings():
         SimSettings(physics_dt=float("nan"))
 
 
-def test_reproducible(spec, settings, records):
-    a = run_case(spec, records["hachinohe"], "velocity-feedback", Plant(), settings).summary
-    b = run_case(spec, records["hachinohe"], "velocity-feedback", Plant(), settings).summary
+def test_reproducible(spec, records):
+    st = SimSettings(duration=10.0)
+    a = run_case(spec, records["hachinohe"], "velocity-feedback", Plant(), st).summary
+    b = run_case(spec, records["hachinohe"], "velocity-feedback", Plant(), st).summary
     assert a["peak_displacement_m"] == b["peak_displacement_m"]
 
 

@@ -111,14 +111,15 @@ def test_criteria_of_a_short_run_by_hand(spec, records):
 
 @pytest.mark.slow
 def test_killed_study_resumes_without_recomputing(tmp_path):
-    (tmp_path / "tiny.yaml").write_text(STUDY.replace("monte_carlo: {n: 2, seed: 3}\n", ""))
+    # 8 s of each record: runs long enough to be killed among, short enough for the suite
+    (tmp_path / "tiny.yaml").write_text(STUDY.replace("monte_carlo: {n: 2, seed: 3}\n", "settings: {duration: 8.0}\n"))
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "atmd_mujoco.study", str(tmp_path / "tiny.yaml"), "--out", str(out),
            "--records-dir", str(packaged_records_dir()), "--workers", "1", "--no-rerun"]
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 240
     while time.time() < deadline and len(list((out / "runs").glob("*.json"))) < 3:
-        time.sleep(0.2)
+        time.sleep(0.02)
     p.send_signal(signal.SIGKILL)
     p.wait()
     done = {f.name: f.stat().st_mtime_ns for f in (out / "runs").glob("*.json")}
