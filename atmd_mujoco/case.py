@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -62,7 +63,25 @@ def run_case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, 
     apart as the commands read them, become its own), the controller or reference named, the settings -> the
     result. A controller's force passes the device's force path (device.ForcePath); a reference passes none (a
     bound's replay only the device's faults). `controller_object`: run this controller (named `controller`) instead
-    of a registered one (the tuner's). `event`: a plant event (events.py), the building damaged during the record."""
+    of a registered one (the tuner's). `event`: a plant event (events.py), the building damaged during the record.
+    The case runs on one BLAS thread: see _blas."""
+    with _blas().limit(limits=1, user_api="blas"):
+        return _case(spec, record, controller, plant, settings, seed, imperfections, device, controller_object, event)
+
+
+@lru_cache(maxsize=1)
+def _blas():
+    """The BLAS libraries loaded (NumPy's and SciPy's OpenBLAS), found once (threadpoolctl). A case runs on one
+    thread of theirs, so that it gives the same numbers wherever it runs: OpenBLAS splits a product differently on
+    two threads (mpc's force moved by 4e-6 N between a run in a worker process, one thread, and the same run in a
+    command's own process, two), and the matrices are small enough that a second thread only costs (mpc on 15 s of
+    El Centro: half the CPU time, and less wall time, on one)."""
+    from threadpoolctl import ThreadpoolController
+    return ThreadpoolController()
+
+
+def _case(spec: BuildingSpec, record: Record, controller: str, plant: Plant, settings: SimSettings, seed: int,
+          imperfections: Imperfections | None, device: Device, controller_object, event) -> CaseResult:
     settings = replace(settings, seed=seed)  # the one seed, passed down through the control context
     if spec.hysteresis is not None and settings.duration is None:  # a yielding building's residual drift needs
         settings = replace(settings, duration=record.npts * record.dt + FREE_VIBRATION_TAIL_S)  # it to come to rest

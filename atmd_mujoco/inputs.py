@@ -101,7 +101,5 @@ def measure_costs(duration_s: float = 10.0, quake: str = "elcentro") -> dict[str
 
 
 if __name__ == "__main__":  # python -m atmd_mujoco.inputs: the cost table COST_S_PER_SIMULATED_S comes from
-    from threadpoolctl import threadpool_limits
-    threadpool_limits(1)  # as in a worker process
     for name, cost in measure_costs().items():
         print(f"{name:<14} {cost:.3f} CPU s per simulated s")

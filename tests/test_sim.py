@@ -154,6 +154,18 @@ def test_reproducible(spec, records):
     assert a["peak_displacement_m"] == b["peak_displacement_m"]
 
 
+def test_a_case_gives_the_same_numbers_whatever_its_process_blas_threads(spec, records):
+    """A run in a worker process (one BLAS thread) and in a command's own process (as many as the cores): the same
+    bits (mpc's force differed by 4e-6 N before each case ran on one thread)."""
+    from threadpoolctl import threadpool_limits
+    st = SimSettings(duration=3.0)
+    force = {}
+    for threads in (1, 2):
+        with threadpool_limits(threads):
+            force[threads] = run_case(spec, records["elcentro"], "mpc", Plant(), st).hist.force
+    assert np.array_equal(force[1], force[2])
+
+
 def test_velocity_feedback_reads_the_roof(spec):
     from controllers.base import ControlContext
     c = VelocityFeedback()
