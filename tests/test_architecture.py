@@ -270,3 +270,11 @@ def test_the_docs_site_builds_strictly(tmp_path):
     assert res.returncode == 0, res.stderr[-3000:]
     api = (tmp_path / "site" / "api" / "model" / "index.html").read_text()
     assert "packaged_records_dir" in api  # a docstring rendered, not only the page's title
+
+
+def test_the_front_page_is_short():
+    """The README is the front page (what it is, the commands, reading the table, adding a controller and a
+    building, links): at most 150 lines, each within 120 columns; the rest is the docs site."""
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= 150, len(lines)
+    assert max(map(len, lines)) <= 120, max(lines, key=len)
