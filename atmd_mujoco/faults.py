@@ -30,13 +30,10 @@ PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 def worker_init() -> None:
-    """Every worker process, at its start: Ctrl-C left to the parent, death with the parent, BLAS on one thread
-    (the workers already fill the cores: two workers with two BLAS threads each made every run 1.5x slower on 2
-    cores)."""
+    """Every worker process, at its start: Ctrl-C left to the parent, death with the parent. (Each case runs on one
+    BLAS thread wherever it runs: case.run_case.)"""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
-    from threadpoolctl import threadpool_limits
-    threadpool_limits(1)
 
 
 def die_with_parent() -> None:

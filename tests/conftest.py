@@ -13,10 +13,10 @@ from atmd_mujoco.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# BLAS on one thread in every process of the suite, as in the commands' worker processes (faults.worker_init): the
-# two xdist workers fill the two cores, and a second BLAS thread per worker only spins against the other worker
-# (the MPC tests took 21.7 s of CPU on two threads, 13.3 s on one, and less wall time). The environment variable
-# carries it to the commands a test starts in a process of their own.
+# BLAS on one thread in every process of the suite, as each case is (case.run_case), for the tests that call the
+# engine or a controller below run_case: the two xdist workers fill the two cores, and a second BLAS thread per
+# worker only spins against the other worker (the MPC tests took 21.7 s of CPU on two threads, 13.3 s on one, and
+# less wall time). The environment variable carries it to the commands a test starts in a process of their own.
 threadpool_limits(1)
 os.environ["OPENBLAS_NUM_THREADS"] = "1"
 QUAKES = ("elcentro", "northridge", "kobe", "hachinohe")
