@@ -314,8 +314,7 @@ def sampled_at(record, h: float):
 
 def head(record, seconds: float):
     """The record's first `seconds` (the benchmark's --quick mode)."""
-    n = min(record.npts, int(round(seconds / record.dt)) + 1)
-    return dataclasses.replace(record, accel=record.accel[:n], name=f"{record.name} (first {seconds:g} s)")
+    return dataclasses.replace(record.first(seconds), name=f"{record.name} (first {seconds:g} s)")
 
 
 def opensees_comparison(spec, record, repeat: int, quick: bool = False) -> dict:

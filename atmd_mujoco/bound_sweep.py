@@ -52,8 +52,7 @@ def sweep_record(name: str, seconds: float, records_dir: str | None = None) -> R
     """The sweep's record: its first `seconds` (the sine: `seconds` long)."""
     if name == "sine":
         return sine_record(duration=seconds)
-    rec = load_record(name, records_dir)
-    return replace(rec, accel=rec.accel[:min(rec.npts, int(round(seconds / rec.dt)) + 1)])
+    return load_record(name, records_dir).first(seconds)
 
 
 @dataclass(frozen=True)

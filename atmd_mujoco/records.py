@@ -77,6 +77,10 @@ class Record:
             raise UserError(f"--scale {scale}: the scale factor must be a positive number")
         return dataclasses.replace(self, accel=self.accel * scale, scale=self.scale * scale)
 
+    def first(self, seconds: float) -> "Record":
+        """The record's first `seconds` (its samples at t <= seconds, to the nearest sample; all of it if shorter)."""
+        return dataclasses.replace(self, accel=self.accel[:min(self.npts, int(round(seconds / self.dt)) + 1)])
+
     def time_scaled(self, factor: float) -> "Record":
         """The same accelerations at dt x factor: a laboratory model of length scale lambda runs records at time
         scale sqrt(lambda) (similitude with accelerations kept), e.g. 0.2 for 1/25."""

@@ -99,9 +99,7 @@ def test_yielding_runs_cross_check_and_report_damage(records):
     assert s["settings"]["duration_s"] == pytest.approx(records["hachinohe"].npts * records["hachinohe"].dt + 20.0)
     # the bound's LP is the elastic building's over the whole record: on a yielding one, a reference, not a bound
     # (a record of El Centro's first 4 s is enough to say so)
-    rec = records["elcentro"]
-    first = dataclasses.replace(rec, accel=rec.accel[:int(round(4.0 / rec.dt)) + 1])
-    b = run_case(spec, first, "bound", Plant(), st).summary
+    b = run_case(spec, records["elcentro"].first(4.0), "bound", Plant(), st).summary
     assert b["bound"]["label"] == "elastic reference, not a bound"
 
 

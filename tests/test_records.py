@@ -215,3 +215,11 @@ def test_a_record_beyond_the_engine_is_refused_before_it_runs(records):
     with pytest.raises(UserError, match="beyond what MuJoCo accepts as the table's control"):
         table_drive_controls(ag, 1e-3)  # MuJoCo would zero it (mjWARN_BADCTRL): a still table, a shaking model
     assert np.isfinite(table_drive_controls(ag / 1e4, 1e-3)).all()
+
+
+def test_first_seconds_of_a_record(records):
+    rec = records["elcentro"]  # dt 0.02 s
+    head = rec.first(4.0)
+    assert head.npts == int(round(4.0 / rec.dt)) + 1 and np.array_equal(head.accel, rec.accel[:head.npts])
+    assert head.dt == rec.dt and head.name == rec.name
+    assert rec.first(1e6).npts == rec.npts  # longer than the record: all of it
